@@ -1,0 +1,9 @@
+//! swimopt: the optimal shape and motion of undulatory swimmers (Tokić & Yue 2012,
+//! Proc. R. Soc. B 279:3065), reproduced from first principles.
+//!
+//! Layering (see `ARCHITECTURE.md`): [`model`] and [`optim`] are pure libraries (no I/O, no
+//! clocks, no globals; randomness arrives as a seeded generator). The CLI in `src/cli/` sits on
+//! top and only parses arguments, reads and writes files, and calls one library function.
+
+pub mod model;
+pub mod optim;

@@ -1,0 +1,1 @@
+//! Optimisers (MO-CMA-ES, CMA-ES, NSGA-II) and Pareto utilities.

@@ -1,0 +1,345 @@
+//! Chebyshev machinery: Lobatto nodes, Clenshaw–Curtis weights, cumulative (spectral)
+//! integration, coefficient-space calculus and barycentric interpolation (ESM 1.2.1, ref. [2]
+//! there: Boyd 2001; MODEL.md C5).
+//!
+//! Conventions: a Chebyshev series on an interval `[a, b]` is `Σ_k c_k T_k(u)` with
+//! `u = (2y − a − b)/(b − a)` and a *plain* sum (no halved first term, C3). Nodes are the
+//! Chebyshev–Lobatto points ordered from `a` to `b`.
+
+use nalgebra::Complex;
+use std::f64::consts::PI;
+
+/// Chebyshev–Lobatto points on `[0, 1]`, ascending: `y_j = (1 − cos(πj/K))/2`, `j = 0..=K`.
+pub fn lobatto_unit(k: usize) -> Vec<f64> {
+    (0..=k)
+        .map(|j| {
+            if j == 0 {
+                0.0
+            } else if j == k {
+                1.0
+            } else {
+                0.5 * (1.0 - (PI * j as f64 / k as f64).cos())
+            }
+        })
+        .collect()
+}
+
+/// Clenshaw–Curtis weights for `∫₀¹ f(y) dy` on [`lobatto_unit`]`(K)`; exact for polynomials of
+/// degree ≤ K (Waldvogel's closed form; the node order does not matter as the rule is symmetric).
+pub fn clenshaw_curtis_unit(k: usize) -> Vec<f64> {
+    assert!(k >= 1);
+    let kf = k as f64;
+    let mut w = vec![0.0; k + 1];
+    for (j, wj) in w.iter_mut().enumerate() {
+        let theta = PI * j as f64 / kf;
+        let mut sum = 0.0;
+        for m in 1..=k / 2 {
+            let bm = if 2 * m == k { 1.0 } else { 2.0 };
+            sum += bm / (4.0 * (m * m) as f64 - 1.0) * (2.0 * m as f64 * theta).cos();
+        }
+        let cj = if j == 0 || j == k { 1.0 } else { 2.0 };
+        // On [−1, 1] the weight is c_j/K (1 − sum); halve it for [0, 1].
+        *wj = 0.5 * cj / kf * (1.0 - sum);
+    }
+    w
+}
+
+/// Chebyshev coefficients (plain sum) of the degree-K interpolant through values at the
+/// Lobatto points of [`lobatto_unit`]`(K)` (ascending), as a dense `(K+1) × (K+1)` matrix
+/// `C` with `c = C f`. Uses the discrete orthogonality of `T_n` on Lobatto points.
+pub fn values_to_coefficients_matrix(k: usize) -> Vec<Vec<f64>> {
+    let kf = k as f64;
+    // Ascending nodes u_j = −cos(πj/K) ⇒ T_n(u_j) = (−1)^n cos(nπj/K).
+    (0..=k)
+        .map(|n| {
+            let cn = if n == 0 || n == k { 2.0 } else { 1.0 };
+            let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+            (0..=k)
+                .map(|j| {
+                    let cj = if j == 0 || j == k { 0.5 } else { 1.0 };
+                    let angle = PI * ((n * j) % (2 * k)) as f64 / kf;
+                    2.0 / (kf * cn) * cj * sign * angle.cos()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Values → coefficients for a single vector (see [`values_to_coefficients_matrix`]).
+pub fn interpolate_coefficients<T>(values: &[T]) -> Vec<T>
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T> + Default,
+{
+    let k = values.len() - 1;
+    let m = values_to_coefficients_matrix(k);
+    m.iter()
+        .map(|row| {
+            row.iter()
+                .zip(values)
+                .fold(T::default(), |acc, (&r, &v)| acc + v * r)
+        })
+        .collect()
+}
+
+/// Evaluate `Σ c_k T_k(u)` by Clenshaw's recurrence.
+pub fn clenshaw<T>(coeffs: &[T], u: f64) -> T
+where
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::Sub<Output = T>
+        + std::ops::Mul<f64, Output = T>
+        + Default,
+{
+    let mut b1 = T::default();
+    let mut b2 = T::default();
+    for &c in coeffs.iter().skip(1).rev() {
+        let b0 = c + b1 * (2.0 * u) - b2;
+        b2 = b1;
+        b1 = b0;
+    }
+    match coeffs.first() {
+        Some(&c0) => c0 + b1 * u - b2,
+        None => T::default(),
+    }
+}
+
+/// Coefficients of `d/du Σ c_k T_k(u)` (one degree lower; returned with the same length, the
+/// last entry zero).
+pub fn derivative_coefficients<T>(coeffs: &[T]) -> Vec<T>
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T> + Default,
+{
+    let n = coeffs.len();
+    let mut d = vec![T::default(); n];
+    if n < 2 {
+        return d;
+    }
+    // d_{k-1} = d_{k+1} + 2k c_k, then d_0 is halved (plain-sum convention).
+    for k in (1..n).rev() {
+        let next = if k + 1 < n { d[k + 1] } else { T::default() };
+        d[k - 1] = next + coeffs[k] * (2.0 * k as f64);
+    }
+    d[0] = d[0] * 0.5;
+    d
+}
+
+/// Coefficients of an antiderivative of `Σ c_k T_k(u)` (one degree higher, so the result has
+/// one more entry); the constant term is left zero.
+pub fn integral_coefficients<T>(coeffs: &[T]) -> Vec<T>
+where
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::Sub<Output = T>
+        + std::ops::Mul<f64, Output = T>
+        + Default,
+{
+    let n = coeffs.len();
+    let mut b = vec![T::default(); n + 1];
+    let c = |k: usize| if k < n { coeffs[k] } else { T::default() };
+    for (k, bk) in b.iter_mut().enumerate().skip(1) {
+        let prev = if k == 1 { c(0) * 2.0 } else { c(k - 1) };
+        *bk = (prev - c(k + 1)) * (1.0 / (2.0 * k as f64));
+    }
+    b
+}
+
+/// Cumulative integration matrix on [`lobatto_unit`]`(K)`: `(Q f)_j = ∫₀^{y_j} p(y) dy`, where
+/// `p` is the degree-K interpolant of `f`. Exact for polynomials of degree ≤ K.
+pub fn cumulative_integration_matrix(k: usize) -> Vec<Vec<f64>> {
+    let to_coeffs = values_to_coefficients_matrix(k);
+    let nodes = lobatto_unit(k);
+    let mut q = vec![vec![0.0; k + 1]; k + 1];
+    // Column i: integrate the cardinal function of node i.
+    for i in 0..=k {
+        let c: Vec<f64> = (0..=k).map(|n| to_coeffs[n][i]).collect();
+        // On [0, 1], dy = du/2.
+        let mut b = integral_coefficients(&c);
+        for v in b.iter_mut() {
+            *v *= 0.5;
+        }
+        let at_start = clenshaw(&b, -1.0);
+        for (j, &y) in nodes.iter().enumerate() {
+            q[j][i] = clenshaw(&b, 2.0 * y - 1.0) - at_start;
+        }
+    }
+    q
+}
+
+/// Barycentric weights of the Chebyshev–Lobatto points (ascending or descending alike).
+pub fn barycentric_weights(k: usize) -> Vec<f64> {
+    (0..=k)
+        .map(|j| {
+            let s = if j % 2 == 0 { 1.0 } else { -1.0 };
+            if j == 0 || j == k {
+                0.5 * s
+            } else {
+                s
+            }
+        })
+        .collect()
+}
+
+/// Barycentric interpolation (second form) of node values at `y`.
+pub fn barycentric<T>(nodes: &[f64], weights: &[f64], values: &[T], y: f64) -> T
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T> + Default,
+{
+    let mut num = T::default();
+    let mut den = 0.0;
+    for ((&yj, &wj), &fj) in nodes.iter().zip(weights).zip(values) {
+        let d = y - yj;
+        if d == 0.0 {
+            return fj;
+        }
+        let t = wj / d;
+        num = num + fj * t;
+        den += t;
+    }
+    num * (1.0 / den)
+}
+
+/// Chebyshev polynomial `T_n(u)` by the three-term recurrence.
+pub fn chebyshev_t(n: usize, u: f64) -> f64 {
+    let (mut a, mut b) = (1.0, u);
+    match n {
+        0 => 1.0,
+        1 => u,
+        _ => {
+            for _ in 2..=n {
+                let c = 2.0 * u * b - a;
+                a = b;
+                b = c;
+            }
+            b
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clenshaw_curtis_is_exact_for_polynomials_up_to_k() {
+        let k = 16;
+        let y = lobatto_unit(k);
+        let w = clenshaw_curtis_unit(k);
+        for p in 0..=k {
+            let q: f64 = y.iter().zip(&w).map(|(&y, &w)| w * y.powi(p as i32)).sum();
+            assert!(
+                (q - 1.0 / (p as f64 + 1.0)).abs() < 1e-14,
+                "degree {p}: {q}"
+            );
+        }
+    }
+
+    #[test]
+    fn cumulative_integration_is_exact() {
+        let k = 20;
+        let y = lobatto_unit(k);
+        let q = cumulative_integration_matrix(k);
+        let f: Vec<f64> = y
+            .iter()
+            .map(|&y| 3.0 * y * y - 2.0 * y.powi(7) + 1.0)
+            .collect();
+        for (j, &yj) in y.iter().enumerate() {
+            let num: f64 = q[j].iter().zip(&f).map(|(a, b)| a * b).sum();
+            let exact = yj.powi(3) - 0.25 * yj.powi(8) + yj;
+            assert!((num - exact).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn coefficient_calculus_round_trips() {
+        let c = vec![0.3, -1.2, 0.7, 0.25, -0.1];
+        let d = derivative_coefficients(&integral_coefficients(&c));
+        for (a, b) in c.iter().zip(&d) {
+            assert!((a - b).abs() < 1e-14);
+        }
+        // d/du T_3 = 3 U_2 = 12u² − 3 ⇒ at u = 0.4: −1.08.
+        let t3 = vec![0.0, 0.0, 0.0, 1.0];
+        assert!((clenshaw(&derivative_coefficients(&t3), 0.4) + 1.08).abs() < 1e-14);
+    }
+
+    #[test]
+    fn interpolation_and_barycentric_agree() {
+        let k = 12;
+        let y = lobatto_unit(k);
+        let f: Vec<f64> = y.iter().map(|&y| (2.0 * y).sin()).collect();
+        let c = interpolate_coefficients(&f);
+        let w = barycentric_weights(k);
+        for &t in &[0.013, 0.37, 0.9] {
+            let a = clenshaw(&c, 2.0 * t - 1.0);
+            let b = barycentric(&y, &w, &f, t);
+            assert!((a - b).abs() < 1e-13);
+            assert!((a - (2.0 * t).sin()).abs() < 1e-9);
+        }
+        assert!((chebyshev_t(5, 0.3) - (5.0 * 0.3f64.acos()).cos()).abs() < 1e-14);
+    }
+}
+
+/// The body discretisation of C5: K+1 Chebyshev–Lobatto points in `σ = √s`, with the
+/// Clenshaw–Curtis weights and the cumulative-integration matrix for integrals in `s`.
+#[derive(Debug, Clone)]
+pub struct BodyGrid {
+    /// K.
+    pub k: usize,
+    /// σ_j ascending, σ_0 = 0, σ_K = 1.
+    pub sigma: Vec<f64>,
+    /// s_j = σ_j².
+    pub s: Vec<f64>,
+    /// Weights of `∫₀¹ g ds = Σ_j weight_j g(s_j)` (= 2σ_j w_j).
+    pub weight: Vec<f64>,
+    /// Row-major `(K+1)²` matrix: `(∫₀^{s_j} g ds) = Σ_i cumulative[j(K+1)+i] g(s_i)`.
+    pub cumulative: Vec<f64>,
+    /// Barycentric weights of the σ nodes.
+    pub barycentric: Vec<f64>,
+}
+
+impl BodyGrid {
+    pub fn new(k: usize) -> Self {
+        let sigma = lobatto_unit(k);
+        let s: Vec<f64> = sigma.iter().map(|v| v * v).collect();
+        let w = clenshaw_curtis_unit(k);
+        let weight: Vec<f64> = sigma.iter().zip(&w).map(|(&sg, &w)| 2.0 * sg * w).collect();
+        let q = cumulative_integration_matrix(k);
+        let mut cumulative = vec![0.0; (k + 1) * (k + 1)];
+        for j in 0..=k {
+            for i in 0..=k {
+                cumulative[j * (k + 1) + i] = q[j][i] * 2.0 * sigma[i];
+            }
+        }
+        Self {
+            k,
+            sigma,
+            s,
+            weight,
+            cumulative,
+            barycentric: barycentric_weights(k),
+        }
+    }
+
+    /// `∫₀¹ g ds`.
+    pub fn integrate<T>(&self, g: &[T]) -> T
+    where
+        T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T> + Default,
+    {
+        g.iter()
+            .zip(&self.weight)
+            .fold(T::default(), |acc, (&v, &w)| acc + v * w)
+    }
+
+    /// `G_j = ∫₀^{s_j} g ds` at every node, written into `out`.
+    pub fn cumulative_into(&self, g: &[Complex<f64>], out: &mut [Complex<f64>]) {
+        let n = self.k + 1;
+        for (j, o) in out.iter_mut().enumerate().take(n) {
+            let row = &self.cumulative[j * n..(j + 1) * n];
+            let (mut re, mut im) = (0.0, 0.0);
+            for (q, v) in row.iter().zip(g) {
+                re += q * v.re;
+                im += q * v.im;
+            }
+            *o = Complex::new(re, im);
+        }
+    }
+}

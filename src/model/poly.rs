@@ -1,0 +1,238 @@
+//! Small polynomial utilities for the steady-swimming equation (C11, C14): products of complex
+//! polynomials in the reduced frequency and all real roots of a real polynomial in an interval.
+//!
+//! Root isolation is by recursion on derivatives: the real roots of `p'` split the interval into
+//! pieces on which `p` is monotone, so each piece holds at most one root, found by a safeguarded
+//! Newton–bisection iteration. This finds every simple real root (and reports touching double
+//! roots as roots of even multiplicity) without eigenvalues.
+
+use nalgebra::Complex;
+
+type C64 = Complex<f64>;
+
+/// Coefficients `[c0, c1, …]` of `p(x) = Σ c_k x^k`.
+pub type RealPoly = Vec<f64>;
+
+/// Product of two complex polynomials.
+pub fn mul(a: &[C64], b: &[C64]) -> Vec<C64> {
+    if a.is_empty() || b.is_empty() {
+        return Vec::new();
+    }
+    let mut out = vec![C64::default(); a.len() + b.len() - 1];
+    for (i, &x) in a.iter().enumerate() {
+        for (j, &y) in b.iter().enumerate() {
+            out[i + j] += x * y;
+        }
+    }
+    out
+}
+
+/// `a − b` for complex polynomials of any lengths.
+pub fn sub(a: &[C64], b: &[C64]) -> Vec<C64> {
+    let n = a.len().max(b.len());
+    (0..n)
+        .map(|k| a.get(k).copied().unwrap_or_default() - b.get(k).copied().unwrap_or_default())
+        .collect()
+}
+
+/// `a + b` for complex polynomials of any lengths.
+pub fn add(a: &[C64], b: &[C64]) -> Vec<C64> {
+    let n = a.len().max(b.len());
+    (0..n)
+        .map(|k| a.get(k).copied().unwrap_or_default() + b.get(k).copied().unwrap_or_default())
+        .collect()
+}
+
+/// `|p(x)|²` for real x, as a real polynomial: `p(x) conj(p(x))`.
+pub fn abs_squared(p: &[C64]) -> RealPoly {
+    if p.is_empty() {
+        return Vec::new();
+    }
+    let mut out = vec![0.0; 2 * p.len() - 1];
+    for (i, &x) in p.iter().enumerate() {
+        for (j, &y) in p.iter().enumerate() {
+            out[i + j] += (x * y.conj()).re;
+        }
+    }
+    out
+}
+
+/// Evaluate a complex polynomial at a real point (Horner).
+pub fn eval_complex(p: &[C64], x: f64) -> C64 {
+    p.iter().rev().fold(C64::default(), |acc, &c| acc * x + c)
+}
+
+/// Evaluate a real polynomial (Horner).
+pub fn eval(p: &[f64], x: f64) -> f64 {
+    p.iter().rev().fold(0.0, |acc, &c| acc * x + c)
+}
+
+/// Value and first derivative of a real polynomial.
+pub fn eval_with_derivative(p: &[f64], x: f64) -> (f64, f64) {
+    let mut v = 0.0;
+    let mut d = 0.0;
+    for &c in p.iter().rev() {
+        d = d * x + v;
+        v = v * x + c;
+    }
+    (v, d)
+}
+
+/// Derivative coefficients.
+pub fn derivative(p: &[f64]) -> RealPoly {
+    p.iter()
+        .enumerate()
+        .skip(1)
+        .map(|(k, &c)| k as f64 * c)
+        .collect()
+}
+
+/// Drop leading coefficients that are zero relative to the largest one (`tol` relative).
+pub fn trim(mut p: RealPoly, tol: f64) -> RealPoly {
+    let scale = p.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    while let Some(&last) = p.last() {
+        if last.abs() <= tol * scale && p.len() > 1 {
+            p.pop();
+        } else {
+            break;
+        }
+    }
+    p
+}
+
+/// Cauchy's bound: every root satisfies `|x| ≤ 1 + max_k |c_k/c_n|`.
+pub fn cauchy_bound(p: &[f64]) -> f64 {
+    let n = p.len() - 1;
+    let lead = p[n].abs();
+    1.0 + p[..n].iter().fold(0.0f64, |m, c| m.max(c.abs() / lead))
+}
+
+/// Root of `p` in `[a, b]` where `p(a)` and `p(b)` have opposite signs (or one is zero):
+/// Newton steps kept inside a shrinking bracket, bisection otherwise.
+fn bracketed_root(p: &[f64], mut a: f64, mut b: f64) -> f64 {
+    let mut fa = eval(p, a);
+    if fa == 0.0 {
+        return a;
+    }
+    if eval(p, b) == 0.0 {
+        return b;
+    }
+    let mut x = 0.5 * (a + b);
+    for _ in 0..200 {
+        let (fx, dx) = eval_with_derivative(p, x);
+        if fx == 0.0 {
+            return x;
+        }
+        if (fx < 0.0) == (fa < 0.0) {
+            a = x;
+            fa = fx;
+        } else {
+            b = x;
+        }
+        let newton = x - fx / dx;
+        let next = if dx != 0.0 && newton > a && newton < b {
+            newton
+        } else {
+            0.5 * (a + b)
+        };
+        if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1e-300)
+            || b - a <= 4.0 * f64::EPSILON * b.abs()
+        {
+            return next;
+        }
+        x = next;
+    }
+    x
+}
+
+/// All real roots of `p` in `[lo, hi]` at which `p` changes sign (crossings), ascending. A root
+/// of even multiplicity (a touching point, which has measure zero) is not a crossing and is not
+/// reported.
+pub fn real_roots_in(p: &[f64], lo: f64, hi: f64) -> Vec<f64> {
+    let p = trim(p.to_vec(), 1e-300);
+    match p.len() {
+        0 | 1 => return Vec::new(),
+        2 => {
+            let r = -p[0] / p[1];
+            return if r >= lo && r <= hi {
+                vec![r]
+            } else {
+                Vec::new()
+            };
+        }
+        _ => {}
+    }
+    let crit = real_roots_in(&derivative(&p), lo, hi);
+    let mut knots = Vec::with_capacity(crit.len() + 2);
+    knots.push(lo);
+    knots.extend(crit.iter().copied().filter(|&c| c > lo && c < hi));
+    knots.push(hi);
+    let mut roots: Vec<f64> = Vec::new();
+    for w in knots.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (fa, fb) = (eval(&p, a), eval(&p, b));
+        if fa == 0.0 || fb == 0.0 || (fa < 0.0) != (fb < 0.0) {
+            let r = bracketed_root(&p, a, b);
+            if roots
+                .last()
+                .is_none_or(|&last| r - last > 1e-14 * r.abs().max(1.0))
+            {
+                roots.push(r);
+            }
+        }
+    }
+    roots.sort_by(|a, b| a.total_cmp(b));
+    roots
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn from_roots(roots: &[f64]) -> RealPoly {
+        roots.iter().fold(vec![1.0], |p, &r| {
+            let mut out = vec![0.0; p.len() + 1];
+            for (k, &c) in p.iter().enumerate() {
+                out[k + 1] += c;
+                out[k] -= r * c;
+            }
+            out
+        })
+    }
+
+    #[test]
+    fn finds_all_roots_of_a_sextic() {
+        let roots = [-3.0, 0.5, 1.25, 2.0, 7.5, 40.0];
+        let p = from_roots(&roots);
+        let found = real_roots_in(&p, -cauchy_bound(&p), cauchy_bound(&p));
+        assert_eq!(found.len(), 6, "{found:?}");
+        for (a, b) in found.iter().zip(&roots) {
+            assert!((a - b).abs() < 1e-9 * b.abs().max(1.0), "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn close_roots_and_no_roots() {
+        let p = from_roots(&[1.0, 1.0 + 1e-6, 5.0]);
+        assert_eq!(real_roots_in(&p, 0.0, 10.0).len(), 3);
+        // x² + 1 has no real root.
+        assert!(real_roots_in(&[1.0, 0.0, 1.0], -10.0, 10.0).is_empty());
+        // A double root is a touching point, not a crossing: only x = 3 is reported.
+        let q = from_roots(&[2.0, 2.0, 3.0]);
+        let r = real_roots_in(&q, 0.0, 10.0);
+        assert_eq!(r.len(), 1, "{r:?}");
+        assert!((r[0] - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn complex_products() {
+        let a = [C64::new(1.0, 1.0), C64::new(0.0, 2.0)];
+        let b = [C64::new(0.5, 0.0), C64::new(1.0, -1.0)];
+        let p = mul(&a, &b);
+        for &x in &[0.3, -1.7] {
+            let direct = eval_complex(&a, x) * eval_complex(&b, x);
+            assert!((eval_complex(&p, x) - direct).norm() < 1e-14);
+            assert!((eval(&abs_squared(&p), x) - direct.norm_sqr()).abs() < 1e-13);
+        }
+    }
+}

@@ -1,0 +1,632 @@
+//! One evaluation of a swimmer of mass m with the paper's nine variables
+//! `ξ = [Re, ĥ_T/L, R0, R1, D/L, B/L, C0, C1, C2]` (ESM 1.3; MODEL.md C2).
+//!
+//! Order of the computation (paper §2): shape and length from mass (eq. 9, C4–C5), imposed and
+//! corrected motion (S.1–S.8, C12), recoil (eq. 2, S.9, C11), the steady-swimming root
+//! `F_T = F_D` (C13, C14), the bending moment (eqs. 3–4, C10), the muscle (eqs. 5–7, S.12–S.13,
+//! C7, C8, C15), powers, COT (eq. 8), power coefficients and the constraints (7), S.10 (C18).
+//!
+//! [`Model`] holds everything that depends only on the constants (grid, corrected basis
+//! motions, phase tables); [`Model::evaluate`] is pure and allocation-light.
+
+use super::beam::{bending_moment, BeamInput};
+use super::chebyshev::{barycentric, BodyGrid};
+use super::constants::{ModelConstants, RootChoice, TailAmplitudeUnits};
+use super::drag::{drag_coefficient, friction_coefficient};
+use super::hydro::{self, BodyIntegrals, MotionIntegrals, RecoilSystem, SteadySwimming};
+use super::motion::{
+    envelope, envelope_coefficients, envelope_minimum, MotionBasis, MotionSettings,
+};
+use super::muscle::{sample_station, station_mu_max_dense, HillConstants, PhaseTable, Station};
+use super::outputs::Outputs;
+use super::shape::{ellipse_perimeter, Section, ShapeParams};
+use nalgebra::Complex;
+use std::f64::consts::PI;
+
+type C64 = Complex<f64>;
+
+/// Number of optimisation variables (ESM 1.3).
+pub const N_VARIABLES: usize = 9;
+
+/// Names of the nine variables, as in `swimopt eval` input and artefact columns.
+pub const VARIABLE_NAMES: [&str; N_VARIABLES] = [
+    "Re",
+    "hT_over_L",
+    "R0",
+    "R1",
+    "D_over_L",
+    "B_over_L",
+    "C0",
+    "C1",
+    "C2",
+];
+
+/// Why a swimmer could not be evaluated (never a panic or a NaN result).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EvalError {
+    #[error("{field} = {value} is invalid: {reason}")]
+    InvalidInput {
+        field: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
+    #[error("degenerate shape: {0}")]
+    DegenerateShape(&'static str),
+    #[error("no admissible steady-swimming root ({n_roots} positive real roots, {n_upward} upward crossings)")]
+    NoAdmissibleRoot { n_roots: usize, n_upward: usize },
+    #[error("non-finite {0}")]
+    NonFinite(&'static str),
+}
+
+/// Invalid model constants.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("model constant {key} = {value}: {reason}")]
+pub struct ConstantsError {
+    pub key: &'static str,
+    pub value: f64,
+    pub reason: &'static str,
+}
+
+impl ModelConstants {
+    /// Check every constant is in its physical range.
+    pub fn validate(&self) -> Result<(), ConstantsError> {
+        let positive: [(&'static str, f64); 14] = [
+            ("rho", self.rho),
+            ("nu", self.nu),
+            ("F0", self.f0),
+            ("v_max", self.v_max),
+            ("E", self.young_modulus),
+            ("mu0", self.mu0),
+            ("G", self.hill_g),
+            ("g", self.g),
+            ("alpha", self.alpha),
+            ("lambda_b_over_L", self.lambda_b_over_l),
+            ("Re_cr", self.re_cr),
+            ("d0_decay", self.d0_decay),
+            ("Ps_coeff", self.ps_coeff + 1.0), // P_s may be switched off (0)
+            ("d0_fraction", self.d0_fraction + 1.0),
+        ];
+        for (key, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ConstantsError {
+                    key,
+                    value,
+                    reason: "must be finite and > 0",
+                });
+            }
+        }
+        let non_negative = [
+            ("nu_b", self.nu_b),
+            ("Ps_coeff", self.ps_coeff),
+            ("d0_fraction", self.d0_fraction),
+        ];
+        for (key, value) in non_negative {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ConstantsError {
+                    key,
+                    value,
+                    reason: "must be finite and >= 0",
+                });
+            }
+        }
+        if !self.ps_exponent.is_finite() {
+            return Err(ConstantsError {
+                key: "Ps_exponent",
+                value: self.ps_exponent,
+                reason: "must be finite",
+            });
+        }
+        if self.mu0 > 1.0 {
+            return Err(ConstantsError {
+                key: "mu0",
+                value: self.mu0,
+                reason: "is a fraction of the cross-section, must be <= 1",
+            });
+        }
+        if !(8..=400).contains(&self.chebyshev_order) {
+            return Err(ConstantsError {
+                key: "N",
+                value: self.chebyshev_order as f64,
+                reason: "must be between 8 and 400",
+            });
+        }
+        if !(4..=100_000).contains(&self.time_samples) {
+            return Err(ConstantsError {
+                key: "Nt",
+                value: self.time_samples as f64,
+                reason: "must be between 4 and 100000",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Distributions along the body for the figures (`swimopt eval --fields`), at the interior nodes.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct Fields {
+    pub x_over_l: Vec<f64>,
+    pub d_over_l: Vec<f64>,
+    pub b_over_l: Vec<f64>,
+    /// Parametrised envelope r(x)/L.
+    pub r_over_l: Vec<f64>,
+    /// Total motion amplitude |H(x)|/L.
+    pub h_over_l: Vec<f64>,
+    /// max_t |μ(x, t)|.
+    pub mu_max: Vec<f64>,
+    /// max_t |v_r(x, t)|.
+    pub vr_max: Vec<f64>,
+}
+
+/// The model with everything precomputed that depends only on its constants.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub constants: ModelConstants,
+    pub grid: BodyGrid,
+    pub motion: MotionBasis,
+    phases: PhaseTable,
+}
+
+/// Number of points in σ at which a local maximum of |μ| is refined, and the phases per period
+/// there (C15).
+const REFINE_POINTS: usize = 21;
+const REFINE_PHASES_HALF: usize = 64;
+
+impl Model {
+    /// Build the model; K = 2(N+2)+24 nodes in σ (C5).
+    pub fn new(constants: ModelConstants) -> Result<Self, ConstantsError> {
+        constants.validate()?;
+        let k = 2 * (constants.chebyshev_order + 2) + 24;
+        let grid = BodyGrid::new(k);
+        let settings = MotionSettings {
+            order: constants.chebyshev_order,
+            wavelength: constants.lambda_b_over_l,
+            alpha: constants.alpha,
+            correct: constants.bc_correction,
+            constants: constants.correction_constants,
+        };
+        let motion = MotionBasis::new(settings, &grid.sigma);
+        let phases = PhaseTable::new(constants.time_samples);
+        Ok(Self {
+            constants,
+            grid,
+            motion,
+            phases,
+        })
+    }
+
+    /// The paper's model.
+    pub fn paper() -> Self {
+        Self::new(ModelConstants::default()).expect("the paper's constants are valid")
+    }
+
+    /// Evaluate one swimmer (all C20 outputs).
+    pub fn evaluate(&self, mass: f64, xi: &[f64]) -> Result<Outputs, EvalError> {
+        self.evaluate_impl(mass, xi, false).map(|(o, _)| o)
+    }
+
+    /// Evaluate and also return the distributions along the body.
+    pub fn evaluate_with_fields(
+        &self,
+        mass: f64,
+        xi: &[f64],
+    ) -> Result<(Outputs, Fields), EvalError> {
+        self.evaluate_impl(mass, xi, true)
+            .map(|(o, f)| (o, f.unwrap_or_default()))
+    }
+
+    fn evaluate_impl(
+        &self,
+        mass: f64,
+        xi: &[f64],
+        want_fields: bool,
+    ) -> Result<(Outputs, Option<Fields>), EvalError> {
+        validate_input(mass, xi)?;
+        let c = &self.constants;
+        let grid = &self.grid;
+        let n = grid.k + 1;
+        let last = n - 1;
+        let shape = ShapeParams {
+            tail_height: xi[4],
+            width: xi[5],
+            coefficients: [xi[6], xi[7], xi[8]],
+        };
+
+        // Geometry (C4, C5, C6).
+        let sections: Vec<Section> = grid
+            .sigma
+            .iter()
+            .map(|&sg| Section::new(shape.height(sg), shape.width_at(sg)))
+            .collect();
+        let area: Vec<f64> = sections.iter().map(|s| s.area).collect();
+        let added: Vec<f64> = sections.iter().map(|s| s.added_mass).collect();
+        let inertia: Vec<f64> = sections.iter().map(|s| s.inertia).collect();
+        let volume_factor = grid.integrate(&area);
+        if !(volume_factor.is_finite() && volume_factor > 0.0) {
+            return Err(EvalError::DegenerateShape(
+                "the body volume ∫A dx is not positive",
+            ));
+        }
+        let length = (mass / (c.rho * volume_factor)).cbrt();
+        let perimeter: Vec<f64> = sections
+            .iter()
+            .map(|s| ellipse_perimeter(s.d, s.b))
+            .collect();
+        let surface_factor = grid.integrate(&perimeter);
+        let (dl_max, viol_d) = shape.grid_measures(c.d0_fraction, c.d0_decay);
+
+        // Kinematics from Re (C2) and drag (S.11, C13).
+        let reynolds = xi[0];
+        let speed = reynolds * c.nu / length;
+        let cf = friction_coefficient(reynolds, c.re_cr);
+        let cd = drag_coefficient(cf, dl_max);
+
+        // Imposed, corrected motion (S.2–S.8, C12), over L.
+        let ht = match c.tail_amplitude_units {
+            TailAmplitudeUnits::BodyLengths => xi[1],
+            TailAmplitudeUnits::Metres => xi[1] / length,
+        };
+        let r = envelope_coefficients(xi[2], xi[3]);
+        let viol_r = -envelope_minimum(r);
+        let w = [ht * r[0], ht * r[1], ht * r[2]];
+        let combine =
+            |b: &[Vec<C64>; 3], j: usize| b[0][j] * w[0] + b[1][j] * w[1] + b[2][j] * w[2];
+        let mut h: Vec<C64> = (0..n).map(|j| combine(&self.motion.value, j)).collect();
+        let mut hs: Vec<C64> = (0..n).map(|j| combine(&self.motion.slope, j)).collect();
+        let hss: Vec<C64> = (0..n).map(|j| combine(&self.motion.curvature, j)).collect();
+        let end = &self.motion.end_residuals;
+        let max_curv = hss.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+        let bc_residual = (0..4)
+            .map(|i| (end[0][i] * w[0] + end[1][i] * w[1] + end[2][i] * w[2]).norm())
+            .fold(0.0f64, f64::max)
+            / max_curv.max(1e-300);
+
+        // Recoil system (S.9, C11).
+        let mass_dist: Vec<f64> = area.iter().zip(&added).map(|(a, m)| a + m).collect();
+        let body = BodyIntegrals {
+            mass: [
+                grid.integrate(&mass_dist),
+                grid.integrate(&weighted(&mass_dist, &grid.s, 1)),
+                grid.integrate(&weighted(&mass_dist, &grid.s, 2)),
+            ],
+            added_mass: grid.integrate(&added),
+            added_mass_tail: added[last],
+        };
+        let mut buf = vec![C64::default(); n];
+        let mut integral = |f: &dyn Fn(usize) -> C64| -> C64 {
+            for (j, b) in buf.iter_mut().enumerate() {
+                *b = f(j);
+            }
+            grid.integrate(&buf)
+        };
+        let motion_int = MotionIntegrals {
+            mass_h: integral(&|j| h[j] * mass_dist[j]),
+            mass_s_h: integral(&|j| h[j] * (mass_dist[j] * grid.s[j])),
+            added_h: integral(&|j| h[j] * added[j]),
+            added_hs: integral(&|j| hs[j] * added[j]),
+            added_s_hs: integral(&|j| hs[j] * (added[j] * grid.s[j])),
+            tail: h[last],
+            tail_slope: hs[last],
+        };
+        let system = RecoilSystem::new(&body, &motion_int);
+        let drag_factor = 0.5 * surface_factor * cd;
+        let steady = SteadySwimming::new(
+            &system,
+            body.added_mass_tail,
+            h[last],
+            hs[last],
+            drag_factor,
+        );
+
+        // The steady-swimming root (C14).
+        let roots = hydro::steady_roots(&steady, c.lambda_b_over_l);
+        let chosen = match c.root_choice {
+            RootChoice::SmallestAdmissible => roots.admissible.first(),
+            RootChoice::LargestAdmissible => roots.admissible.last(),
+            RootChoice::SmallestUpward => roots.upward.first(),
+        };
+        let sigma = match chosen {
+            Some(&s) => s,
+            None => {
+                return Err(EvalError::NoAdmissibleRoot {
+                    n_roots: roots.roots.len(),
+                    n_upward: roots.upward.len(),
+                })
+            }
+        };
+        let omega = sigma * speed / length;
+        let (y0, phi) = system.solve(sigma);
+        let tail_imposed = h[last];
+        for j in 0..n {
+            h[j] += y0 + phi * grid.s[j];
+            hs[j] += phi;
+        }
+        let tail = h[last];
+        let tail_slope = hs[last];
+        let force_scale = c.rho * speed * speed * length * length;
+        let thrust = force_scale * hydro::thrust(body.added_mass_tail, sigma, tail, tail_slope);
+        let drag = force_scale * drag_factor;
+        let thrust_log_slope = steady.thrust_log_slope(sigma);
+
+        // Bending moment (C10).
+        let mut work = Vec::new();
+        let (moment, m_end, shear_end) = bending_moment(
+            grid,
+            &BeamInput {
+                area: &area,
+                added_mass: &added,
+                inertia: &inertia,
+                h: &h,
+                hs: &hs,
+                hss: &hss,
+                reduced_frequency: sigma,
+                stiffness: C64::new(c.young_modulus, omega * c.nu_b) * length.powi(3),
+                dynamic: force_scale * length,
+            },
+            &mut work,
+        );
+        let moment_max = moment.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+
+        // Muscle (eqs. 5–7, C15) at the interior nodes.
+        let hill = HillConstants {
+            f0: c.f0,
+            v_max: c.v_max,
+            g: c.hill_g,
+        };
+        let station = |m_hat: C64, curv: C64, sec: &Section| Station {
+            moment: m_hat,
+            curvature_rate: C64::new(0.0, omega) * curv / length,
+            half_width: 0.5 * sec.b * length,
+            muscle_area: 0.5 * c.mu0 * sec.area * length * length,
+        };
+        let mut mu_node = vec![0.0; n];
+        let mut vr_node = vec![0.0; n];
+        let mut p_musc_node = vec![0.0; n];
+        let mut p_mech_node = vec![0.0; n];
+        let mut eta_local_max = 0.0f64;
+        for j in 1..last {
+            let st = station(moment[j], hss[j], &sections[j]);
+            let sm = sample_station(&st, &hill, &self.phases, true);
+            mu_node[j] = sm.mu_max;
+            vr_node[j] = sm.vr_max;
+            p_musc_node[j] = sm.p_musc;
+            p_mech_node[j] = sm.p_mech;
+            if sm.p_musc > 0.0 {
+                eta_local_max = eta_local_max.max(sm.p_mech / sm.p_musc);
+            }
+        }
+        let vr_max = refine_parabola(&grid.sigma, &vr_node);
+        let mu_max = self.refine_mu(&shape, &moment, &hss, &mu_node, omega, length, &hill);
+
+        // Powers (C16), over the length.
+        let p_musc = length * grid.integrate(&p_musc_node);
+        let p_mech = length * grid.integrate(&p_mech_node);
+        let visc: Vec<f64> = (0..n).map(|j| inertia[j] * hss[j].norm_sqr()).collect();
+        let p_visc = 0.5 * c.nu_b * omega * omega * length.powi(3) * grid.integrate(&visc);
+        let p_hydro =
+            force_scale * speed * hydro::hydro_power(body.added_mass_tail, sigma, tail, tail_slope);
+        let p_s = c.ps_coeff * mass.powf(c.ps_exponent);
+        let p_tot = p_s + p_musc;
+        let surface = surface_factor * length * length;
+        let p0 = 0.5 * c.rho * surface * speed.powi(3);
+        let cot = p_tot / (mass * c.g * speed);
+        let period = 2.0 * PI / omega;
+        let wave_speed = omega * c.lambda_b_over_l * length / (2.0 * PI);
+
+        let viol_mu = mu_max - 1.0;
+        let viol_vr = vr_max - 1.0;
+        let viol_max = viol_mu.max(viol_vr).max(viol_r).max(viol_d);
+        let feasible = viol_mu <= 0.0 && viol_vr <= 0.0 && viol_r < 0.0 && viol_d <= 0.0;
+        let re_laminar = reynolds < c.re_cr;
+
+        let out = Outputs {
+            mass,
+            length,
+            speed,
+            reynolds,
+            speed_over_length: speed / length,
+            omega,
+            frequency: omega / (2.0 * PI),
+            period,
+            reduced_frequency: sigma,
+            slip_ratio: speed / wave_speed,
+            wave_speed,
+            stride_length: speed * period,
+            stride_over_length: speed * period / length,
+            volume: volume_factor * length.powi(3),
+            wetted_surface: surface,
+            drag_coefficient: cd,
+            friction_coefficient: cf,
+            dl_max,
+            tail_height: xi[4],
+            width: xi[5],
+            tail_amplitude_param: ht,
+            tail_amplitude_imposed: tail_imposed.norm(),
+            tail_amplitude: tail.norm(),
+            recoil_y0_over_length: y0.norm(),
+            recoil_phi: phi.norm(),
+            thrust,
+            drag,
+            muscle_power: p_musc,
+            mechanical_power: p_mech,
+            viscous_power: p_visc,
+            hydro_power: p_hydro,
+            standard_metabolic_rate: p_s,
+            total_power: p_tot,
+            power_scale: p0,
+            cost_of_transport: cot,
+            cost_of_transport_norm: cot / (0.33 * mass.powf(-0.24)),
+            speed_norm: speed / (0.50 * mass.powf(0.27)),
+            power_coefficient_mech: p_mech / p0,
+            power_coefficient_musc: p_musc / p0,
+            power_coefficient_total: p_tot / p0,
+            eta_muscle: p_mech / p_musc,
+            eta_local_max,
+            eta_hydro_over_musc: p_hydro / p_musc,
+            eta_thrust_over_musc: speed * thrust / p_musc,
+            eta_froude: speed * thrust / p_hydro,
+            mu_max,
+            vr_max,
+            moment_max,
+            viol_mu,
+            viol_vr,
+            viol_r,
+            viol_d,
+            viol_max,
+            thrust_log_slope,
+            thrust_drag_residual: (thrust - drag).abs() / drag,
+            bc_residual,
+            moment_end_residual: m_end / moment_max,
+            shear_end_residual: shear_end / moment_max,
+            energy_balance_residual: (p_mech - p_hydro - p_visc).abs() / p_mech.abs(),
+            n_roots: roots.roots.len() as u32,
+            n_admissible_roots: roots.admissible.len() as u32,
+            stable: thrust_log_slope > if re_laminar { 0.5 } else { 0.2 },
+            feasible,
+        };
+        // A finite result is part of the contract; report which quantity broke.
+        for (v, &name) in out.values().iter().zip(super::outputs::OUTPUT_NAMES) {
+            if !v.is_finite() {
+                return Err(EvalError::NonFinite(name));
+            }
+        }
+        let fields = want_fields.then(|| Fields {
+            x_over_l: grid.s[1..last].to_vec(),
+            d_over_l: sections[1..last].iter().map(|s| s.d).collect(),
+            b_over_l: sections[1..last].iter().map(|s| s.b).collect(),
+            r_over_l: grid.s[1..last]
+                .iter()
+                .map(|&s| ht * envelope(r, s))
+                .collect(),
+            h_over_l: h[1..last].iter().map(|v| v.norm()).collect(),
+            mu_max: mu_node[1..last].to_vec(),
+            vr_max: vr_node[1..last].to_vec(),
+        });
+        Ok((out, fields))
+    }
+
+    /// max|μ| with the refinement of C15: every local maximum over the nodes within 2 % of the
+    /// largest is re-evaluated at [`REFINE_POINTS`] points between its neighbours (barycentric
+    /// interpolation of M̂ and H'' in σ), with 128 phases per period plus the exact kink.
+    #[allow(clippy::too_many_arguments)]
+    fn refine_mu(
+        &self,
+        shape: &ShapeParams,
+        moment: &[C64],
+        hss: &[C64],
+        mu_node: &[f64],
+        omega: f64,
+        length: f64,
+        hill: &HillConstants,
+    ) -> f64 {
+        let grid = &self.grid;
+        let last = grid.k;
+        let best = mu_node[1..last].iter().fold(0.0f64, |m, &v| m.max(v));
+        let mut result = best;
+        for j in 1..last {
+            let v = mu_node[j];
+            let is_local_max = v >= mu_node[j - 1] && v >= mu_node[j + 1];
+            if !is_local_max || v < 0.98 * best {
+                continue;
+            }
+            let (a, b) = (grid.sigma[j - 1], grid.sigma[j + 1]);
+            for i in 0..REFINE_POINTS {
+                let sg = a + (b - a) * i as f64 / (REFINE_POINTS - 1) as f64;
+                if sg <= 0.0 || sg >= 1.0 {
+                    continue;
+                }
+                let sec = Section::new(shape.height(sg), shape.width_at(sg));
+                if sec.b <= 0.0 || sec.area <= 0.0 {
+                    continue;
+                }
+                let m_hat = barycentric(&grid.sigma, &grid.barycentric, moment, sg);
+                let curv = barycentric(&grid.sigma, &grid.barycentric, hss, sg);
+                let st = Station {
+                    moment: m_hat,
+                    curvature_rate: C64::new(0.0, omega) * curv / length,
+                    half_width: 0.5 * sec.b * length,
+                    muscle_area: 0.5 * self.constants.mu0 * sec.area * length * length,
+                };
+                result = result.max(station_mu_max_dense(&st, hill, REFINE_PHASES_HALF));
+            }
+        }
+        result
+    }
+}
+
+/// `v_j s_j^p`.
+fn weighted(v: &[f64], s: &[f64], p: i32) -> Vec<f64> {
+    v.iter().zip(s).map(|(a, b)| a * b.powi(p)).collect()
+}
+
+/// Maximum of node values refined by a parabola through the three nodes around the discrete
+/// maximum (abscissa σ; C15).
+fn refine_parabola(x: &[f64], v: &[f64]) -> f64 {
+    let (mut jm, mut best) = (0, f64::NEG_INFINITY);
+    for (j, &val) in v.iter().enumerate().take(v.len() - 1).skip(1) {
+        if val > best {
+            best = val;
+            jm = j;
+        }
+    }
+    if jm <= 1 || jm + 2 >= v.len() {
+        return best;
+    }
+    let (x0, x1, x2) = (x[jm - 1], x[jm], x[jm + 1]);
+    let (y0, y1, y2) = (v[jm - 1], v[jm], v[jm + 1]);
+    // Vertex of the interpolating parabola (unequal spacing).
+    let d01 = (y1 - y0) / (x1 - x0);
+    let d12 = (y2 - y1) / (x2 - x1);
+    let a = (d12 - d01) / (x2 - x0);
+    if a >= 0.0 {
+        return best;
+    }
+    let xv = 0.5 * (x0 + x1) - d01 / (2.0 * a);
+    if xv < x0 || xv > x2 {
+        return best;
+    }
+    let yv = y1 + d01 * (xv - x1) + a * (xv - x0) * (xv - x1);
+    best.max(yv)
+}
+
+/// Check mass and variables before any computation.
+pub fn validate_input(mass: f64, xi: &[f64]) -> Result<(), EvalError> {
+    if !(mass.is_finite() && mass > 0.0) {
+        return Err(EvalError::InvalidInput {
+            field: "m",
+            value: mass,
+            reason: "the mass must be finite and > 0 kg",
+        });
+    }
+    if xi.len() != N_VARIABLES {
+        return Err(EvalError::InvalidInput {
+            field: "xi",
+            value: xi.len() as f64,
+            reason: "xi must have 9 values",
+        });
+    }
+    for (i, &v) in xi.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(EvalError::InvalidInput {
+                field: VARIABLE_NAMES[i],
+                value: v,
+                reason: "must be finite",
+            });
+        }
+    }
+    let positive = [
+        (0, "Re"),
+        (1, "hT_over_L"),
+        (4, "D_over_L"),
+        (5, "B_over_L"),
+    ];
+    for (i, name) in positive {
+        if xi[i] <= 0.0 {
+            return Err(EvalError::InvalidInput {
+                field: name,
+                value: xi[i],
+                reason: "must be > 0",
+            });
+        }
+    }
+    Ok(())
+}

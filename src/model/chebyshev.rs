@@ -165,6 +165,36 @@ pub fn cumulative_integration_matrix(k: usize) -> Vec<Vec<f64>> {
     q
 }
 
+#[inline(always)]
+fn cumulative_kernel(grid: &BodyGrid, g: &[Complex<f64>], out: &mut [Complex<f64>]) {
+    let n = grid.k + 1;
+    let g = &g[..n];
+    for (b, chunk) in out[..n].chunks_mut(4).enumerate() {
+        let block = &grid.blocked[b * n * 4..(b + 1) * n * 4];
+        let mut re = [0.0f64; 4];
+        let mut im = [0.0f64; 4];
+        for (col, v) in block.chunks_exact(4).zip(g) {
+            for r in 0..4 {
+                re[r] += col[r] * v.re;
+                im[r] += col[r] * v.im;
+            }
+        }
+        for (r, o) in chunk.iter_mut().enumerate() {
+            *o = Complex::new(re[r], im[r]);
+        }
+    }
+}
+
+fn cumulative_generic(grid: &BodyGrid, g: &[Complex<f64>], out: &mut [Complex<f64>]) {
+    cumulative_kernel(grid, g, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn cumulative_avx2(grid: &BodyGrid, g: &[Complex<f64>], out: &mut [Complex<f64>]) {
+    cumulative_kernel(grid, g, out)
+}
+
 /// Barycentric weights of the Chebyshev–Lobatto points (ascending or descending alike).
 pub fn barycentric_weights(k: usize) -> Vec<f64> {
     (0..=k)
@@ -196,6 +226,31 @@ where
         den += t;
     }
     num * (1.0 / den)
+}
+
+/// Barycentric interpolation of two complex node-value sets at the same point (the weights
+/// `w_j/(y − y_j)` are shared).
+pub fn barycentric_pair(
+    nodes: &[f64],
+    weights: &[f64],
+    a: &[Complex<f64>],
+    b: &[Complex<f64>],
+    y: f64,
+) -> [Complex<f64>; 2] {
+    let mut na = Complex::default();
+    let mut nb = Complex::default();
+    let mut den = 0.0;
+    for j in 0..nodes.len() {
+        let d = y - nodes[j];
+        if d == 0.0 {
+            return [a[j], b[j]];
+        }
+        let t = weights[j] / d;
+        na += a[j] * t;
+        nb += b[j] * t;
+        den += t;
+    }
+    [na / den, nb / den]
 }
 
 /// Chebyshev polynomial `T_n(u)` by the three-term recurrence.
@@ -292,6 +347,9 @@ pub struct BodyGrid {
     pub weight: Vec<f64>,
     /// Row-major `(K+1)²` matrix: `(∫₀^{s_j} g ds) = Σ_i cumulative[j(K+1)+i] g(s_i)`.
     pub cumulative: Vec<f64>,
+    /// The same matrix in blocks of four rows, column-major inside a block
+    /// (`blocked[(b(K+1) + i)·4 + r]` = row `4b + r`, column i), rows padded with zeros.
+    blocked: Vec<f64>,
     /// Barycentric weights of the σ nodes.
     pub barycentric: Vec<f64>,
 }
@@ -309,12 +367,21 @@ impl BodyGrid {
                 cumulative[j * (k + 1) + i] = q[j][i] * 2.0 * sigma[i];
             }
         }
+        let n = k + 1;
+        let blocks = n.div_ceil(4);
+        let mut blocked = vec![0.0; blocks * n * 4];
+        for j in 0..n {
+            for i in 0..n {
+                blocked[((j / 4) * n + i) * 4 + j % 4] = cumulative[j * n + i];
+            }
+        }
         Self {
             k,
             sigma,
             s,
             weight,
             cumulative,
+            blocked,
             barycentric: barycentric_weights(k),
         }
     }
@@ -330,16 +397,20 @@ impl BodyGrid {
     }
 
     /// `G_j = ∫₀^{s_j} g ds` at every node, written into `out`.
+    ///
+    /// The matrix is stored column-major in blocks of four rows, so each step multiplies four
+    /// contiguous matrix entries by one complex value (it vectorises; an AVX2 build of the same
+    /// code is chosen at run time where available). Each row is summed in index order without
+    /// fused multiply–adds, so the result is bit-identical whichever path runs.
     pub fn cumulative_into(&self, g: &[Complex<f64>], out: &mut [Complex<f64>]) {
-        let n = self.k + 1;
-        for (j, o) in out.iter_mut().enumerate().take(n) {
-            let row = &self.cumulative[j * n..(j + 1) * n];
-            let (mut re, mut im) = (0.0, 0.0);
-            for (q, v) in row.iter().zip(g) {
-                re += q * v.re;
-                im += q * v.im;
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                unsafe { cumulative_avx2(self, g, out) };
+                return;
             }
-            *o = Complex::new(re, im);
         }
+        cumulative_generic(self, g, out);
     }
 }

@@ -149,23 +149,138 @@ impl PhaseTable {
         }
     }
 
-    fn len(&self) -> usize {
+    /// Number of stored phases.
+    pub fn len(&self) -> usize {
         self.cos.len()
     }
 
-    /// Angular spacing of the samples.
-    fn spacing(&self) -> f64 {
-        2.0 * PI / self.n_full as f64
-    }
-
-    /// Period over which the samples repeat (π when only half is stored).
-    fn period(&self) -> f64 {
-        self.spacing() * self.len() as f64
+    /// Whether only half a period is stored (Nt even).
+    pub fn is_half(&self) -> bool {
+        self.cos.len() < self.n_full
     }
 }
 
-/// `|μ|` and `P_musc/P-scale` at one phase.
-#[inline]
+/// `exp(x)` for `x ≤ 0`, written without branches so that loops over phases vectorise:
+/// `x = n ln 2 + r`, `|r| ≤ ln 2/2`, a degree-13 Taylor polynomial for `e^r` (truncation error
+/// below 2e-17 relative) and `2^n` from the exponent bits. Agrees with the C library's `exp` to a
+/// few ulp; arguments below −708 are clamped (the result is then ~1e-308, negligible here).
+#[inline(always)]
+pub fn exp_nonpositive(x: f64) -> f64 {
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
+    let x = x.max(-708.0);
+    let t = x * LOG2E + SHIFT;
+    let n = t - SHIFT;
+    let r = (x - n * LN2_HI) - n * LN2_LO;
+    // Horner form of Σ r^k/k!, k ≤ 13.
+    let mut p = 1.0 / 6_227_020_800.0;
+    p = p * r + 1.0 / 479_001_600.0;
+    p = p * r + 1.0 / 39_916_800.0;
+    p = p * r + 1.0 / 3_628_800.0;
+    p = p * r + 1.0 / 362_880.0;
+    p = p * r + 1.0 / 40_320.0;
+    p = p * r + 1.0 / 5_040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    // 2^n: n is an integer in [−1022, 0]; the low bits of t hold n + 1.5·2^52.
+    let bits = ((t.to_bits() as i64 - SHIFT.to_bits() as i64 + 1023) as u64) << 52;
+    p * f64::from_bits(bits)
+}
+
+/// Per-phase muscle kernel: `(|M|/F_fib·F0, |M| P_fib/(F_fib v_max))` with the two Hill branches
+/// as one rational function each, `F0/F_fib = (1 + p v)/(1 + q v)` (S.12 rearranged; the floor
+/// of C8 becomes a cap of 1e12), selected without branches.
+#[inline(always)]
+fn kernel(m: f64, rate: f64, kv: f64, g: f64) -> (f64, f64) {
+    let v = if m >= 0.0 { kv * rate } else { -kv * rate };
+    let shortening = v >= 0.0;
+    let p = if shortening { g } else { -7.56 * g };
+    let q = if shortening {
+        -1.0
+    } else {
+        -(13.608 * g + 0.8)
+    };
+    let den = 1.0 + q * v;
+    let inv_f = if den > 0.0 {
+        ((1.0 + p * v) / den).min(1e12)
+    } else {
+        1e12
+    };
+    let e = exp_nonpositive(if shortening { -8.0 * v } else { 23.0 * v });
+    let power = if shortening {
+        0.23 - 0.16 * e
+    } else {
+        0.01 - 0.11 * v + 0.06 * e
+    };
+    let am = m.abs();
+    (am * inv_f, am * power * inv_f)
+}
+
+#[inline(always)]
+fn phase_loop_kernel(
+    cos: &[f64],
+    sin: &[f64],
+    k: [f64; 6],
+    mu: &mut [f64],
+    rate: &mut [f64],
+    power: &mut [f64],
+) {
+    let [mr, mi, vr, vi, kv, g] = k;
+    let n = mu.len();
+    for i in 0..n {
+        let (c, s) = (cos[i], sin[i]);
+        let m = mr * c - mi * s;
+        let r = vr * c - vi * s;
+        let (a, p) = kernel(m, r, kv, g);
+        mu[i] = a;
+        rate[i] = r;
+        power[i] = p;
+    }
+}
+
+/// The per-phase loop of [`sample_station`]; an AVX2 build of the same code is used where the
+/// CPU has it. No fused multiply–adds are formed, so both paths give identical bits.
+fn phase_loop(
+    cos: &[f64],
+    sin: &[f64],
+    k: [f64; 6],
+    mu: &mut [f64],
+    rate: &mut [f64],
+    power: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            unsafe { phase_loop_avx2(cos, sin, k, mu, rate, power) };
+            return;
+        }
+    }
+    phase_loop_kernel(cos, sin, k, mu, rate, power)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn phase_loop_avx2(
+    cos: &[f64],
+    sin: &[f64],
+    k: [f64; 6],
+    mu: &mut [f64],
+    rate: &mut [f64],
+    power: &mut [f64],
+) {
+    phase_loop_kernel(cos, sin, k, mu, rate, power)
+}
+
+/// `|M|/F_fib·F0` and `|M| P_fib/(F_fib v_max)` at one phase (reference form, for tests).
+#[cfg(test)]
 fn sample(st: &Station, hc: &HillConstants, c: f64, s: f64) -> (f64, f64) {
     let m = st.moment.re * c - st.moment.im * s;
     let rate = st.curvature_rate.re * c - st.curvature_rate.im * s;
@@ -175,94 +290,102 @@ fn sample(st: &Station, hc: &HillConstants, c: f64, s: f64) -> (f64, f64) {
     (am / f, am * hill_power(v_r) / f)
 }
 
-/// Phase (mod π) at which the curvature rate vanishes (the kink of |μ|, C15).
-fn kink_phase(st: &Station) -> f64 {
-    (0.5 * PI - st.curvature_rate.arg()).rem_euclid(PI)
+/// `|Re(M̂ e^{iφ})|` at the kink phase, where the curvature rate `Re(V̂ e^{iφ})` vanishes:
+/// `e^{iφ} = ±i conj(V̂)/|V̂|`, so the value is `|Im(M̂ conj V̂)|/|V̂|` (no trigonometry).
+fn kink_moment(st: &Station) -> f64 {
+    let v = st.curvature_rate;
+    let n2 = v.norm_sqr();
+    if n2 == 0.0 {
+        return 0.0;
+    }
+    (st.moment * v.conj()).im.abs() / n2.sqrt()
 }
 
-/// Sample one station (C15): max |μ| and the mean powers.
+/// Sample one station (C15): max |μ| (samples, the exact kink, and a parabola through the
+/// three samples around the sampled maximum when no kink lies between them) and the mean
+/// powers. `scratch` holds at least `3 × phases` values.
 pub fn sample_station(
     st: &Station,
     hc: &HillConstants,
     phases: &PhaseTable,
-    with_power: bool,
+    scratch: &mut [f64],
 ) -> StationMuscle {
     let n = phases.len();
-    let mu_scale = 1.0 / (st.half_width * hc.f0 * st.muscle_area);
+    let (mu, rest) = scratch.split_at_mut(n);
+    let (rate_buf, rest) = rest.split_at_mut(n);
+    let kv = st.half_width / hc.v_max;
+    let (mr, mi, vr, vi) = (
+        st.moment.re,
+        st.moment.im,
+        st.curvature_rate.re,
+        st.curvature_rate.im,
+    );
+    // Two passes: the per-phase kernel (independent across phases, so it vectorises), then
+    // the ordered sum (kept sequential so results do not depend on vector width).
+    let power_buf = &mut rest[..n];
+    let coeffs = [mr, mi, vr, vi, kv, hc.g];
+    phase_loop(&phases.cos, &phases.sin, coeffs, mu, rate_buf, power_buf);
+    let power_sum: f64 = power_buf.iter().sum();
     let mut best_k = 0;
-    let mut best = f64::NEG_INFINITY;
-    let mut power_sum = 0.0;
-    let mut values = [0.0f64; 3];
-    let mut first_two = [0.0f64; 2];
-    let mut prev = [0.0f64; 2];
-    for k in 0..n {
-        let (mu, p) = sample(st, hc, phases.cos[k], phases.sin[k]);
-        power_sum += p;
-        if k < 2 {
-            first_two[k] = mu;
-        }
-        if mu > best {
-            best = mu;
+    for k in 1..n {
+        if mu[k] > mu[best_k] {
             best_k = k;
-            values = [if k == 0 { f64::NAN } else { prev[1] }, mu, f64::NAN];
-        } else if k == best_k + 1 {
-            values[2] = mu;
         }
-        prev = [prev[1], mu];
     }
-    // Neighbours across the wrap of the (half-)period.
-    if best_k == 0 {
-        values[0] = prev[1];
-    }
-    if best_k + 1 == n {
-        values[2] = first_two[0];
-    }
-    let dphi = phases.spacing();
-    let mut mu_max = best;
-    // Exact kink: v = 0 there, so F_fib = F0 and |μ| = |M| mu_scale.
-    let phi_k = kink_phase(st);
-    let m_kink = (st.moment * C64::from_polar(1.0, phi_k)).re.abs();
-    mu_max = mu_max.max(m_kink);
-    let phi_best = best_k as f64 * dphi;
-    let period = phases.period();
-    let dist = (phi_k - phi_best).rem_euclid(period);
-    let kink_near = dist <= dphi || period - dist <= dphi;
-    if !kink_near && n >= 3 {
-        let (ym, y0, yp) = (values[0], values[1], values[2]);
-        let denom = ym - 2.0 * y0 + yp;
-        if denom < 0.0 {
-            let p = 0.5 * (ym - yp) / denom;
-            if p.abs() <= 1.0 {
-                mu_max = mu_max.max(y0 - 0.25 * (ym - yp) * p);
+    let mut mu_max = mu[best_k].max(kink_moment(st));
+    if n >= 3 {
+        // Neighbours across the wrap: the samples repeat after half a period with the rate
+        // negated (the moment too), so |μ| repeats and the rate changes sign.
+        let (km, kp) = ((best_k + n - 1) % n, (best_k + 1) % n);
+        let wrap = phases.is_half();
+        let rate_at = |k: usize, across: bool| {
+            if across && wrap {
+                -rate_buf[k]
+            } else {
+                rate_buf[k]
+            }
+        };
+        let r_m = rate_at(km, best_k == 0);
+        let r_0 = rate_buf[best_k];
+        let r_p = rate_at(kp, best_k + 1 == n);
+        let kink_between = (r_m <= 0.0) != (r_0 <= 0.0) || (r_0 <= 0.0) != (r_p <= 0.0);
+        if !kink_between {
+            let (ym, y0, yp) = (mu[km], mu[best_k], mu[kp]);
+            let denom = ym - 2.0 * y0 + yp;
+            if denom < 0.0 {
+                let p = 0.5 * (ym - yp) / denom;
+                if p.abs() <= 1.0 {
+                    mu_max = mu_max.max(y0 - 0.25 * (ym - yp) * p);
+                }
             }
         }
     }
-    let p_scale = hc.v_max / st.half_width;
+    let mu_scale = 1.0 / (st.half_width * hc.f0 * st.muscle_area);
     StationMuscle {
         mu_max: mu_max * mu_scale,
-        p_musc: if with_power {
-            power_sum / n as f64 * p_scale
-        } else {
-            0.0
-        },
+        p_musc: power_sum / n as f64 * (hc.v_max / st.half_width),
         p_mech: 0.5 * (st.moment * st.curvature_rate.conj()).re,
-        vr_max: st.half_width * st.curvature_rate.norm() / hc.v_max,
+        vr_max: kv * st.curvature_rate.norm_sqr().sqrt(),
     }
 }
 
-/// max_t |μ| at a station from `n` equally spaced phases plus the exact kink (the refinement
-/// of C15, without parabola).
-pub fn station_mu_max_dense(st: &Station, hc: &HillConstants, n: usize) -> f64 {
-    let mu_scale = 1.0 / (st.half_width * hc.f0 * st.muscle_area);
-    let mut best = 0.0f64;
-    for k in 0..n {
-        let phi = PI * k as f64 / n as f64;
-        let (mu, _) = sample(st, hc, phi.cos(), phi.sin());
-        best = best.max(mu);
+/// max_t |μ| at a station from the phases of `table` plus the exact kink (the refinement of
+/// C15, without parabola).
+pub fn station_mu_max_dense(st: &Station, hc: &HillConstants, table: &PhaseTable) -> f64 {
+    let kv = st.half_width / hc.v_max;
+    let (mr, mi, vr, vi) = (
+        st.moment.re,
+        st.moment.im,
+        st.curvature_rate.re,
+        st.curvature_rate.im,
+    );
+    let mut best = kink_moment(st);
+    for k in 0..table.len() {
+        let (c, s) = (table.cos[k], table.sin[k]);
+        let (a, _) = kernel(mr * c - mi * s, vr * c - vi * s, kv, hc.g);
+        best = best.max(a);
     }
-    let phi_k = kink_phase(st);
-    best = best.max((st.moment * C64::from_polar(1.0, phi_k)).re.abs());
-    best * mu_scale
+    best / (st.half_width * hc.f0 * st.muscle_area)
 }
 
 #[cfg(test)]
@@ -307,7 +430,8 @@ mod tests {
             v_max: 5.0,
             g: 4.0,
         };
-        let half = sample_station(&st, &hc, &PhaseTable::new(64), true);
+        let mut scratch = vec![0.0; 3 * 32];
+        let half = sample_station(&st, &hc, &PhaseTable::new(64), &mut scratch);
         // Full period by brute force.
         let mut p = 0.0;
         for k in 0..64 {
@@ -316,7 +440,22 @@ mod tests {
         }
         let p = p / 64.0 * hc.v_max / st.half_width;
         assert!((half.p_musc - p).abs() < 1e-13 * p);
-        let dense = station_mu_max_dense(&st, &hc, 200_000);
+        // The rational form of the kernel and the fast exp agree with S.12/S.13 as written.
+        for i in -2000..=2000 {
+            let v = i as f64 / 1000.0;
+            let (a, b) = kernel(1.0, v, 1.0, 4.0);
+            let f = hill_force(v, 4.0);
+            assert!((a - 1.0 / f).abs() <= 1e-14 * a, "v = {v}");
+            assert!((b - hill_power(v) / f).abs() <= 1e-14 * b, "v = {v}");
+        }
+        for i in 0..=7000 {
+            let x = -(i as f64) / 10.0;
+            assert!(
+                (exp_nonpositive(x) - x.exp()).abs() <= 4e-16 * x.exp(),
+                "x = {x}"
+            );
+        }
+        let dense = station_mu_max_dense(&st, &hc, &PhaseTable::new(400_000));
         assert!(
             (half.mu_max - dense).abs() < 2e-4 * dense,
             "{} vs {}",

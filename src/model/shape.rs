@@ -52,22 +52,41 @@ impl ShapeParams {
 
     /// Largest lateral dimension `D_L = max_x max(d, b)/L` on the uniform grid (C13), and the
     /// shape-integrity violation `viol_d = max_{x>0} (d0 − d)/D` (S.10, C18).
-    pub fn grid_measures(&self, d0_fraction: f64, d0_decay: f64) -> (f64, f64) {
-        let n = UNIFORM_GRID_POINTS - 1;
+    pub fn grid_measures(&self, grid: &UniformGrid) -> (f64, f64) {
         let mut dl_max: f64 = 0.0;
         let mut viol_d = f64::NEG_INFINITY;
-        for i in 0..=n {
-            let s = i as f64 / n as f64;
-            let sigma = s.sqrt();
+        for (i, (&sigma, &d0)) in grid.sigma.iter().zip(&grid.d0).enumerate() {
             let d = self.height(sigma);
             let b = self.width_at(sigma);
             dl_max = dl_max.max(d).max(b);
             if i > 0 {
-                let d0 = d0_fraction * (1.0 - (-d0_decay * s).exp());
                 viol_d = viol_d.max(d0 - d / self.tail_height);
             }
         }
         (dl_max, viol_d)
+    }
+}
+
+/// The uniform grid in s of C13/C18 with the minimum height `d0(s)/D` of S.10 precomputed.
+#[derive(Debug, Clone)]
+pub struct UniformGrid {
+    /// `√s_i`, `s_i = i/256`.
+    pub sigma: Vec<f64>,
+    /// `d0(s_i)/D = d0_fraction (1 − e^{−d0_decay s_i})`.
+    pub d0: Vec<f64>,
+}
+
+impl UniformGrid {
+    pub fn new(d0_fraction: f64, d0_decay: f64) -> Self {
+        let n = UNIFORM_GRID_POINTS - 1;
+        let s: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
+        Self {
+            sigma: s.iter().map(|v| v.sqrt()).collect(),
+            d0: s
+                .iter()
+                .map(|&v| d0_fraction * (1.0 - (-d0_decay * v).exp()))
+                .collect(),
+        }
     }
 }
 

@@ -10,7 +10,7 @@
 //! motions, phase tables); [`Model::evaluate`] is pure and allocation-light.
 
 use super::beam::{bending_moment, BeamInput};
-use super::chebyshev::{barycentric, BodyGrid};
+use super::chebyshev::{barycentric_pair, BodyGrid};
 use super::constants::{ModelConstants, RootChoice, TailAmplitudeUnits};
 use super::drag::{drag_coefficient, friction_coefficient};
 use super::hydro::{self, BodyIntegrals, MotionIntegrals, RecoilSystem, SteadySwimming};
@@ -19,7 +19,7 @@ use super::motion::{
 };
 use super::muscle::{sample_station, station_mu_max_dense, HillConstants, PhaseTable, Station};
 use super::outputs::Outputs;
-use super::shape::{ellipse_perimeter, Section, ShapeParams};
+use super::shape::{ellipse_perimeter, Section, ShapeParams, UniformGrid};
 use nalgebra::Complex;
 use std::f64::consts::PI;
 
@@ -164,12 +164,14 @@ pub struct Model {
     pub grid: BodyGrid,
     pub motion: MotionBasis,
     phases: PhaseTable,
+    refine_phases: PhaseTable,
+    uniform: UniformGrid,
 }
 
 /// Number of points in σ at which a local maximum of |μ| is refined, and the phases per period
 /// there (C15).
 const REFINE_POINTS: usize = 21;
-const REFINE_PHASES_HALF: usize = 64;
+const REFINE_PHASES: usize = 128;
 
 impl Model {
     /// Build the model; K = 2(N+2)+24 nodes in σ (C5).
@@ -186,11 +188,14 @@ impl Model {
         };
         let motion = MotionBasis::new(settings, &grid.sigma);
         let phases = PhaseTable::new(constants.time_samples);
+        let uniform = UniformGrid::new(constants.d0_fraction, constants.d0_decay);
         Ok(Self {
             constants,
             grid,
             motion,
             phases,
+            refine_phases: PhaseTable::new(REFINE_PHASES),
+            uniform,
         })
     }
 
@@ -252,7 +257,7 @@ impl Model {
             .map(|s| ellipse_perimeter(s.d, s.b))
             .collect();
         let surface_factor = grid.integrate(&perimeter);
-        let (dl_max, viol_d) = shape.grid_measures(c.d0_fraction, c.d0_decay);
+        let (dl_max, viol_d) = shape.grid_measures(&self.uniform);
 
         // Kinematics from Re (C2) and drag (S.11, C13).
         let reynolds = xi[0];
@@ -274,7 +279,7 @@ impl Model {
         let mut hs: Vec<C64> = (0..n).map(|j| combine(&self.motion.slope, j)).collect();
         let hss: Vec<C64> = (0..n).map(|j| combine(&self.motion.curvature, j)).collect();
         let end = &self.motion.end_residuals;
-        let max_curv = hss.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+        let max_curv = hss.iter().fold(0.0f64, |m, v| m.max(v.norm_sqr())).sqrt();
         let bc_residual = (0..4)
             .map(|i| (end[0][i] * w[0] + end[1][i] * w[1] + end[2][i] * w[2]).norm())
             .fold(0.0f64, f64::max)
@@ -364,7 +369,10 @@ impl Model {
             },
             &mut work,
         );
-        let moment_max = moment.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+        let moment_max = moment
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.norm_sqr()))
+            .sqrt();
 
         // Muscle (eqs. 5–7, C15) at the interior nodes.
         let hill = HillConstants {
@@ -383,9 +391,10 @@ impl Model {
         let mut p_musc_node = vec![0.0; n];
         let mut p_mech_node = vec![0.0; n];
         let mut eta_local_max = 0.0f64;
+        let mut scratch = vec![0.0; 3 * self.phases.len()];
         for j in 1..last {
             let st = station(moment[j], hss[j], &sections[j]);
-            let sm = sample_station(&st, &hill, &self.phases, true);
+            let sm = sample_station(&st, &hill, &self.phases, &mut scratch);
             mu_node[j] = sm.mu_max;
             vr_node[j] = sm.vr_max;
             p_musc_node[j] = sm.p_musc;
@@ -538,15 +547,15 @@ impl Model {
                 if sec.b <= 0.0 || sec.area <= 0.0 {
                     continue;
                 }
-                let m_hat = barycentric(&grid.sigma, &grid.barycentric, moment, sg);
-                let curv = barycentric(&grid.sigma, &grid.barycentric, hss, sg);
+                let [m_hat, curv] =
+                    barycentric_pair(&grid.sigma, &grid.barycentric, moment, hss, sg);
                 let st = Station {
                     moment: m_hat,
                     curvature_rate: C64::new(0.0, omega) * curv / length,
                     half_width: 0.5 * sec.b * length,
                     muscle_area: 0.5 * self.constants.mu0 * sec.area * length * length,
                 };
-                result = result.max(station_mu_max_dense(&st, hill, REFINE_PHASES_HALF));
+                result = result.max(station_mu_max_dense(&st, hill, &self.refine_phases));
             }
         }
         result

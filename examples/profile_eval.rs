@@ -1,0 +1,46 @@
+//! Evaluate a fixed set of random swimmers repeatedly (for profilers).
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use swimopt::model::Model;
+
+fn main() {
+    let model = Model::paper();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut set = Vec::new();
+    while set.len() < 200 {
+        let m = 10f64.powf(rng.random_range(-3.0..6.0));
+        let xi = [
+            10f64.powf(rng.random_range(2.0..8.5)),
+            rng.random_range(0.002..0.4),
+            rng.random_range(-1.5..1.5),
+            rng.random_range(-1.5..1.5),
+            rng.random_range(0.01..0.5),
+            rng.random_range(0.01..0.5),
+            rng.random_range(-1.5..1.5),
+            rng.random_range(-1.5..1.5),
+            rng.random_range(-1.5..1.5),
+        ];
+        if matches!(model.evaluate(m, &xi), Ok(o) if o.feasible) {
+            set.push((m, xi));
+        }
+    }
+    let reps: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
+    let t = std::time::Instant::now();
+    let acc = run_loop(&model, &set, reps);
+    let per = t.elapsed().as_secs_f64() / (reps * set.len()) as f64;
+    println!("{acc} {:.2} us/eval", per * 1e6);
+}
+
+#[inline(never)]
+fn run_loop(model: &Model, set: &[(f64, [f64; 9])], reps: usize) -> f64 {
+    let mut acc = 0.0;
+    for _ in 0..reps {
+        for (m, xi) in set {
+            acc += model.evaluate(*m, xi).map(|o| o.speed).unwrap_or(0.0);
+        }
+    }
+    acc
+}

@@ -7,9 +7,12 @@
 //! whatever the thread count.
 
 pub mod constraints;
+pub mod driver;
 pub mod error;
+pub mod mocmaes;
 pub mod pareto;
 pub mod problem;
+pub mod problems;
 
 pub use error::OptimError;
 pub use problem::{Evaluation, Problem};

@@ -100,7 +100,7 @@ pub struct MoCmaEsParams {
     /// Covariance update variant. Default [`CovarianceVariant::Paper`].
     pub covariance: CovarianceVariant,
     /// Reference rule for contributions during selection. Default
-    /// [`HvReference::KeepExtremes`].
+    /// [`HvReference::NadirPlusMargin`] with margin 1 (our choice, see there).
     pub selection_reference: HvReference,
     /// Reference of the logged hypervolume. Default [`LogReference::InitialNadir`] with 0.1.
     pub log_reference: LogReference,

@@ -163,8 +163,8 @@ pub fn hypervolume_2d<P: AsRef<[f64]>>(points: &[P], reference: [f64; 2]) -> f64
 }
 
 /// Exact hypervolume contribution `HV(S) − HV(S \ {p})` of every point (2 objectives) with
-/// respect to `reference`. Dominated points, duplicated points and points outside the
-/// reference box contribute 0.
+/// respect to `reference`, in O(N log N). Dominated points, duplicated points and points outside
+/// the reference box contribute 0; points that a point dominates reduce its contribution.
 pub fn contributions_2d<P: AsRef<[f64]>>(points: &[P], reference: [f64; 2]) -> Vec<f64> {
     let n = points.len();
     let f = |i: usize| (points[i].as_ref()[0], points[i].as_ref()[1]);
@@ -195,23 +195,48 @@ pub fn contributions_2d<P: AsRef<[f64]>>(points: &[P], reference: [f64; 2]) -> V
         }
         k = e;
     }
+    // Exclusive box of each unique front point: [a, right) × [b, up). Points that the front
+    // point dominates can cut into it; boxes are disjoint, so each dominated point falls into
+    // at most one (the front point with the largest f1 ≤ its f1).
+    let bounds: Vec<(f64, f64)> = (0..front.len())
+        .map(|pos| {
+            let right = if pos + 1 < front.len() {
+                f(front[pos + 1].0).0
+            } else {
+                reference[0]
+            };
+            let up = if pos > 0 {
+                f(front[pos - 1].0).1
+            } else {
+                reference[1]
+            };
+            (right, up)
+        })
+        .collect();
+    let mut inside: Vec<Vec<[f64; 2]>> = vec![Vec::new(); front.len()];
+    for &i in &idx {
+        let (a, b) = f(i);
+        let pos = front.partition_point(|&(j, _)| f(j).0 <= a);
+        if pos == 0 {
+            continue;
+        }
+        let pos = pos - 1;
+        let (pa, pb) = f(front[pos].0);
+        if (pa, pb) == (a, b) {
+            continue;
+        }
+        if b < bounds[pos].1 && pb <= b {
+            inside[pos].push([a, b]);
+        }
+    }
     let mut out = vec![0.0; n];
     for (pos, &(j, unique)) in front.iter().enumerate() {
         if !unique {
             continue;
         }
         let (a, b) = f(j);
-        let right = if pos + 1 < front.len() {
-            f(front[pos + 1].0).0
-        } else {
-            reference[0]
-        };
-        let up = if pos > 0 {
-            f(front[pos - 1].0).1
-        } else {
-            reference[1]
-        };
-        out[j] = (right - a) * (up - b);
+        let (right, up) = bounds[pos];
+        out[j] = (right - a) * (up - b) - hypervolume_2d(&inside[pos], [right, up]);
     }
     out
 }
@@ -246,18 +271,27 @@ pub fn crowding_distance<P: AsRef<[f64]>>(points: &[P], front: &[usize]) -> Vec<
 }
 
 /// Reference used for hypervolume contributions inside MO-CMA-ES selection.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum HvReference {
     /// The two extreme members of the front (least f1, least f2) get an infinite contribution,
-    /// so they are removed last; interior contributions need no reference point. For any
-    /// reference point far enough to keep the extremes of the optimal μ-distribution (e.g.
-    /// (11, 11) on ZDT), the greedy selection then targets that same distribution.
-    /// Default (our choice; it also keeps the single-objective optima of a front, which the
-    /// paper compares with CMA-ES).
-    #[default]
+    /// so they are removed last; interior contributions need no reference point. Beware: with
+    /// the box penalty, a point clipped onto a bound can stay an "extreme" of the penalised
+    /// front for ever however poor its other objective (seen on ZDT1), so this is an option only.
     KeepExtremes,
     /// The front's componentwise worst point plus `margin` (> 0) in every objective.
+    /// In 2-D the optimal interior of a μ-distribution does not depend on the reference point
+    /// once both extremes are included (the area between the extremes telescopes), and with a
+    /// margin of 1 the extremes of the ZDT/DTLZ2 optimal distributions are included (Auger,
+    /// Bader, Brockhoff & Zitzler 2009's slope conditions), so this targets the same
+    /// distribution as a far reference such as (11, 11).
     NadirPlusMargin(f64),
+}
+
+impl Default for HvReference {
+    /// `NadirPlusMargin(1.0)` (our choice; see the variants).
+    fn default() -> Self {
+        Self::NadirPlusMargin(1.0)
+    }
 }
 
 #[derive(Debug, PartialEq)]

@@ -388,3 +388,71 @@ fn mocmaes_is_bit_identical_across_thread_counts() {
         assert_eq!(bits(&x.fitness), bits(&y.fitness));
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// CMA-ES.
+// ---------------------------------------------------------------------------------------------
+
+/// Evaluations CMA-ES (default parameters, λ = 10) needs to reach f ≤ 1e-10 in n = 10, from
+/// `x0` with σ0 = 1 in problem units (0.005 of the [−100, 100] box), or `None` if it stopped
+/// (tolfun/tolx/conditioncov) or ran out of `max` first.
+fn cmaes_evals_to_target(
+    f: TestFunction,
+    seed: u64,
+    x0: Option<Vec<f64>>,
+    max: usize,
+) -> Option<usize> {
+    use swimopt::optim::cmaes::{CmaEs, CmaEsParams};
+    let problem = TestProblem::new(f, Some(10));
+    let mut params = CmaEsParams::new(10);
+    params.stop.target_fitness = Some(1e-10);
+    if x0.is_some() {
+        params.sigma0 = 1.0 / 200.0;
+    }
+    params.x0 = x0;
+    let mut opt = CmaEs::with_seed(&problem, params, seed).unwrap();
+    let budget = Budget {
+        max_evaluations: max,
+        max_generations: None,
+    };
+    let out = driver::run(&mut opt, &problem, budget, &mut |_| Control::Continue).unwrap();
+    (out.stop == driver::StopReason::TargetFitness).then_some(out.evaluations)
+}
+
+/// pycma needs about 1.5e3 evaluations on the 10-D sphere, 6e3–7e3 on the ellipsoid (condition
+/// 1e6) and 6e3–1e4 on Rosenbrock to reach 1e-10. Ours, over seeds 1–10 from x0 = (1, …, 1)
+/// (sphere, ellipsoid) and x0 = 0 (Rosenbrock): sphere 1 510–1 790, ellipsoid 5 550–6 390,
+/// Rosenbrock 5 910–7 650. Bounds with modest slack: every sphere run ≤ 2 000, every ellipsoid
+/// run ≤ 7 500, and ≥ 9 of 10 Rosenbrock runs ≤ 10 000 (CMA-ES without restarts can end in
+/// Rosenbrock's local minimum).
+#[test]
+fn cmaes_reaches_1e_10_within_pycma_budgets() {
+    let ones = Some(vec![1.0; 10]);
+    let s: Vec<_> = (1..=10)
+        .map(|k| cmaes_evals_to_target(TestFunction::Sphere, k, ones.clone(), 2_000))
+        .collect();
+    let e: Vec<_> = (1..=10)
+        .map(|k| cmaes_evals_to_target(TestFunction::Ellipsoid, k, ones.clone(), 7_500))
+        .collect();
+    let r: Vec<_> = (1..=10)
+        .map(|k| cmaes_evals_to_target(TestFunction::Rosenbrock, k, Some(vec![0.0; 10]), 10_000))
+        .collect();
+    eprintln!("CMA-ES evaluations to 1e-10: sphere {s:?}, ellipsoid {e:?}, rosenbrock {r:?}");
+    assert!(s.iter().all(Option::is_some), "sphere {s:?}");
+    assert!(e.iter().all(Option::is_some), "ellipsoid {e:?}");
+    assert!(
+        r.iter().filter(|x| x.is_some()).count() >= 9,
+        "rosenbrock {r:?}"
+    );
+}
+
+/// From the default feasible uniform random start (σ0 = 0.3 of the box) the sphere is solved
+/// too, when the mean does not leave the box (8 of 10 seeds; see `problems.rs` on the weak box
+/// penalty).
+#[test]
+fn cmaes_from_a_random_start_solves_the_sphere() {
+    let s: Vec<_> = (1..=10)
+        .map(|k| cmaes_evals_to_target(TestFunction::Sphere, k, None, 4_000))
+        .collect();
+    assert!(s.iter().filter(|x| x.is_some()).count() >= 7, "{s:?}");
+}

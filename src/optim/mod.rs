@@ -6,6 +6,7 @@
 //! parallel with rayon, order preserved → tell → observe) so that a run is bit-identical
 //! whatever the thread count.
 
+pub mod cmaes;
 pub mod constraints;
 pub mod driver;
 pub mod error;

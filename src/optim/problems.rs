@@ -5,8 +5,11 @@
 //! * DTLZ2 with two objectives: Deb, Thiele, Laumanns & Zitzler 2002, box `[0, 1]^n`,
 //!   `g = Σ_{i≥2} (x_i − ½)²`; default n = 11 (k = 10, their recommendation).
 //! * Sphere, ellipsoid (condition 1e6: `Σ 10^{6(i−1)/(n−1)} x_i²`) and Rosenbrock
-//!   (`Σ 100(x_{i+1} − x_i²)² + (1 − x_i)²`), box `[−5, 5]^n`; optima 0 at the origin
-//!   (sphere, ellipsoid) and at `(1, …, 1)` (Rosenbrock).
+//!   (`Σ 100(x_{i+1} − x_i²)² + (1 − x_i)²`), box `[−100, 100]^n`; optima 0 at the origin
+//!   (sphere, ellipsoid) and at `(1, …, 1)` (Rosenbrock). The box is wide on purpose: these are
+//!   unconstrained benchmarks, and with a tight box (we tried `[−5, 5]`) CMA-ES's adapted
+//!   distribution on the ellipsoid (axis ratio 1e3) reaches the bounds, where the paper's weak
+//!   box penalty (α = 1e-6) leaves the clipped coordinate flat and the mean can stall outside.
 
 use std::f64::consts::PI;
 
@@ -88,7 +91,7 @@ impl TestProblem {
             function.min_dim()
         );
         let (lo, hi) = match function.n_objectives() {
-            1 => (-5.0, 5.0),
+            1 => (-100.0, 100.0),
             _ => (0.0, 1.0),
         };
         Self {

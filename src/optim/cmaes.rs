@@ -1,0 +1,497 @@
+//! CMA-ES, Hansen's standard (μ/μ_w, λ) evolution strategy with cumulative step-size adaptation
+//! (CSA) and rank-one plus rank-μ covariance update, as in Hansen's tutorial ("The CMA
+//! Evolution Strategy: A Tutorial", arXiv:1604.00772, Table 1 and Fig. 6) with positive
+//! recombination weights only (no active update). It is the single-objective check of the
+//! paper (ESM 1.3, refs. [6, 7]).
+//!
+//! Search happens in normalised coordinates with the constraint handling of
+//! [`super::constraints`] (the fitness is the penalised objective). The eigendecomposition of C
+//! (nalgebra `SymmetricEigen`) is updated lazily, every `λ/(c_1 + c_μ)/n/10` generations
+//! (tutorial, §B.2 "lazy update").
+
+use std::collections::VecDeque;
+
+use nalgebra::{DMatrix, DVector};
+use rand::SeedableRng;
+use rand_chacha::ChaCha12Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use super::constraints::{
+    sample_admissible, BoxMap, ConstraintParams, FeasibleInit, InitParams, Member,
+};
+use super::driver::{GenerationRecord, Optimiser, StopReason};
+use super::error::OptimError;
+use super::problem::{Evaluation, Problem};
+
+/// Stopping criteria (names and defaults of pycma's options).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CmaEsStop {
+    /// Stop when the best penalised fitness is ≤ this (`ftarget`). Default none.
+    pub target_fitness: Option<f64>,
+    /// Stop when the best fitness of the last `10 + ⌈30 n/λ⌉` generations and all values of
+    /// the current one lie within this range (`tolfun`, default 1e-11).
+    pub tol_fun: f64,
+    /// Stop when `σ √C_ii` and `σ |p_c,i|` are all below this, in normalised coordinates
+    /// (`tolx`, default 1e-11).
+    pub tol_x: f64,
+    /// Stop when the condition number of C exceeds this (`tolconditioncov`, default 1e14).
+    pub max_condition: f64,
+}
+
+impl Default for CmaEsStop {
+    fn default() -> Self {
+        Self {
+            target_fitness: None,
+            tol_fun: 1e-11,
+            tol_x: 1e-11,
+            max_condition: 1e14,
+        }
+    }
+}
+
+/// Strategy parameters of CMA-ES (apart from the evolving state); defaults of Hansen's tutorial
+/// Table 1 (identical to pycma's for positive weights).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CmaEsParams {
+    /// Population size λ = 4 + ⌊3 ln n⌋.
+    pub lambda: usize,
+    /// Parents μ = ⌊λ/2⌋.
+    pub mu: usize,
+    /// Recombination weights w_i ∝ ln((λ+1)/2) − ln i, i = 1..μ, summing to 1.
+    pub weights: Vec<f64>,
+    /// Variance-effective selection mass μ_eff = 1/Σ w_i².
+    pub mu_eff: f64,
+    /// c_σ = (μ_eff + 2)/(n + μ_eff + 5).
+    pub c_sigma: f64,
+    /// d_σ = 1 + 2 max(0, √((μ_eff − 1)/(n + 1)) − 1) + c_σ.
+    pub d_sigma: f64,
+    /// c_c = (4 + μ_eff/n)/(n + 4 + 2 μ_eff/n).
+    pub c_c: f64,
+    /// c_1 = 2/((n + 1.3)² + μ_eff).
+    pub c_1: f64,
+    /// c_μ = min(1 − c_1, 2 (μ_eff − 2 + 1/μ_eff)/((n + 2)² + μ_eff)).
+    pub c_mu: f64,
+    /// Mean learning rate c_m = 1.
+    pub c_m: f64,
+    /// Initial step size in normalised coordinates. Default 0.3 (Hansen's advice: about a
+    /// quarter to a third of the search interval).
+    pub sigma0: f64,
+    /// Initial mean in problem coordinates; `None`: one feasible uniform random point
+    /// (rejection sampling, as for the paper's initial population).
+    pub x0: Option<Vec<f64>>,
+    /// Stopping criteria.
+    pub stop: CmaEsStop,
+    /// Box/inequality/resampling parameters (C19).
+    pub constraints: ConstraintParams,
+    /// Feasible start parameters (used when `x0` is `None`).
+    pub init: InitParams,
+}
+
+impl CmaEsParams {
+    /// The defaults for dimension `n`.
+    pub fn new(n: usize) -> Self {
+        Self::with_lambda(n, 4 + (3.0 * (n as f64).ln()).floor() as usize)
+    }
+
+    /// The defaults for dimension `n` with population size `lambda` (≥ 2).
+    pub fn with_lambda(n: usize, lambda: usize) -> Self {
+        let nf = n as f64;
+        let mu = (lambda / 2).max(1);
+        let raw: Vec<f64> = (1..=mu)
+            .map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - (i as f64).ln())
+            .collect();
+        let sum: f64 = raw.iter().sum();
+        let weights: Vec<f64> = raw.iter().map(|w| w / sum).collect();
+        let mu_eff = 1.0 / weights.iter().map(|w| w * w).sum::<f64>();
+        let c_sigma = (mu_eff + 2.0) / (nf + mu_eff + 5.0);
+        let d_sigma = 1.0 + 2.0 * (((mu_eff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
+        let c_c = (4.0 + mu_eff / nf) / (nf + 4.0 + 2.0 * mu_eff / nf);
+        let c_1 = 2.0 / ((nf + 1.3).powi(2) + mu_eff);
+        let c_mu =
+            (1.0 - c_1).min(2.0 * (mu_eff - 2.0 + 1.0 / mu_eff) / ((nf + 2.0).powi(2) + mu_eff));
+        Self {
+            lambda,
+            mu,
+            weights,
+            mu_eff,
+            c_sigma,
+            d_sigma,
+            c_c,
+            c_1,
+            c_mu,
+            c_m: 1.0,
+            sigma0: 0.3,
+            x0: None,
+            stop: CmaEsStop::default(),
+            constraints: ConstraintParams::default(),
+            init: InitParams::default(),
+        }
+    }
+}
+
+struct Pending {
+    u: Vec<f64>,
+    x: Vec<f64>,
+    d2: f64,
+    y: DVector<f64>,
+}
+
+enum Phase {
+    Init(FeasibleInit),
+    Running,
+}
+
+/// The CMA-ES state machine.
+pub struct CmaEs {
+    params: CmaEsParams,
+    map: BoxMap,
+    n: usize,
+    rng: ChaCha12Rng,
+    phase: Phase,
+    mean: DVector<f64>,
+    sigma: f64,
+    p_sigma: DVector<f64>,
+    p_c: DVector<f64>,
+    c: DMatrix<f64>,
+    b: DMatrix<f64>,
+    d: DVector<f64>,
+    inv_sqrt_c: DMatrix<f64>,
+    eigen_generation: usize,
+    chi_n: f64,
+    pending: Vec<Pending>,
+    evaluations: usize,
+    generation: usize,
+    best: Option<Member>,
+    history: VecDeque<f64>,
+    last_values: Vec<f64>,
+}
+
+impl CmaEs {
+    /// A fresh run on the single-objective `problem`.
+    pub fn new(
+        problem: &dyn Problem,
+        params: CmaEsParams,
+        rng: ChaCha12Rng,
+    ) -> Result<Self, OptimError> {
+        let map = BoxMap::new(problem)?;
+        if problem.n_objectives() != 1 {
+            return Err(OptimError::ObjectiveCount {
+                algorithm: "CMA-ES",
+                expected: "1".into(),
+                found: problem.n_objectives(),
+            });
+        }
+        if params.lambda < 2 || params.weights.len() != params.mu || params.mu > params.lambda {
+            return Err(OptimError::InvalidParameter {
+                name: "lambda",
+                reason: format!("need lambda >= 2 and mu = {} weights <= lambda", params.mu),
+            });
+        }
+        if !(params.sigma0 > 0.0 && params.sigma0.is_finite()) {
+            return Err(OptimError::InvalidParameter {
+                name: "sigma0",
+                reason: "must be positive and finite".into(),
+            });
+        }
+        let n = map.dim();
+        let nf = n as f64;
+        let (phase, mean) = match &params.x0 {
+            Some(x0) => {
+                if x0.len() != n {
+                    return Err(OptimError::InvalidParameter {
+                        name: "x0",
+                        reason: format!("length {} != dim {n}", x0.len()),
+                    });
+                }
+                (Phase::Running, DVector::from_vec(map.to_u(x0)))
+            }
+            None => (
+                Phase::Init(FeasibleInit::new(
+                    1,
+                    params.init.clone(),
+                    &params.constraints,
+                )),
+                DVector::zeros(n),
+            ),
+        };
+        Ok(Self {
+            n,
+            map,
+            rng,
+            phase,
+            mean,
+            sigma: params.sigma0,
+            p_sigma: DVector::zeros(n),
+            p_c: DVector::zeros(n),
+            c: DMatrix::identity(n, n),
+            b: DMatrix::identity(n, n),
+            d: DVector::from_element(n, 1.0),
+            inv_sqrt_c: DMatrix::identity(n, n),
+            eigen_generation: 0,
+            chi_n: nf.sqrt() * (1.0 - 1.0 / (4.0 * nf) + 1.0 / (21.0 * nf * nf)),
+            pending: Vec::new(),
+            evaluations: 0,
+            generation: 0,
+            best: None,
+            history: VecDeque::new(),
+            last_values: Vec::new(),
+            params,
+        })
+    }
+
+    /// Convenience: seeds a ChaCha12 generator from `seed`.
+    pub fn with_seed(
+        problem: &dyn Problem,
+        params: CmaEsParams,
+        seed: u64,
+    ) -> Result<Self, OptimError> {
+        Self::new(problem, params, ChaCha12Rng::seed_from_u64(seed))
+    }
+
+    /// The strategy parameters.
+    pub fn params(&self) -> &CmaEsParams {
+        &self.params
+    }
+
+    /// The best member seen so far.
+    pub fn best(&self) -> Option<&Member> {
+        self.best.as_ref()
+    }
+
+    /// The current mean in problem coordinates (clipped into the box).
+    pub fn mean_x(&self) -> Vec<f64> {
+        self.map.clip_to_x(self.mean.as_slice()).0
+    }
+
+    /// The current step size σ (normalised coordinates).
+    pub fn sigma(&self) -> f64 {
+        self.sigma
+    }
+
+    fn consider_best(&mut self, m: &Member) {
+        if self
+            .best
+            .as_ref()
+            .is_none_or(|b| m.fitness[0] < b.fitness[0])
+        {
+            self.best = Some(m.clone());
+        }
+    }
+
+    fn update_eigen(&mut self) {
+        let n = self.n;
+        // Enforce symmetry before decomposing.
+        let c = (&self.c + self.c.transpose()) * 0.5;
+        self.c = c.clone();
+        let eig = nalgebra::SymmetricEigen::new(c);
+        self.b = eig.eigenvectors;
+        self.d = eig.eigenvalues.map(|v| v.max(1e-300).sqrt());
+        let dinv = DMatrix::from_diagonal(&self.d.map(|v| 1.0 / v));
+        self.inv_sqrt_c = &self.b * dinv * self.b.transpose();
+        debug_assert_eq!(self.b.nrows(), n);
+        self.eigen_generation = self.generation;
+    }
+}
+
+impl Optimiser for CmaEs {
+    fn ask(&mut self, problem: &dyn Problem) -> Result<Vec<Vec<f64>>, OptimError> {
+        if let Phase::Init(init) = &mut self.phase {
+            return Ok(init.ask(problem, &self.map, &mut self.rng));
+        }
+        let n = self.n;
+        let cap = self.params.constraints.resample_cap;
+        self.pending.clear();
+        for _ in 0..self.params.lambda {
+            let (rng, b, d, mean, sigma) =
+                (&mut self.rng, &self.b, &self.d, &self.mean, self.sigma);
+            let (u, y, x, d2) = sample_admissible(problem, &self.map, cap, || {
+                let z = DVector::from_fn(n, |i, _| {
+                    let g: f64 = StandardNormal.sample(&mut *rng);
+                    d[i] * g
+                });
+                let y = b * z;
+                let u: Vec<f64> = (0..n).map(|i| mean[i] + sigma * y[i]).collect();
+                (u, y)
+            });
+            self.pending.push(Pending { u, x, d2, y });
+        }
+        Ok(self.pending.iter().map(|p| p.x.clone()).collect())
+    }
+
+    fn tell(&mut self, evaluations: Vec<Evaluation>) -> Result<(), OptimError> {
+        for e in &evaluations {
+            if e.objectives.len() != 1 {
+                return Err(OptimError::ObjectiveLength {
+                    expected: 1,
+                    got: e.objectives.len(),
+                });
+            }
+        }
+        if let Phase::Init(init) = &mut self.phase {
+            let k = evaluations.len();
+            let done = init.tell(evaluations)?;
+            self.evaluations += k;
+            if let Some(mut members) = done {
+                let m = members.remove(0);
+                self.mean = DVector::from_vec(m.u.clone());
+                self.consider_best(&m);
+                self.phase = Phase::Running;
+            }
+            return Ok(());
+        }
+        if self.pending.is_empty() {
+            return Err(OptimError::NoPendingAsk);
+        }
+        if evaluations.len() != self.pending.len() {
+            return Err(OptimError::BatchMismatch {
+                expected: self.pending.len(),
+                got: evaluations.len(),
+            });
+        }
+        self.evaluations += evaluations.len();
+        let alpha = self.params.constraints.alpha;
+        let pending = std::mem::take(&mut self.pending);
+        let mut ys = Vec::with_capacity(pending.len());
+        let mut members = Vec::with_capacity(pending.len());
+        for (p, e) in pending.into_iter().zip(evaluations) {
+            members.push(Member::new(p.u, p.x, p.d2, e, alpha));
+            ys.push(p.y);
+        }
+        let mut order: Vec<usize> = (0..members.len()).collect();
+        order.sort_by(|&a, &b| {
+            members[a].fitness[0]
+                .total_cmp(&members[b].fitness[0])
+                .then(a.cmp(&b))
+        });
+        self.consider_best(&members[order[0]]);
+        self.last_values = members.iter().map(|m| m.fitness[0]).collect();
+
+        let p = &self.params;
+        let n = self.n as f64;
+        let mut y_w = DVector::zeros(self.n);
+        for (w, &i) in p.weights.iter().zip(&order) {
+            y_w.axpy(*w, &ys[i], 1.0);
+        }
+        self.mean.axpy(p.c_m * self.sigma, &y_w, 1.0);
+        let cs = p.c_sigma;
+        let step = &self.inv_sqrt_c * &y_w;
+        self.p_sigma = &self.p_sigma * (1.0 - cs) + step * (cs * (2.0 - cs) * p.mu_eff).sqrt();
+        let g1 = (self.generation + 1) as f64;
+        let norm_ps = self.p_sigma.norm();
+        let h_sigma = norm_ps / (1.0 - (1.0 - cs).powf(2.0 * g1)).sqrt()
+            < (1.4 + 2.0 / (n + 1.0)) * self.chi_n;
+        let cc = p.c_c;
+        let hs = if h_sigma { 1.0 } else { 0.0 };
+        self.p_c = &self.p_c * (1.0 - cc) + &y_w * (hs * (cc * (2.0 - cc) * p.mu_eff).sqrt());
+        let delta = (1.0 - hs) * cc * (2.0 - cc);
+        let wsum: f64 = p.weights.iter().sum();
+        let decay = 1.0 + p.c_1 * delta - p.c_1 - p.c_mu * wsum;
+        let mut c = &self.c * decay;
+        c.ger(p.c_1, &self.p_c, &self.p_c, 1.0);
+        for (w, &i) in p.weights.iter().zip(&order) {
+            c.ger(p.c_mu * w, &ys[i], &ys[i], 1.0);
+        }
+        self.c = c;
+        self.sigma *= ((cs / p.d_sigma) * (norm_ps / self.chi_n - 1.0)).exp();
+
+        let best_now = members[order[0]].fitness[0];
+        let hist_len = 10 + (30.0 * n / p.lambda as f64).ceil() as usize;
+        self.history.push_back(best_now);
+        while self.history.len() > hist_len {
+            self.history.pop_front();
+        }
+        self.generation += 1;
+        let gap = p.lambda as f64 / (p.c_1 + p.c_mu) / n / 10.0;
+        if (self.generation - self.eigen_generation) as f64 > gap {
+            self.update_eigen();
+        }
+        Ok(())
+    }
+
+    fn next_batch_size(&self) -> Option<usize> {
+        match self.phase {
+            Phase::Init(_) => None,
+            Phase::Running => Some(self.params.lambda),
+        }
+    }
+
+    fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+
+    fn generation(&self) -> usize {
+        self.generation
+    }
+
+    fn record(&self) -> GenerationRecord {
+        let mut r = GenerationRecord::with_sigmas(self.generation, self.evaluations, &[self.sigma]);
+        r.front_size = 1;
+        r.best_fitness = self.best.as_ref().map_or(f64::NAN, |b| b.fitness[0]);
+        r
+    }
+
+    fn population(&self) -> Vec<Member> {
+        self.best.iter().cloned().collect()
+    }
+
+    fn stop_reason(&self) -> Option<StopReason> {
+        let s = &self.params.stop;
+        if let (Some(t), Some(b)) = (s.target_fitness, &self.best) {
+            if b.fitness[0] <= t {
+                return Some(StopReason::TargetFitness);
+            }
+        }
+        if self.generation == 0 {
+            return None;
+        }
+        let n = self.n as f64;
+        let hist_len = 10 + (30.0 * n / self.params.lambda as f64).ceil() as usize;
+        if self.history.len() >= hist_len {
+            let (lo, hi) = self
+                .history
+                .iter()
+                .chain(&self.last_values)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                    (lo.min(v), hi.max(v))
+                });
+            if hi - lo < s.tol_fun {
+                return Some(StopReason::TolFun);
+            }
+        }
+        let tolx = (0..self.n).all(|i| {
+            self.sigma * self.c[(i, i)].sqrt() < s.tol_x && self.sigma * self.p_c[i].abs() < s.tol_x
+        });
+        if tolx {
+            return Some(StopReason::TolX);
+        }
+        let (dmin, dmax) = self.d.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+        if (dmax / dmin).powi(2) > s.max_condition {
+            return Some(StopReason::ConditionCov);
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_parameters_for_n_10() {
+        // Hand values (Hansen's tutorial Table 1, n = 10): λ = 4 + ⌊3 ln 10⌋ = 10, μ = 5.
+        let p = CmaEsParams::new(10);
+        assert_eq!((p.lambda, p.mu), (10, 5));
+        let raw: Vec<f64> = (1..=5).map(|i| (5.5f64).ln() - (i as f64).ln()).collect();
+        let s: f64 = raw.iter().sum();
+        for (w, r) in p.weights.iter().zip(&raw) {
+            assert!((w - r / s).abs() < 1e-15);
+        }
+        let mu_eff = s * s / raw.iter().map(|r| r * r).sum::<f64>();
+        assert!((p.mu_eff - mu_eff).abs() < 1e-12);
+        assert!((p.c_sigma - (mu_eff + 2.0) / (15.0 + mu_eff)).abs() < 1e-15);
+        assert!((p.c_1 - 2.0 / (11.3f64.powi(2) + mu_eff)).abs() < 1e-15);
+        assert!((p.d_sigma - (1.0 + p.c_sigma)).abs() < 1e-15); // μ_eff ≈ 3.17 < n + 2
+    }
+}

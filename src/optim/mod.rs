@@ -11,6 +11,7 @@ pub mod constraints;
 pub mod driver;
 pub mod error;
 pub mod mocmaes;
+pub mod nsga2;
 pub mod pareto;
 pub mod problem;
 pub mod problems;

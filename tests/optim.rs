@@ -491,3 +491,132 @@ fn nsga2_reaches_its_published_quality_on_zdt1() {
     );
     assert!(0.876_667 - med < 0.012, "{hv:?}");
 }
+
+// ---------------------------------------------------------------------------------------------
+// `swimopt optimise`.
+// ---------------------------------------------------------------------------------------------
+
+fn swimopt(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_swimopt"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn temp_path(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("swimopt-optim-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn cli_writes_the_front_as_csv() {
+    let out = temp_path("front.csv");
+    let o = swimopt(&[
+        "optimise",
+        "--problem",
+        "zdt1",
+        "--algorithm",
+        "mo-cma-es",
+        "--population",
+        "20",
+        "--evaluations",
+        "2000",
+        "--seed",
+        "1",
+        "--output",
+        out.to_str().unwrap(),
+        "--dim",
+        "5",
+        "--threads",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "f1,f2,x1,x2,x3,x4,x5");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(!rows.is_empty() && rows.len() <= 20);
+    assert!(rows.iter().all(|r| r.len() == 7));
+    // Same seed, one thread: the same file.
+    let out1 = temp_path("front1.csv");
+    let o = swimopt(&[
+        "optimise",
+        "--problem",
+        "zdt1",
+        "--population",
+        "20",
+        "--evaluations",
+        "2000",
+        "--seed",
+        "1",
+        "--output",
+        out1.to_str().unwrap(),
+        "--dim",
+        "5",
+        "--threads",
+        "1",
+    ]);
+    assert!(o.status.success());
+    assert_eq!(std::fs::read_to_string(&out1).unwrap(), text);
+    for alg in [("nsga2", "zdt2"), ("cma-es", "sphere")] {
+        let o = swimopt(&[
+            "optimise",
+            "--problem",
+            alg.1,
+            "--algorithm",
+            alg.0,
+            "--population",
+            "10",
+            "--evaluations",
+            "500",
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            o.status.success(),
+            "{alg:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    assert!(std::fs::read_to_string(&out).unwrap().starts_with("f1,x1,"));
+    std::fs::remove_file(&out).ok();
+    std::fs::remove_file(&out1).ok();
+}
+
+#[test]
+fn cli_rejects_bad_arguments_with_status_2() {
+    let out = temp_path("bad.csv");
+    let o = out.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--problem", "zdt9"], "unknown problem"),
+        (
+            vec!["--problem", "zdt1", "--algorithm", "simplex"],
+            "invalid value",
+        ),
+        (vec!["--problem", "zdt1", "--population", "0"], "population"),
+        (vec!["--problem", "zdt1", "--dim", "1"], "too small"),
+        (
+            vec!["--problem", "sphere", "--algorithm", "nsga2"],
+            "multi-objective",
+        ),
+        (
+            vec!["--problem", "zdt1", "--algorithm", "cma-es"],
+            "single-objective",
+        ),
+        (vec!["--problem", "swimmer"], "--mass"),
+        (
+            vec!["--problem", "swimmer", "--mass", "1.0"],
+            "wired in by the model work",
+        ),
+    ] {
+        let mut full = vec!["optimise", "--output", o];
+        full.extend(args.iter().copied());
+        let r = swimopt(&full);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

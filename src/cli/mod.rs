@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 
 mod eval;
+pub mod optimise;
 
 /// Optimal shape and motion of undulatory swimmers (Tokić & Yue 2012), end to end.
 #[derive(Parser, Debug)]
@@ -17,6 +18,8 @@ pub struct Cli {
 pub enum Command {
     /// Evaluate swimmers: JSON lines {"m": kg, "xi": [9 variables]} in, one JSON object out per line.
     Eval(eval::EvalArgs),
+    /// Run an optimiser (mo-cma-es, nsga2, cma-es) on a problem; write the final front as CSV.
+    Optimise(optimise::OptimiseArgs),
 }
 
 pub fn main() -> i32 {
@@ -30,6 +33,7 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Eval(args) => eval::run(args),
+        Command::Optimise(args) => optimise::run(args),
     };
     match result {
         Ok(code) => code,

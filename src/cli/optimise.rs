@@ -1,0 +1,342 @@
+//! `swimopt optimise`: run one optimiser on one problem and write the final non-dominated set
+//! (or, for CMA-ES, the best point) as CSV. Thin: argument checks, problem construction,
+//! progress display and file output; the optimisation is `swimopt::optim::driver::run`.
+//!
+//! Exit codes: 0 ok, 1 the run itself failed (e.g. no feasible start), 2 bad arguments.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use rand::SeedableRng;
+use rand_chacha::ChaCha12Rng;
+use swimopt::optim::cmaes::{CmaEs, CmaEsParams};
+use swimopt::optim::constraints::Member;
+use swimopt::optim::driver::{self, Budget, Control, GenerationRecord, Optimiser};
+use swimopt::optim::mocmaes::{MoCmaEs, MoCmaEsParams};
+use swimopt::optim::nsga2::{Nsga2, Nsga2Params};
+use swimopt::optim::problems::{TestFunction, TestProblem};
+use swimopt::optim::Problem;
+
+/// Which optimiser.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Algorithm {
+    /// MO-CMA-ES (Igel, Hansen & Roth 2007), the paper's optimiser.
+    #[value(name = "mo-cma-es")]
+    MoCmaEs,
+    /// NSGA-II (Deb et al. 2002).
+    #[value(name = "nsga2")]
+    Nsga2,
+    /// CMA-ES (Hansen), single-objective problems only.
+    #[value(name = "cma-es")]
+    CmaEs,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct OptimiseArgs {
+    /// Problem: zdt1, zdt2, zdt3, zdt6, dtlz2 (2 objectives), sphere, ellipsoid, rosenbrock
+    /// (1 objective), or swimmer (with --mass).
+    #[arg(long)]
+    pub problem: String,
+    /// Optimiser.
+    #[arg(long, value_enum, default_value = "mo-cma-es")]
+    pub algorithm: Algorithm,
+    /// Population size (μ = λ for MO-CMA-ES, N for NSGA-II, λ for CMA-ES).
+    #[arg(long, default_value_t = 100)]
+    pub population: usize,
+    /// Evaluation budget (the feasible start always completes).
+    #[arg(long, default_value_t = 25_000)]
+    pub evaluations: usize,
+    /// Seed of the ChaCha12 generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output CSV: header f1,f2 (or f1), then x1..xn.
+    #[arg(long)]
+    pub output: PathBuf,
+    /// Dimension of a test problem (default: the problem's standard one).
+    #[arg(long)]
+    pub dim: Option<usize>,
+    /// Worker threads for the evaluations (default: rayon's choice). The result does not depend
+    /// on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Body mass m [kg] of the swimmer problem.
+    #[arg(long)]
+    pub mass: Option<f64>,
+    /// Optional per-generation log (CSV: generation, evaluations, hypervolume, front size, σ).
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+}
+
+/// A usage error (exit status 2).
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for UsageError {}
+
+/// Builds the named problem. The swimmer is plugged in here by the model work: return its
+/// `Box<dyn Problem>` from the `"swimmer"` arm.
+pub fn build_problem(name: &str, args: &OptimiseArgs) -> Result<Box<dyn Problem>, UsageError> {
+    if name == "swimmer" {
+        let Some(m) = args.mass else {
+            return Err(UsageError("--problem swimmer needs --mass M (kg)".into()));
+        };
+        if !(m > 0.0 && m.is_finite()) {
+            return Err(UsageError(format!(
+                "--mass must be a positive number of kg, got {m}"
+            )));
+        }
+        return Err(UsageError(
+            "the swimmer problem is wired in by the model work".into(),
+        ));
+    }
+    let Some(f) = TestFunction::from_name(name) else {
+        let names: Vec<&str> = TestFunction::ALL.iter().map(|(n, _)| *n).collect();
+        return Err(UsageError(format!(
+            "unknown problem `{name}` (expected one of {}, swimmer)",
+            names.join(", ")
+        )));
+    };
+    if let Some(d) = args.dim {
+        if d < f.min_dim() {
+            return Err(UsageError(format!(
+                "--dim {d} is too small for {name} (minimum {})",
+                f.min_dim()
+            )));
+        }
+    }
+    Ok(Box::new(TestProblem::new(f, args.dim)))
+}
+
+pub fn run(args: OptimiseArgs) -> anyhow::Result<i32> {
+    let problem = build_problem(&args.problem, &args)?;
+    run_with_problem(problem.as_ref(), &args)
+}
+
+fn make_optimiser(
+    problem: &dyn Problem,
+    args: &OptimiseArgs,
+) -> anyhow::Result<Box<dyn Optimiser + Send>> {
+    let n = problem.dim();
+    let m = problem.n_objectives();
+    let rng = ChaCha12Rng::seed_from_u64(args.seed);
+    let need = |want_multi: bool| -> anyhow::Result<()> {
+        match (want_multi, m) {
+            (true, 1) => Err(UsageError(format!(
+                "{} needs a multi-objective problem; {} has one objective (use --algorithm cma-es)",
+                args.algorithm
+                    .to_possible_value()
+                    .map_or("this algorithm".to_string(), |v| v.get_name().to_string()),
+                args.problem
+            ))
+            .into()),
+            (false, k) if k != 1 => Err(UsageError(format!(
+                "cma-es needs a single-objective problem; {} has {k} objectives",
+                args.problem
+            ))
+            .into()),
+            _ => Ok(()),
+        }
+    };
+    Ok(match args.algorithm {
+        Algorithm::MoCmaEs => {
+            need(true)?;
+            Box::new(MoCmaEs::new(
+                problem,
+                MoCmaEsParams::new(n, args.population),
+                rng,
+            )?)
+        }
+        Algorithm::Nsga2 => {
+            need(true)?;
+            if args.population < 2 {
+                bail!(UsageError(
+                    "--population must be at least 2 for nsga2".into()
+                ));
+            }
+            Box::new(Nsga2::new(problem, Nsga2Params::new(args.population), rng)?)
+        }
+        Algorithm::CmaEs => {
+            need(false)?;
+            if args.population < 2 {
+                bail!(UsageError(
+                    "--population (λ) must be at least 2 for cma-es".into()
+                ));
+            }
+            Box::new(CmaEs::new(
+                problem,
+                CmaEsParams::with_lambda(n, args.population),
+                rng,
+            )?)
+        }
+    })
+}
+
+/// Runs the chosen optimiser on an already built problem (the hook for problems built
+/// elsewhere) and writes the output files.
+pub fn run_with_problem(problem: &dyn Problem, args: &OptimiseArgs) -> anyhow::Result<i32> {
+    if args.population == 0 {
+        bail!(UsageError("--population must be at least 1".into()));
+    }
+    if args.evaluations == 0 {
+        bail!(UsageError("--evaluations must be at least 1".into()));
+    }
+    if args.threads == Some(0) {
+        bail!(UsageError("--threads must be at least 1".into()));
+    }
+    let mut opt = make_optimiser(problem, args)?;
+    let pool = {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = args.threads {
+            b = b.num_threads(t);
+        }
+        b.build().context("cannot start the worker threads")?
+    };
+
+    let tty = std::io::stderr().is_terminal();
+    let bar = if tty {
+        let b = ProgressBar::new(args.evaluations as u64);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} evaluations {msg} [{elapsed_precise}]",
+            )
+            .expect("static template"),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let mut log_rows: Vec<GenerationRecord> = Vec::new();
+    let mut next_plain = 0usize;
+    let mut observer = |r: &GenerationRecord| {
+        let msg = if r.hypervolume.is_nan() {
+            format!(
+                "gen {} best {:.6e} sigma {:.3e}",
+                r.generation, r.best_fitness, r.mean_sigma
+            )
+        } else {
+            format!(
+                "gen {} hv {:.6} front {}",
+                r.generation, r.hypervolume, r.front_size
+            )
+        };
+        match &bar {
+            Some(b) => {
+                b.set_position(r.evaluations.min(args.evaluations) as u64);
+                b.set_message(msg);
+            }
+            None => {
+                if r.evaluations >= next_plain {
+                    eprintln!("swimopt optimise: {} evaluations, {msg}", r.evaluations);
+                    next_plain = r.evaluations + args.evaluations.div_ceil(10);
+                }
+            }
+        }
+        log_rows.push(r.clone());
+        Control::Continue
+    };
+    let budget = Budget {
+        max_evaluations: args.evaluations,
+        max_generations: None,
+    };
+    let start = Instant::now();
+    let outcome = pool.install(|| driver::run(opt.as_mut(), problem, budget, &mut observer));
+    let elapsed = start.elapsed().as_secs_f64();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let outcome = match outcome {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("swimopt optimise: the run failed: {e}");
+            return Ok(1);
+        }
+    };
+    let members = match args.algorithm {
+        Algorithm::CmaEs => opt.population(),
+        _ => {
+            let mut f = driver::final_front(&opt.population());
+            f.sort_by(|a, b| a.evaluation.objectives[0].total_cmp(&b.evaluation.objectives[0]));
+            f
+        }
+    };
+    write_front(
+        &args.output,
+        &members,
+        problem.n_objectives(),
+        problem.dim(),
+    )?;
+    if let Some(path) = &args.log {
+        write_log(path, &log_rows)?;
+    }
+    eprintln!(
+        "swimopt optimise: {} generations, {} evaluations in {:.2} s ({:.0} evaluations/s), stop: {:?}; {} points written to {}",
+        outcome.generations,
+        outcome.evaluations,
+        elapsed,
+        outcome.evaluations as f64 / elapsed.max(1e-9),
+        outcome.stop,
+        members.len(),
+        args.output.display()
+    );
+    Ok(0)
+}
+
+/// Writes `text` to `path` through a temporary file in the same folder and a rename.
+fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
+    let tmp = path.with_extension("tmp~");
+    let mut f =
+        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    f.write_all(text.as_bytes())?;
+    f.sync_all().ok();
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+fn write_front(path: &Path, members: &[Member], m: usize, n: usize) -> anyhow::Result<()> {
+    let mut s = String::new();
+    let head: Vec<String> = (1..=m)
+        .map(|k| format!("f{k}"))
+        .chain((1..=n).map(|k| format!("x{k}")))
+        .collect();
+    s.push_str(&head.join(","));
+    s.push('\n');
+    for mem in members {
+        let row: Vec<String> = mem
+            .evaluation
+            .objectives
+            .iter()
+            .chain(&mem.x)
+            .map(|v| format!("{v}"))
+            .collect();
+        s.push_str(&row.join(","));
+        s.push('\n');
+    }
+    write_atomic(path, &s)
+}
+
+fn write_log(path: &Path, rows: &[GenerationRecord]) -> anyhow::Result<()> {
+    let mut s = String::from("generation,evaluations,hypervolume,front_size,mean_sigma,min_sigma,max_sigma,best_fitness\n");
+    for r in rows {
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{}\n",
+            r.generation,
+            r.evaluations,
+            r.hypervolume,
+            r.front_size,
+            r.mean_sigma,
+            r.min_sigma,
+            r.max_sigma,
+            r.best_fitness
+        ));
+    }
+    write_atomic(path, &s)
+}

@@ -227,6 +227,7 @@ pub struct Individual {
     pub a_inv: Vec<f64>,
 }
 
+#[derive(Debug, Clone)]
 struct PendingOffspring {
     parent: usize,
     u: Vec<f64>,
@@ -235,12 +236,14 @@ struct PendingOffspring {
     step: Vec<f64>,
 }
 
+#[derive(Debug, Clone)]
 enum Phase {
     Init(FeasibleInit),
     Running,
 }
 
-/// The MO-CMA-ES state machine.
+/// The MO-CMA-ES state machine (cloneable: a clone continues the run identically).
+#[derive(Debug, Clone)]
 pub struct MoCmaEs {
     params: MoCmaEsParams,
     map: BoxMap,

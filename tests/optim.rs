@@ -620,3 +620,155 @@ fn cli_rejects_bad_arguments_with_status_2() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Constraint handling (C19) through the optimisers.
+// ---------------------------------------------------------------------------------------------
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use swimopt::optim::constraints::{InitFallback, UNEVALUABLE};
+use swimopt::optim::{Evaluation, OptimError, Problem};
+
+/// ZDT1 (n = 5) with an inequality constraint `x1 ≥ 0.3` (violation 0.3 − x1), unevaluable
+/// points where `x2 > 0.8`, and the cheap integrity constraint `x3 < 0.9`.
+struct Constrained {
+    inner: TestProblem,
+    inadmissible_evaluated: AtomicUsize,
+    infeasible_everywhere: bool,
+}
+
+impl Constrained {
+    fn new(infeasible_everywhere: bool) -> Self {
+        Self {
+            inner: TestProblem::new(TestFunction::Zdt1, Some(5)),
+            inadmissible_evaluated: AtomicUsize::new(0),
+            infeasible_everywhere,
+        }
+    }
+}
+
+impl Problem for Constrained {
+    fn dim(&self) -> usize {
+        5
+    }
+    fn n_objectives(&self) -> usize {
+        2
+    }
+    fn lower(&self) -> &[f64] {
+        self.inner.lower()
+    }
+    fn upper(&self) -> &[f64] {
+        self.inner.upper()
+    }
+    fn evaluate(&self, x: &[f64]) -> Evaluation {
+        if !self.is_admissible(x) {
+            self.inadmissible_evaluated.fetch_add(1, Ordering::Relaxed);
+        }
+        if x[1] > 0.8 {
+            return Evaluation::unevaluable(2);
+        }
+        let mut e = self.inner.evaluate(x);
+        e.violation = if self.infeasible_everywhere {
+            1.0 + x[0]
+        } else {
+            0.3 - x[0]
+        };
+        e
+    }
+    fn is_admissible(&self, x: &[f64]) -> bool {
+        x[2] < 0.9
+    }
+}
+
+#[test]
+fn constraints_are_respected_by_every_multi_objective_optimiser() {
+    use swimopt::optim::nsga2::{Nsga2, Nsga2Params};
+    let problem = Constrained::new(false);
+    let budget = Budget {
+        max_evaluations: 4_000,
+        max_generations: None,
+    };
+    let mut mo = MoCmaEs::with_seed(&problem, MoCmaEsParams::new(5, 20), 3).unwrap();
+    let mut first_population = None;
+    driver::run(&mut mo, &problem, budget, &mut |r| {
+        if r.generation == 0 {
+            first_population = Some(r.front_size);
+        }
+        Control::Continue
+    })
+    .unwrap();
+    let mut ns = Nsga2::with_seed(&problem, Nsga2Params::new(20), 3).unwrap();
+    driver::run(&mut ns, &problem, budget, &mut |_| Control::Continue).unwrap();
+    for pop in [mo.population(), ns.population()] {
+        assert_eq!(pop.len(), 20);
+        // Every survivor is evaluable, and the final front is feasible and near x1 ≥ 0.3.
+        assert!(pop
+            .iter()
+            .all(|m| m.evaluation.evaluable && m.fitness.iter().all(|&f| f < UNEVALUABLE)));
+        let front = driver::final_front(&pop);
+        assert!(!front.is_empty());
+        assert!(front.iter().all(|m| m.x[0] >= 0.3 && m.x[2] < 0.9));
+    }
+    // Offspring are resampled until admissible, so (with the cap of 100 never hit here) no
+    // inadmissible point is ever evaluated.
+    assert_eq!(problem.inadmissible_evaluated.load(Ordering::Relaxed), 0);
+}
+
+#[test]
+fn an_infeasible_start_is_a_typed_error_or_falls_back() {
+    let problem = Constrained::new(true);
+    let mut p = MoCmaEsParams::new(5, 10);
+    p.init.attempts_per_point = 5;
+    let mut mo = MoCmaEs::with_seed(&problem, p.clone(), 1).unwrap();
+    let budget = Budget {
+        max_evaluations: 1_000,
+        max_generations: None,
+    };
+    let err = driver::run(&mut mo, &problem, budget, &mut |_| Control::Continue).unwrap_err();
+    assert_eq!(
+        err,
+        OptimError::InfeasibleStart {
+            needed: 10,
+            found: 0,
+            attempts: 50
+        }
+    );
+    p.init.fallback = InitFallback::LeastViolating;
+    let mut mo = MoCmaEs::with_seed(&problem, p, 1).unwrap();
+    driver::run(&mut mo, &problem, budget, &mut |_| Control::Continue).unwrap();
+    // The least-violating points are those with small x1: the population drifts to x1 = 0.
+    let pop = mo.population();
+    assert_eq!(pop.len(), 10);
+    assert!(pop.iter().all(|m| m.evaluation.evaluable));
+    assert!(pop.iter().map(|m| m.x[0]).fold(0.0, f64::max) < 0.05);
+}
+
+#[test]
+fn mocmaes_options_individual_success_and_deap_covariance_also_converge() {
+    use swimopt::optim::mocmaes::{CovarianceVariant, SuccessRule};
+    let problem = TestProblem::new(TestFunction::Zdt1, Some(5));
+    for (success, covariance) in [
+        (SuccessRule::IndividualBased, CovarianceVariant::Paper),
+        (SuccessRule::PopulationBased, CovarianceVariant::DeapShark),
+    ] {
+        let mut p = MoCmaEsParams::new(5, 10);
+        p.success = success;
+        p.covariance = covariance;
+        let mut mo = MoCmaEs::with_seed(&problem, p, 5).unwrap();
+        let budget = Budget {
+            max_evaluations: 10_010,
+            max_generations: None,
+        };
+        driver::run(&mut mo, &problem, budget, &mut |_| Control::Continue).unwrap();
+        let front: Vec<Vec<f64>> = driver::final_front(&mo.population())
+            .into_iter()
+            .map(|m| m.evaluation.objectives)
+            .collect();
+        let hv = pareto::hypervolume_2d(&front, [11.0, 11.0]);
+        eprintln!("{success:?} {covariance:?}: gap {}", OPT_HV10[0].1 - hv);
+        assert!(
+            OPT_HV10[0].1 - hv < 0.05,
+            "{success:?} {covariance:?}: {hv}"
+        );
+    }
+}

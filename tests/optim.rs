@@ -235,10 +235,10 @@ proptest! {
         let hv = brute_hv(&p, r);
         prop_assert!((pareto::hypervolume_2d(&p, r) - hv).abs() < 1e-9);
         let c = pareto::contributions_2d(&p, r);
-        for i in 0..p.len() {
+        for (i, ci) in c.iter().enumerate() {
             let mut rest = p.clone();
             rest.remove(i);
-            prop_assert!((c[i] - (hv - brute_hv(&rest, r))).abs() < 1e-9, "point {}", i);
+            prop_assert!((ci - (hv - brute_hv(&rest, r))).abs() < 1e-9, "point {}", i);
         }
     }
 

@@ -154,11 +154,11 @@ impl MoCmaEsParams {
         if !(self.p_target > 0.0 && self.p_target < 1.0) {
             return bad("p_target", "must lie in (0, 1)");
         }
-        if !(self.d > 0.0) {
+        if self.d.is_nan() || self.d <= 0.0 {
             return bad("d", "must be positive");
         }
         if let HvReference::NadirPlusMargin(m) = self.selection_reference {
-            if !(m > 0.0) {
+            if m.is_nan() || m <= 0.0 {
                 return bad("selection_reference", "the margin must be positive");
             }
         }
@@ -185,7 +185,7 @@ pub fn cholesky_rank_one_update(
         w[i] = row.iter().zip(v).map(|(x, y)| x * y).sum();
     }
     let w2: f64 = w.iter().map(|x| x * x).sum();
-    if !(w2 > 0.0) || !w2.is_finite() {
+    if w2 <= 0.0 || !w2.is_finite() {
         a.iter_mut().for_each(|x| *x *= sa);
         a_inv.iter_mut().for_each(|x| *x /= sa);
         return;
@@ -428,14 +428,11 @@ impl Optimiser for MoCmaEs {
             let rng = &mut self.rng;
             let (u, step, x, d2) = sample_admissible(problem, &self.map, cap, || {
                 let z: Vec<f64> = (0..n).map(|_| StandardNormal.sample(rng)).collect();
-                let mut step = vec![0.0; n];
-                for r in 0..n {
-                    step[r] = parent.a[r * n..(r + 1) * n]
-                        .iter()
-                        .zip(&z)
-                        .map(|(a, z)| a * z)
-                        .sum();
-                }
+                let step: Vec<f64> = parent
+                    .a
+                    .chunks_exact(n)
+                    .map(|row| row.iter().zip(&z).map(|(a, z)| a * z).sum())
+                    .collect();
                 let u = parent
                     .member
                     .u

@@ -260,7 +260,7 @@ pub fn crowding_distance<P: AsRef<[f64]>>(points: &[P], front: &[usize]) -> Vec<
         d[order[0]] = f64::INFINITY;
         d[order[k - 1]] = f64::INFINITY;
         let range = hi - lo;
-        if !(range > 0.0) {
+        if range.is_nan() || range <= 0.0 {
             continue;
         }
         for w in 1..k.saturating_sub(1) {

@@ -339,8 +339,14 @@ fn mocmaes_mu10_reaches_the_optimal_10_point_hypervolume() {
 }
 
 /// μ = 100, 25 000 evaluations: median hypervolume at (1.1, 1.1) over 5 seeds within 0.006 of
-/// the true front's on ZDT1/2/3/6 (n = 30, 30, 30, 10). DTLZ2 (n = 11) does not get there in
-/// this budget; we assert what it reaches (median ≈ 0.399 against 0.4246, see the report).
+/// the true front's on ZDT1/2/3/6 (n = 30, 30, 30, 10). For scale, the optimal 100-point
+/// hypervolumes at (1.1, 1.1) (`print_optimal_100_point_hypervolumes`) are ZDT1 0.872142,
+/// ZDT2 0.538880, ZDT3 1.329532, ZDT6 0.504631, DTLZ2 0.421033, so most of the 0.006 is the
+/// finite-μ gap. Reached (seeds 1–5): ZDT1 0.87196, ZDT2 0.53874, ZDT3 1.3291, ZDT6 0.50453.
+/// DTLZ2 (n = 11, optimum inside the box) does not get there in this budget with the default
+/// population-based success rule: median 0.3991 (gap 0.0255); we assert a gap < 0.035. (With
+/// the individual-based rule seed 1 reaches 0.41995; with 50 000 evaluations the default
+/// reaches 0.4201.)
 #[test]
 fn mocmaes_mu100_matches_the_true_front_hypervolume() {
     for (f, truth) in TRUE_HV {
@@ -769,6 +775,17 @@ fn mocmaes_options_individual_success_and_deap_covariance_also_converge() {
         assert!(
             OPT_HV10[0].1 - hv < 0.05,
             "{success:?} {covariance:?}: {hv}"
+        );
+    }
+}
+
+#[test]
+#[ignore]
+fn print_optimal_100_point_hypervolumes() {
+    for (f, t) in TRUE_HV {
+        eprintln!(
+            "{f:?}: mu=100 optimal at (1.1,1.1) {:.6} (true front {t:.6})",
+            optimal_mu_hypervolume(f, 100, 1.1, 100_000, 1)
         );
     }
 }

@@ -3,12 +3,15 @@
 //! counts, and the `swimopt optimise` command line.
 
 use std::f64::consts::PI;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use proptest::prelude::*;
+use swimopt::optim::constraints::{InitFallback, UNEVALUABLE};
 use swimopt::optim::driver::{self, Budget, Control, Optimiser};
 use swimopt::optim::mocmaes::{MoCmaEs, MoCmaEsParams};
 use swimopt::optim::pareto;
 use swimopt::optim::problems::{true_front_f2, TestFunction, TestProblem};
+use swimopt::optim::{Evaluation, OptimError, Problem};
 
 // ---------------------------------------------------------------------------------------------
 // Optimal μ-distributions.
@@ -367,31 +370,52 @@ fn mocmaes_mu100_matches_the_true_front_hypervolume() {
     }
 }
 
-/// The same seed gives bit-identical populations with 1 and 2 rayon threads.
+/// The same seed gives bit-identical populations with 1 and 2 rayon threads, for all three
+/// optimisers.
 #[test]
-fn mocmaes_is_bit_identical_across_thread_counts() {
-    let run = |threads: usize| {
+fn optimisers_are_bit_identical_across_thread_counts() {
+    use swimopt::optim::cmaes::{CmaEs, CmaEsParams};
+    use swimopt::optim::nsga2::{Nsga2, Nsga2Params};
+    let run = |threads: usize, which: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         pool.install(|| {
-            let problem = TestProblem::new(TestFunction::Zdt1, Some(10));
-            let mut opt = MoCmaEs::with_seed(&problem, MoCmaEsParams::new(10, 20), 42).unwrap();
+            let zdt = TestProblem::new(TestFunction::Zdt1, Some(10));
+            let rosen = TestProblem::new(TestFunction::Rosenbrock, Some(10));
             let budget = Budget {
                 max_evaluations: 2_000,
                 max_generations: None,
             };
-            driver::run(&mut opt, &problem, budget, &mut |_| Control::Continue).unwrap();
-            opt.population()
+            let go = |opt: &mut dyn Optimiser, p: &dyn Problem| {
+                driver::run(opt, p, budget, &mut |_| Control::Continue).unwrap();
+                opt.population()
+            };
+            match which {
+                0 => go(
+                    &mut MoCmaEs::with_seed(&zdt, MoCmaEsParams::new(10, 20), 42).unwrap(),
+                    &zdt,
+                ),
+                1 => go(
+                    &mut Nsga2::with_seed(&zdt, Nsga2Params::new(20), 42).unwrap(),
+                    &zdt,
+                ),
+                _ => go(
+                    &mut CmaEs::with_seed(&rosen, CmaEsParams::new(10), 42).unwrap(),
+                    &rosen,
+                ),
+            }
         })
     };
-    let (a, b) = (run(1), run(2));
-    assert_eq!(a.len(), b.len());
-    for (x, y) in a.iter().zip(&b) {
+    for which in 0..3 {
+        let (a, b) = (run(1, which), run(2, which));
+        assert_eq!(a.len(), b.len());
         let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&x.u), bits(&y.u));
-        assert_eq!(bits(&x.fitness), bits(&y.fitness));
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(bits(&x.u), bits(&y.u), "optimiser {which}");
+            assert_eq!(bits(&x.fitness), bits(&y.fitness), "optimiser {which}");
+        }
     }
 }
 
@@ -630,10 +654,6 @@ fn cli_rejects_bad_arguments_with_status_2() {
 // ---------------------------------------------------------------------------------------------
 // Constraint handling (C19) through the optimisers.
 // ---------------------------------------------------------------------------------------------
-
-use std::sync::atomic::{AtomicUsize, Ordering};
-use swimopt::optim::constraints::{InitFallback, UNEVALUABLE};
-use swimopt::optim::{Evaluation, OptimError, Problem};
 
 /// ZDT1 (n = 5) with an inequality constraint `x1 ≥ 0.3` (violation 0.3 − x1), unevaluable
 /// points where `x2 > 0.8`, and the cheap integrity constraint `x3 < 0.9`.

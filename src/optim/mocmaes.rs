@@ -80,8 +80,10 @@ impl Default for LogReference {
 pub struct MoCmaEsParams {
     /// Population size μ (= λ). The paper uses 500.
     pub mu: usize,
-    /// Initial step size in normalised coordinates (fraction of the box width). Default 0.6,
-    /// the "60 % of x_u − x_l" of Igel, Hansen & Roth 2007's benchmark runs.
+    /// Initial step size in normalised coordinates (fraction of the box width). Default 0.6:
+    /// our recollection of the σ(0) = 60 % of x_u − x_l used in Igel, Hansen & Roth 2007's
+    /// benchmark runs (not re-checked against the paper's text here). The paper (ESM 1.3) says
+    /// only "default parameters".
     pub sigma0: f64,
     /// Step-size damping d = 1 + n/2.
     pub d: f64,

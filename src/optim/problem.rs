@@ -1,7 +1,7 @@
 //! The problem contract every optimiser in [`crate::optim`] is written against.
 //!
 //! A problem reports raw, un-penalised objective values and its largest constraint violation;
-//! the optimisers turn those into penalised fitness values with [`crate::optim::penalty`]
+//! the optimisers turn those into penalised fitness values with [`crate::optim::constraints`]
 //! (the paper's ESM 1.3 and MODEL.md C19).
 
 /// One evaluation of a candidate, as the problem reports it (raw, un-penalised).

@@ -63,7 +63,7 @@ pub struct OptimiseArgs {
     /// on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Body mass m [kg] of the swimmer problem.
+    /// Body mass m (kg) of the swimmer problem.
     #[arg(long)]
     pub mass: Option<f64>,
     /// Optional per-generation log (CSV: generation, evaluations, hypervolume, front size, σ).

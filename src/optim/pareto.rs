@@ -419,14 +419,14 @@ pub fn greedy_reduce_2d<P: AsRef<[f64]>>(
             version: 0,
         });
     }
-    let mut pos_of = std::collections::HashMap::with_capacity(k);
+    let mut pos_of = vec![usize::MAX; points.len()];
     for (pos, &id) in order.iter().enumerate() {
-        pos_of.insert(id, pos);
+        pos_of[id] = pos;
     }
     let mut remaining = k;
     while remaining > keep {
         let e = heap.pop().expect("heap holds every live member");
-        let pos = pos_of[&e.id];
+        let pos = pos_of[e.id];
         if !alive[pos] || e.version != version[pos] {
             continue;
         }

@@ -23,7 +23,8 @@ use super::driver::{GenerationRecord, Optimiser, StopReason};
 use super::error::OptimError;
 use super::problem::{Evaluation, Problem};
 
-/// Stopping criteria (names and defaults of pycma's options).
+/// Stopping criteria (names and defaults of pycma's options). The evaluation budget
+/// (`maxfevals`) is the driver's [`super::driver::Budget`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct CmaEsStop {
     /// Stop when the best penalised fitness is ≤ this (`ftarget`). Default none.

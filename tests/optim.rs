@@ -809,3 +809,49 @@ fn print_optimal_100_point_hypervolumes() {
         );
     }
 }
+
+/// The per-generation log: one record per generation from the initial population on, with
+/// consistent counters and step-size statistics, and a hypervolume (fixed log reference) that
+/// ends far above where it started.
+#[test]
+fn mocmaes_generation_log_is_consistent() {
+    use swimopt::optim::mocmaes::LogReference;
+    let problem = TestProblem::new(TestFunction::Zdt2, Some(5));
+    let mut p = MoCmaEsParams::new(5, 20);
+    p.log_reference = LogReference::Fixed([11.0, 11.0]);
+    let mut opt = MoCmaEs::with_seed(&problem, p, 9).unwrap();
+    let mut log = Vec::new();
+    let budget = Budget {
+        max_evaluations: 100_000,
+        max_generations: Some(100),
+    };
+    let out = driver::run(&mut opt, &problem, budget, &mut |r| {
+        log.push(r.clone());
+        Control::Continue
+    })
+    .unwrap();
+    assert_eq!(out.stop, driver::StopReason::MaxGenerations);
+    assert_eq!(log.len(), 101);
+    for (g, r) in log.iter().enumerate() {
+        assert_eq!(r.generation, g);
+        assert_eq!(r.evaluations, 20 * (g + 1));
+        assert!(r.min_sigma <= r.mean_sigma && r.mean_sigma <= r.max_sigma && r.min_sigma > 0.0);
+        assert!(r.front_size >= 1 && r.front_size <= 20);
+        assert!(r.hypervolume > 0.0 && r.hypervolume <= 121.0);
+    }
+    assert!(log[100].hypervolume > log[0].hypervolume + 1.0);
+    // The observer can stop a run.
+    let mut opt = MoCmaEs::with_seed(&problem, MoCmaEsParams::new(5, 20), 9).unwrap();
+    let out = driver::run(&mut opt, &problem, budget, &mut |r| {
+        if r.generation == 3 {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
+    })
+    .unwrap();
+    assert_eq!(
+        (out.stop, out.generations),
+        (driver::StopReason::Observer, 3)
+    );
+}

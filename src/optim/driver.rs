@@ -48,7 +48,12 @@ impl GenerationRecord {
             evaluations,
             hypervolume: f64::NAN,
             front_size: 0,
-            mean_sigma: if n > 0 { sum / n as f64 } else { f64::NAN },
+            // Clamped: the rounded mean of equal values can exceed their maximum by an ulp.
+            mean_sigma: if n > 0 {
+                (sum / n as f64).clamp(lo, hi)
+            } else {
+                f64::NAN
+            },
             min_sigma: if n > 0 { lo } else { f64::NAN },
             max_sigma: if n > 0 { hi } else { f64::NAN },
             best_fitness: f64::NAN,

@@ -13,6 +13,7 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::SeedableRng;
 use rand_chacha::ChaCha12Rng;
+use swimopt::model::{FLAG_NAMES, OUTPUT_NAMES, VARIABLE_NAMES};
 use swimopt::optim::cmaes::{CmaEs, CmaEsParams};
 use swimopt::optim::constraints::Member;
 use swimopt::optim::driver::{self, Budget, Control, GenerationRecord, Optimiser};
@@ -20,6 +21,7 @@ use swimopt::optim::mocmaes::{MoCmaEs, MoCmaEsParams};
 use swimopt::optim::nsga2::{Nsga2, Nsga2Params};
 use swimopt::optim::problems::{TestFunction, TestProblem};
 use swimopt::optim::Problem;
+use swimopt::swimmer_problem::SwimmerProblem;
 
 /// Which optimiser.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -86,17 +88,7 @@ impl std::error::Error for UsageError {}
 /// `Box<dyn Problem>` from the `"swimmer"` arm.
 pub fn build_problem(name: &str, args: &OptimiseArgs) -> Result<Box<dyn Problem>, UsageError> {
     if name == "swimmer" {
-        let Some(m) = args.mass else {
-            return Err(UsageError("--problem swimmer needs --mass M (kg)".into()));
-        };
-        if !(m > 0.0 && m.is_finite()) {
-            return Err(UsageError(format!(
-                "--mass must be a positive number of kg, got {m}"
-            )));
-        }
-        return Err(UsageError(
-            "the swimmer problem is wired in by the model work".into(),
-        ));
+        return Ok(Box::new(SwimmerProblem::paper(swimmer_mass(args)?)));
     }
     let Some(f) = TestFunction::from_name(name) else {
         let names: Vec<&str> = TestFunction::ALL.iter().map(|(n, _)| *n).collect();
@@ -117,9 +109,57 @@ pub fn build_problem(name: &str, args: &OptimiseArgs) -> Result<Box<dyn Problem>
 }
 
 pub fn run(args: OptimiseArgs) -> anyhow::Result<i32> {
+    if args.problem == "swimmer" {
+        // Built here (not through the boxed trait object) so the front can list every C20
+        // output of each organism.
+        let problem = SwimmerProblem::paper(swimmer_mass(&args)?);
+        let describe = |x: &[f64]| -> Vec<f64> {
+            let xi = SwimmerProblem::variables(x);
+            let mut row: Vec<f64> = xi.to_vec();
+            match problem.outputs(x) {
+                Ok(o) => {
+                    row.extend(o.values());
+                    row.extend([
+                        o.n_roots as f64,
+                        o.n_admissible_roots as f64,
+                        o.stable as u8 as f64,
+                        o.feasible as u8 as f64,
+                    ]);
+                }
+                Err(_) => row.extend(std::iter::repeat_n(
+                    f64::NAN,
+                    OUTPUT_NAMES.len() + FLAG_NAMES.len(),
+                )),
+            }
+            row
+        };
+        let header: Vec<String> = VARIABLE_NAMES
+            .iter()
+            .chain(OUTPUT_NAMES)
+            .chain(FLAG_NAMES)
+            .map(|s| s.to_string())
+            .collect();
+        return run_with_problem_described(&problem, &args, Some((&header, &describe)));
+    }
     let problem = build_problem(&args.problem, &args)?;
     run_with_problem(problem.as_ref(), &args)
 }
+
+/// The validated `--mass` of the swimmer problem.
+fn swimmer_mass(args: &OptimiseArgs) -> Result<f64, UsageError> {
+    let Some(m) = args.mass else {
+        return Err(UsageError("--problem swimmer needs --mass M (kg)".into()));
+    };
+    if !(m > 0.0 && m.is_finite()) {
+        return Err(UsageError(format!(
+            "--mass must be a positive number of kg, got {m}"
+        )));
+    }
+    Ok(m)
+}
+
+/// Extra CSV columns for each written point: a header and a function of the point.
+type Describe<'a> = (&'a [String], &'a dyn Fn(&[f64]) -> Vec<f64>);
 
 fn make_optimiser(
     problem: &dyn Problem,
@@ -183,6 +223,14 @@ fn make_optimiser(
 /// Runs the chosen optimiser on an already built problem (the hook for problems built
 /// elsewhere) and writes the output files.
 pub fn run_with_problem(problem: &dyn Problem, args: &OptimiseArgs) -> anyhow::Result<i32> {
+    run_with_problem_described(problem, args, None)
+}
+
+fn run_with_problem_described(
+    problem: &dyn Problem,
+    args: &OptimiseArgs,
+    describe: Option<Describe<'_>>,
+) -> anyhow::Result<i32> {
     if args.population == 0 {
         bail!(UsageError("--population must be at least 1".into()));
     }
@@ -273,6 +321,7 @@ pub fn run_with_problem(problem: &dyn Problem, args: &OptimiseArgs) -> anyhow::R
         &members,
         problem.n_objectives(),
         problem.dim(),
+        describe,
     )?;
     if let Some(path) = &args.log {
         write_log(path, &log_rows)?;
@@ -301,11 +350,18 @@ fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_front(path: &Path, members: &[Member], m: usize, n: usize) -> anyhow::Result<()> {
+fn write_front(
+    path: &Path,
+    members: &[Member],
+    m: usize,
+    n: usize,
+    describe: Option<Describe<'_>>,
+) -> anyhow::Result<()> {
     let mut s = String::new();
     let head: Vec<String> = (1..=m)
         .map(|k| format!("f{k}"))
         .chain((1..=n).map(|k| format!("x{k}")))
+        .chain(describe.iter().flat_map(|(h, _)| h.iter().cloned()))
         .collect();
     s.push_str(&head.join(","));
     s.push('\n');
@@ -315,6 +371,8 @@ fn write_front(path: &Path, members: &[Member], m: usize, n: usize) -> anyhow::R
             .objectives
             .iter()
             .chain(&mem.x)
+            .copied()
+            .chain(describe.iter().flat_map(|(_, f)| f(&mem.x)))
             .map(|v| format!("{v}"))
             .collect();
         s.push_str(&row.join(","));

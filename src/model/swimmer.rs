@@ -204,6 +204,18 @@ impl Model {
         Self::new(ModelConstants::default()).expect("the paper's constants are valid")
     }
 
+    /// The shape and motion integrity violations of S.10 `(viol_r, viol_d)` (C18), without the
+    /// rest of the evaluation: cheap, for resampling offspring (ESM 1.3).
+    pub fn integrity_violations(&self, xi: &[f64]) -> (f64, f64) {
+        let r = envelope_coefficients(xi[2], xi[3]);
+        let shape = ShapeParams {
+            tail_height: xi[4],
+            width: xi[5],
+            coefficients: [xi[6], xi[7], xi[8]],
+        };
+        (-envelope_minimum(r), shape.grid_measures(&self.uniform).1)
+    }
+
     /// Evaluate one swimmer (all C20 outputs).
     pub fn evaluate(&self, mass: f64, xi: &[f64]) -> Result<Outputs, EvalError> {
         self.evaluate_impl(mass, xi, false).map(|(o, _)| o)

@@ -638,8 +638,8 @@ fn cli_rejects_bad_arguments_with_status_2() {
         ),
         (vec!["--problem", "swimmer"], "--mass"),
         (
-            vec!["--problem", "swimmer", "--mass", "1.0"],
-            "wired in by the model work",
+            vec!["--problem", "swimmer", "--mass", "-1.0"],
+            "positive number of kg",
         ),
     ] {
         let mut full = vec!["optimise", "--output", o];

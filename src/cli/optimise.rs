@@ -66,7 +66,7 @@ pub struct OptimiseArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Body mass m (kg) of the swimmer problem.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub mass: Option<f64>,
     /// Optional per-generation log (CSV: generation, evaluations, hypervolume, front size, σ).
     #[arg(long)]

@@ -37,7 +37,7 @@ pub struct BeamInput<'a> {
     pub dynamic: f64,
 }
 
-/// Bending moment amplitudes at the nodes [N m] and the end residuals
+/// Bending moment amplitudes at the nodes [N m] and the end residuals of the nose integration
 /// `(|M(L)|, L|M'(L)|)` [N m].
 pub fn bending_moment(
     grid: &BodyGrid,
@@ -62,9 +62,19 @@ pub fn bending_moment(
         f[j] = work[j] + gt[j];
     }
     grid.cumulative_into(&f, work);
-    let m: Vec<C64> = (0..n)
+    let mut m: Vec<C64> = (0..n)
         .map(|j| inp.stiffness * (inp.hss[j] * inp.inertia[j]) + work[j] * inp.dynamic)
         .collect();
-    let end = m[n - 1].norm();
-    (m, end, shear_tail.norm() * inp.dynamic)
+    let end = m[n - 1];
+    let shear = shear_tail * inp.dynamic;
+    // Conditioning near the tail: M → 0 there like (L − x)², but the nose integral carries the
+    // absolute round-off of everything integrated before it. Subtracting the linear function
+    // through the computed end values M(L), M'(L) (both zero analytically, C10) turns the nose
+    // integral into the equivalent integral from the tail for x → L, so the muscle activity at
+    // the last stations keeps its relative accuracy. It changes M elsewhere only at round-off.
+    // The residuals are reported from the raw nose integration.
+    for (mj, &s) in m.iter_mut().zip(&grid.s) {
+        *mj -= end + shear * (s - 1.0);
+    }
+    (m, end.norm(), shear.norm())
 }

@@ -149,6 +149,9 @@ outputs! {
     shear_end_residual => "dMdx_end_residual",
     /// |P_mech − P_hydro − P_visc|/P_mech.
     energy_balance_residual => "energy_balance_residual",
+    /// Residual of the force and moment balance (2) at the chosen root, relative to the imposed
+    /// terms (an extra self-check beyond C20).
+    recoil_residual => "recoil_residual",
 }
 
 /// Names of the non-real outputs, in the order they are written after [`OUTPUT_NAMES`].

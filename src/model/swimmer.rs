@@ -144,12 +144,17 @@ impl ModelConstants {
 /// Distributions along the body for the figures (`swimopt eval --fields`), at the interior nodes.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct Fields {
+    #[serde(rename = "x_over_L")]
     pub x_over_l: Vec<f64>,
+    #[serde(rename = "d_over_L")]
     pub d_over_l: Vec<f64>,
+    #[serde(rename = "b_over_L")]
     pub b_over_l: Vec<f64>,
     /// Parametrised envelope r(x)/L.
+    #[serde(rename = "r_over_L")]
     pub r_over_l: Vec<f64>,
     /// Total motion amplitude |H(x)|/L.
+    #[serde(rename = "H_over_L")]
     pub h_over_l: Vec<f64>,
     /// max_t |μ(x, t)|.
     pub mu_max: Vec<f64>,
@@ -231,12 +236,33 @@ impl Model {
             .map(|(o, f)| (o, f.unwrap_or_default()))
     }
 
+    /// The steady-swimming polynomial of a swimmer at its Re (for checks and root scans).
+    pub fn steady_swimming(&self, mass: f64, xi: &[f64]) -> Result<SteadySwimming, EvalError> {
+        match self.evaluate_stage(mass, xi, false, true)? {
+            Stage::Steady(s) => Ok(s),
+            Stage::Done(..) => unreachable!("stop_at_steady returns the polynomial"),
+        }
+    }
+
     fn evaluate_impl(
         &self,
         mass: f64,
         xi: &[f64],
         want_fields: bool,
     ) -> Result<(Outputs, Option<Fields>), EvalError> {
+        match self.evaluate_stage(mass, xi, want_fields, false)? {
+            Stage::Done(o, f) => Ok((o, f)),
+            Stage::Steady(_) => unreachable!("runs to the end"),
+        }
+    }
+
+    fn evaluate_stage(
+        &self,
+        mass: f64,
+        xi: &[f64],
+        want_fields: bool,
+        stop_at_steady: bool,
+    ) -> Result<Stage, EvalError> {
         validate_input(mass, xi)?;
         let c = &self.constants;
         let grid = &self.grid;
@@ -333,6 +359,9 @@ impl Model {
             hs[last],
             drag_factor,
         );
+        if stop_at_steady {
+            return Ok(Stage::Steady(steady));
+        }
 
         // The steady-swimming root (C14).
         let roots = hydro::steady_roots(&steady, c.lambda_b_over_l);
@@ -352,6 +381,7 @@ impl Model {
         };
         let omega = sigma * speed / length;
         let (y0, phi) = system.solve(sigma);
+        let recoil_residual = system.residual(sigma, y0, phi);
         let tail_imposed = h[last];
         for j in 0..n {
             h[j] += y0 + phi * grid.s[j];
@@ -499,6 +529,7 @@ impl Model {
             moment_end_residual: m_end / moment_max,
             shear_end_residual: shear_end / moment_max,
             energy_balance_residual: (p_mech - p_hydro - p_visc).abs() / p_mech.abs(),
+            recoil_residual,
             n_roots: roots.roots.len() as u32,
             n_admissible_roots: roots.admissible.len() as u32,
             stable: thrust_log_slope > if re_laminar { 0.5 } else { 0.2 },
@@ -522,7 +553,7 @@ impl Model {
             mu_max: mu_node[1..last].to_vec(),
             vr_max: vr_node[1..last].to_vec(),
         });
-        Ok((out, fields))
+        Ok(Stage::Done(out, fields))
     }
 
     /// max|μ| with the refinement of C15: every local maximum over the nodes within 2 % of the
@@ -572,6 +603,12 @@ impl Model {
         }
         result
     }
+}
+
+/// Where [`Model::evaluate_stage`] stopped.
+enum Stage {
+    Steady(SteadySwimming),
+    Done(Outputs, Option<Fields>),
 }
 
 /// `v_j s_j^p`.

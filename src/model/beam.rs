@@ -12,7 +12,7 @@
 //! `∫₀ˢ(s−s')f ds' = C[C[f]]`). `M(L) = 0` and `M'(L) = 0` are not imposed: they hold iff the
 //! recoil satisfies (2), since `I(L) = I'(L) = 0` (C10), and are reported as residuals.
 
-use super::chebyshev::BodyGrid;
+use super::chebyshev::{integral_from_start, times_u_plus_one, BodyGrid};
 use nalgebra::Complex;
 
 type C64 = Complex<f64>;
@@ -54,16 +54,26 @@ pub fn bending_moment(
         gt[j] = (i_sigma * inp.h[j] + inp.hs[j]) * inp.added_mass[j];
         f[j] = inp.h[j] * (-s2 * inp.area[j]) + i_sigma * gt[j];
     }
-    work.resize(n, C64::default());
-    grid.cumulative_into(&f, work);
-    // Shear at the tail: ∫₀¹ f + G̃(1) (over ρU²L²).
-    let shear_tail = work[n - 1] + gt[n - 1];
-    for j in 0..n {
-        f[j] = work[j] + gt[j];
+    // In Chebyshev coefficients of σ (C5): ∫₀ˢ g ds = ∫₀^σ g 2σ' dσ'. First C[f], then
+    // C[C[f] + G̃], by FFT (O(K log K)); the series are not truncated between the two.
+    let t = &grid.transform;
+    let mut buf = std::mem::take(work);
+    for (fj, &sg) in f.iter_mut().zip(&grid.sigma) {
+        *fj *= 2.0 * sg;
     }
-    grid.cumulative_into(&f, work);
+    let first = integral_from_start(&t.coefficients(&f, &mut buf));
+    // Shear at the tail: ∫₀¹ f + G̃(1) (over ρU²L²); every T_n is 1 at the tail.
+    let shear_tail = first.iter().fold(C64::default(), |a, &v| a + v) + gt[n - 1];
+    let g_coeffs = t.coefficients(&gt, &mut buf);
+    let mut inner = first;
+    for (a, b) in inner.iter_mut().zip(&g_coeffs) {
+        *a += b;
+    }
+    let second = integral_from_start(&times_u_plus_one(&inner));
+    let dynamic = t.values(&second, &mut buf);
+    *work = buf;
     let mut m: Vec<C64> = (0..n)
-        .map(|j| inp.stiffness * (inp.hss[j] * inp.inertia[j]) + work[j] * inp.dynamic)
+        .map(|j| inp.stiffness * (inp.hss[j] * inp.inertia[j]) + dynamic[j] * inp.dynamic)
         .collect();
     let end = m[n - 1];
     let shear = shear_tail * inp.dynamic;

@@ -305,6 +305,46 @@ mod tests {
     }
 
     #[test]
+    fn fft_transforms_match_the_dense_ones() {
+        let k = 24;
+        let t = ChebyshevTransform::new(k);
+        let y = lobatto_unit(k);
+        let f: Vec<Complex<f64>> = y
+            .iter()
+            .map(|&y| Complex::new((3.0 * y).sin(), y * y - 0.2))
+            .collect();
+        let mut buf = Vec::new();
+        let c = t.coefficients(&f, &mut buf);
+        let dense = interpolate_coefficients(&f);
+        for (a, b) in c.iter().zip(&dense) {
+            assert!((a - b).norm() < 1e-14);
+        }
+        let back = t.values(&c, &mut buf);
+        for (a, b) in back.iter().zip(&f) {
+            assert!((a - b).norm() < 1e-14);
+        }
+        // Folding: a series of degree K+2 evaluated at the nodes.
+        let mut high = vec![Complex::default(); k + 3];
+        high[k + 2] = Complex::new(1.0, 0.0);
+        let vals = t.values(&high, &mut buf);
+        for (j, &yj) in y.iter().enumerate() {
+            assert!((vals[j].re - chebyshev_t(k + 2, 2.0 * yj - 1.0)).abs() < 1e-12);
+        }
+        // Cumulative integral of 2y·g against the dense matrix.
+        let grid = BodyGrid::new(k);
+        let mut dense_out = vec![Complex::default(); k + 1];
+        grid.cumulative_into(&f, &mut dense_out);
+        let w: Vec<Complex<f64>> = f.iter().zip(&y).map(|(v, &yy)| v * (2.0 * yy)).collect();
+        let cw = t.coefficients(&w, &mut buf);
+        let integ = t.values(&integral_from_start(&cw), &mut buf);
+        for (a, b) in integ.iter().zip(&dense_out) {
+            assert!((a - b).norm() < 1e-14);
+        }
+        let x2: Vec<Complex<f64>> = times_u_plus_one(&[Complex::new(1.0, 0.0)]);
+        assert!((x2[0].re - 1.0).abs() < 1e-15 && (x2[1].re - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
     fn coefficient_calculus_round_trips() {
         let c = vec![0.3, -1.2, 0.7, 0.25, -0.1];
         let d = derivative_coefficients(&integral_coefficients(&c));
@@ -333,6 +373,128 @@ mod tests {
     }
 }
 
+/// Chebyshev transforms on the Lobatto points of [`lobatto_unit`]`(K)` by FFT (a DCT-I as a
+/// complex FFT of size 2K), for cumulative integration in O(K log K).
+#[derive(Clone)]
+pub struct ChebyshevTransform {
+    k: usize,
+    fft: std::sync::Arc<dyn rustfft::Fft<f64>>,
+}
+
+impl std::fmt::Debug for ChebyshevTransform {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ChebyshevTransform")
+            .field("k", &self.k)
+            .finish()
+    }
+}
+
+impl ChebyshevTransform {
+    pub fn new(k: usize) -> Self {
+        let fft = rustfft::FftPlanner::new().plan_fft_forward(2 * k);
+        Self { k, fft }
+    }
+
+    /// Cosine sum `F_j = Σ_{n=0}^{K} e_n cos(nπj/K)` for `j = 0..=K` (`e` has K+1 entries).
+    fn cosine_sum(&self, e: &[Complex<f64>], buf: &mut Vec<Complex<f64>>) -> Vec<Complex<f64>> {
+        let k = self.k;
+        buf.clear();
+        buf.resize(2 * k, Complex::default());
+        buf[0] = e[0];
+        buf[k] = e[k];
+        for n in 1..k {
+            let half = e[n] * 0.5;
+            buf[n] = half;
+            buf[2 * k - n] = half;
+        }
+        let mut scratch = vec![Complex::default(); self.fft.get_inplace_scratch_len()];
+        self.fft.process_with_scratch(buf, &mut scratch);
+        buf[..=k].to_vec()
+    }
+
+    /// Chebyshev coefficients (in u = 2y − 1) of the degree-K interpolant of node values.
+    pub fn coefficients(
+        &self,
+        values: &[Complex<f64>],
+        buf: &mut Vec<Complex<f64>>,
+    ) -> Vec<Complex<f64>> {
+        let k = self.k;
+        // Ascending nodes u_j = −cos(πj/K): T_n(u_j) = (−1)^n cos(nπj/K). The DFT of the even
+        // extension gives 2 Σ''_j f_j cos(nπj/K).
+        let mut e = values[..=k].to_vec();
+        for v in e.iter_mut().skip(1).take(k - 1) {
+            *v = *v * 2.0;
+        }
+        let sums = self.cosine_sum(&e, buf);
+        let kf = k as f64;
+        sums.iter()
+            .enumerate()
+            .map(|(n, &g)| {
+                let c = if n == 0 || n == k { 2.0 } else { 1.0 };
+                let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+                g * (sign / (kf * c))
+            })
+            .collect()
+    }
+
+    /// Node values of a series of any degree: coefficients above K are folded back
+    /// (T_{K+m} = T_{K−m} on the Lobatto points) and the cosine sum is taken.
+    pub fn values(
+        &self,
+        coeffs: &[Complex<f64>],
+        buf: &mut Vec<Complex<f64>>,
+    ) -> Vec<Complex<f64>> {
+        let k = self.k;
+        let mut b = vec![Complex::default(); k + 1];
+        for (n, &c) in coeffs.iter().enumerate() {
+            let idx = if n <= k { n } else { 2 * k - n };
+            b[idx] += c;
+        }
+        for (n, v) in b.iter_mut().enumerate() {
+            if n % 2 == 1 {
+                *v = -*v;
+            }
+        }
+        self.cosine_sum(&b, buf)
+    }
+}
+
+/// `∫₀^y p dy'` for a Chebyshev series in u = 2y − 1 on [0, 1] (dy = du/2): one degree higher,
+/// zero at y = 0.
+pub fn integral_from_start(coeffs: &[Complex<f64>]) -> Vec<Complex<f64>> {
+    let mut b: Vec<Complex<f64>> = integral_coefficients(coeffs)
+        .into_iter()
+        .map(|v| v * 0.5)
+        .collect();
+    let at_start = b
+        .iter()
+        .enumerate()
+        .fold(Complex::default(), |acc, (n, &v)| {
+            if n % 2 == 0 {
+                acc + v
+            } else {
+                acc - v
+            }
+        });
+    b[0] -= at_start;
+    b
+}
+
+/// The series times `(u + 1)` (= 2y on [0, 1]): one degree higher.
+pub fn times_u_plus_one(c: &[Complex<f64>]) -> Vec<Complex<f64>> {
+    let mut out = vec![Complex::default(); c.len() + 1];
+    for (n, &v) in c.iter().enumerate() {
+        out[n] += v;
+        if n == 0 {
+            out[1] += v;
+        } else {
+            out[n + 1] += v * 0.5;
+            out[n - 1] += v * 0.5;
+        }
+    }
+    out
+}
+
 /// The body discretisation of C5: K+1 Chebyshev–Lobatto points in `σ = √s`, with the
 /// Clenshaw–Curtis weights and the cumulative-integration matrix for integrals in `s`.
 #[derive(Debug, Clone)]
@@ -352,6 +514,8 @@ pub struct BodyGrid {
     blocked: Vec<f64>,
     /// Barycentric weights of the σ nodes.
     pub barycentric: Vec<f64>,
+    /// FFT-based Chebyshev transforms on the σ nodes.
+    pub transform: ChebyshevTransform,
 }
 
 impl BodyGrid {
@@ -383,6 +547,7 @@ impl BodyGrid {
             cumulative,
             blocked,
             barycentric: barycentric_weights(k),
+            transform: ChebyshevTransform::new(k),
         }
     }
 

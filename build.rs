@@ -1,0 +1,33 @@
+//! Build script: computes the code fingerprints of the source module groups (see
+//! `src/pipeline/codehash.rs`) and the git commit of the checkout, if there is one.
+
+#[path = "src/pipeline/codehash.rs"]
+#[allow(dead_code)]
+mod codehash;
+
+use std::path::Path;
+use std::process::Command;
+
+fn main() {
+    println!("cargo:rerun-if-changed=src");
+    println!("cargo:rerun-if-changed=build.rs");
+    let src = Path::new("src");
+    let fps = codehash::fingerprint_tree(src).expect("build.rs: cannot read src/");
+    let out = std::env::var("OUT_DIR").expect("OUT_DIR");
+    std::fs::write(
+        Path::new(&out).join("code_fingerprints.rs"),
+        codehash::render_table(&fps),
+    )
+    .expect("build.rs: cannot write the code fingerprint table");
+
+    // The commit the binary was built from, when this is a git checkout with git installed.
+    // The run records prefer the commit found at run time; this is the fallback.
+    let commit = Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_default();
+    println!("cargo:rustc-env=SWIMOPT_BUILD_GIT_COMMIT={commit}");
+}

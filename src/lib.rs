@@ -2,10 +2,12 @@
 //! Proc. R. Soc. B 279:3065), reproduced from first principles.
 //!
 //! Layering (see `ARCHITECTURE.md`): [`model`] and [`optim`] are pure libraries (no I/O, no
-//! clocks, no globals; randomness arrives as a seeded generator). [`pipeline`] is the engine that runs the
-//! study's stages over a content-addressed artefact store. The CLI in `src/cli/` sits on
+//! clocks, no globals; randomness arrives as a seeded generator). [`config`] reads and validates
+//! `pipeline.yaml`; [`pipeline`] is the engine that runs the study's stages over a
+//! content-addressed artefact store. The CLI in `src/cli/` sits on
 //! top and only parses arguments, reads and writes files, and calls one library function.
 
+pub mod config;
 pub mod model;
 pub mod optim;
 pub mod pipeline;

@@ -1,0 +1,701 @@
+//! The resolved, validated config: a profile applied to the base, every value range-checked.
+
+use super::error::{closest, ConfigError, Location};
+use super::schema::*;
+use crate::model::ModelConstants;
+use serde::Serialize;
+use serde_json::Value;
+use std::path::Path;
+
+/// The stage kinds of the study when `pipeline:` is not given.
+pub const DEFAULT_PIPELINE: &[&str] = &[
+    "sweep",
+    "merge",
+    "front",
+    "alternatives",
+    "nsga2",
+    "allometry",
+    "similarity",
+    "fig2",
+    "fig3",
+    "fig4",
+    "fig5",
+    "figs12",
+    "figs4",
+    "figs6",
+    "figs8",
+    "figs9",
+];
+
+/// The seeds when `seeds:` is not given (the paper's 4 runs per mass).
+pub const DEFAULT_SEEDS: &[u64] = &[1, 2, 3, 4];
+
+/// A validated config with one profile applied. Stages read their parameters from its JSON form
+/// (see [`ResolvedConfig::select`]) so that exactly what they read enters their fingerprints.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResolvedConfig {
+    /// The profile applied, if any.
+    pub profile: Option<String>,
+    /// The stage kinds of the study.
+    pub pipeline: Vec<String>,
+    /// Model constants.
+    pub model: ModelConstants,
+    /// The optimisation box.
+    pub bounds: Bounds,
+    /// Body masses m [kg], ascending.
+    pub masses: Vec<f64>,
+    /// Sweep seeds.
+    pub seeds: Vec<u64>,
+    /// Optimiser settings.
+    pub optimiser: Optimiser,
+    /// Per-stage settings.
+    pub stages: Stages,
+    /// Per-figure settings.
+    pub figures: Figures,
+    /// Toy-stage settings.
+    pub toy: Toy,
+    /// Execution settings.
+    pub executor: Executor,
+}
+
+impl ResolvedConfig {
+    /// The whole config as JSON (field names as in `pipeline.yaml`; `masses` is the resolved list).
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).expect("a resolved config always serialises")
+    }
+
+    /// The value at a dotted path (`model.F0`, `figures.fig3`), or `None`.
+    pub fn select(&self, path: &str) -> Option<Value> {
+        let mut v = self.to_json();
+        for seg in path.split('.') {
+            v = v.get_mut(seg)?.take();
+        }
+        Some(v)
+    }
+
+    /// The mass with this label ([`mass_label`]), if it is one of the config's masses.
+    pub fn mass_by_label(&self, label: &str) -> Option<f64> {
+        self.masses
+            .iter()
+            .copied()
+            .find(|&m| mass_label(m) == label)
+    }
+}
+
+/// A mass as written in instance ids: 4 significant digits, shortest decimal form
+/// (`0.001778`, `1`, `5623000`).
+pub fn mass_label(m: f64) -> String {
+    if !m.is_finite() || m == 0.0 {
+        return format!("{m}");
+    }
+    let e = m.abs().log10().floor() as i32;
+    let k = 3 - e;
+    let r = if k >= 0 {
+        let s = 10f64.powi(k);
+        (m * s).round() / s
+    } else {
+        let s = 10f64.powi(-k);
+        (m / s).round() * s
+    };
+    format!("{r}")
+}
+
+/// Load `file` (a path), apply `profile`, validate against the registered stage `kinds`.
+pub fn load(
+    file: &Path,
+    profile: Option<&str>,
+    kinds: &[&str],
+) -> Result<ResolvedConfig, ConfigError> {
+    let name = file.display().to_string();
+    let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Io {
+        file: name.clone(),
+        source,
+    })?;
+    load_str(&text, &name, profile, kinds)
+}
+
+/// Like [`load`], from text; `file` is only used in messages.
+pub fn load_str(
+    text: &str,
+    file: &str,
+    profile: Option<&str>,
+    kinds: &[&str],
+) -> Result<ResolvedConfig, ConfigError> {
+    let raw: RawConfig = serde_norway::from_str(text).map_err(|e| schema_error(&e, file))?;
+    let invalid = |issue: Issue, prefix: &str| {
+        let path = format!("{prefix}{}", issue.path);
+        ConfigError::Invalid {
+            at: Location {
+                file: file.to_string(),
+                line: locate(text, &path),
+                column: None,
+            },
+            path,
+            value: issue.value,
+            message: issue.message,
+        }
+    };
+    // The base first, then every profile (so a broken profile is reported whichever is run).
+    let base = finish(raw.clone(), None);
+    validate(&base, kinds).map_err(|i| invalid(i, ""))?;
+    let mut selected = None;
+    for (pname, p) in &raw.profiles {
+        let mut r = raw.clone();
+        p.apply(&mut r);
+        let resolved = finish(r, Some(pname.clone()));
+        if let Err(issue) = validate(&resolved, kinds) {
+            let set = serde_json::to_value(p).unwrap_or(Value::Null);
+            let prefix = if sets(&set, &issue.path) {
+                format!("profiles.{pname}.")
+            } else {
+                String::new()
+            };
+            return Err(invalid(issue, &prefix));
+        }
+        if Some(pname.as_str()) == profile {
+            selected = Some(resolved);
+        }
+    }
+    match profile {
+        None => Ok(base),
+        Some(name) => selected.ok_or_else(|| {
+            let available: Vec<String> = raw.profiles.keys().cloned().collect();
+            ConfigError::UnknownProfile {
+                file: file.to_string(),
+                name: name.to_string(),
+                suggestion: closest(name, available.iter().map(|s| s.as_str())),
+                available,
+            }
+        }),
+    }
+}
+
+fn finish(raw: RawConfig, profile: Option<String>) -> ResolvedConfig {
+    let mut masses: Vec<f64> = if raw.masses.list.is_empty() {
+        let mut v = Vec::new();
+        for b in raw.masses.b_from..=raw.masses.b_to {
+            for a in &raw.masses.log10_a {
+                v.push(10f64.powf(a + b as f64));
+            }
+        }
+        v
+    } else {
+        raw.masses.list.clone()
+    };
+    masses.sort_by(|a, b| a.total_cmp(b));
+    ResolvedConfig {
+        profile,
+        pipeline: raw
+            .pipeline
+            .unwrap_or_else(|| DEFAULT_PIPELINE.iter().map(|s| s.to_string()).collect()),
+        model: raw.model,
+        bounds: raw.bounds,
+        masses,
+        seeds: raw.seeds.unwrap_or_else(|| DEFAULT_SEEDS.to_vec()),
+        optimiser: raw.optimiser,
+        stages: raw.stages,
+        figures: raw.figures,
+        toy: raw.toy,
+        executor: raw.executor,
+    }
+}
+
+/// Does the profile's override JSON set the field at `path` (or a parent of it)?
+fn sets(set: &Value, path: &str) -> bool {
+    let mut v = set;
+    for seg in path.split('.') {
+        let key = seg.split('[').next().unwrap_or(seg);
+        match v.get(key) {
+            Some(next) => v = next,
+            None => return false,
+        }
+        if !v.is_object() {
+            return true;
+        }
+    }
+    true
+}
+
+/// One validation failure, with a path relative to the config root.
+#[derive(Debug)]
+struct Issue {
+    path: String,
+    value: String,
+    message: String,
+}
+
+fn issue(path: &str, value: impl Serialize, message: impl Into<String>) -> Issue {
+    Issue {
+        path: path.to_string(),
+        value: serde_json::to_string(&value).unwrap_or_else(|_| "?".into()),
+        message: message.into(),
+    }
+}
+
+fn positive(path: &str, x: f64) -> Result<(), Issue> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(issue(path, x, "must be a finite number > 0"))
+    }
+}
+
+fn within(path: &str, x: f64, lo: f64, hi: f64) -> Result<(), Issue> {
+    if x.is_finite() && x >= lo && x <= hi {
+        Ok(())
+    } else {
+        Err(issue(path, x, format!("must lie in [{lo}, {hi}]")))
+    }
+}
+
+fn at_least(path: &str, x: usize, min: usize) -> Result<(), Issue> {
+    if x >= min {
+        Ok(())
+    } else {
+        Err(issue(path, x, format!("must be at least {min}")))
+    }
+}
+
+fn interval(path: &str, r: [f64; 2], positive_lo: bool) -> Result<(), Issue> {
+    if !(r[0].is_finite() && r[1].is_finite()) {
+        return Err(issue(path, r, "bounds must be finite"));
+    }
+    if r[0] >= r[1] {
+        return Err(issue(
+            path,
+            r,
+            "the lower bound must be below the upper bound",
+        ));
+    }
+    if positive_lo && r[0] <= 0.0 {
+        return Err(issue(path, r, "the lower bound must be > 0"));
+    }
+    Ok(())
+}
+
+/// Each mass of `list` must be one of the config's masses, when stage `kind` is in the
+/// pipeline (a setting of a stage that does not run is not checked against the masses).
+fn masses_in(path: &str, list: &[f64], cfg: &ResolvedConfig) -> Result<(), Issue> {
+    let kind = path.split('.').nth(1).unwrap_or("");
+    if !cfg.pipeline.iter().any(|k| k == kind) {
+        return Ok(());
+    }
+    for (i, &m) in list.iter().enumerate() {
+        if cfg.mass_by_label(&mass_label(m)).is_none() {
+            return Err(issue(
+                &format!("{path}[{i}]"),
+                m,
+                "must be one of the masses of `masses`",
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
+    // pipeline
+    if c.pipeline.is_empty() {
+        return Err(issue(
+            "pipeline",
+            &c.pipeline,
+            "must list at least one stage kind",
+        ));
+    }
+    for (i, k) in c.pipeline.iter().enumerate() {
+        if !kinds.contains(&k.as_str()) {
+            let hint = closest(k, kinds.iter().copied())
+                .map(|s| format!("; did you mean `{s}`?"))
+                .unwrap_or_default();
+            return Err(issue(
+                &format!("pipeline[{i}]"),
+                k,
+                format!("unknown stage kind (known: {}){hint}", kinds.join(", ")),
+            ));
+        }
+        if c.pipeline[..i].contains(k) {
+            return Err(issue(&format!("pipeline[{i}]"), k, "listed twice"));
+        }
+    }
+    // model
+    let m = &c.model;
+    for (k, x) in [
+        ("rho", m.rho),
+        ("nu", m.nu),
+        ("F0", m.f0),
+        ("v_max", m.v_max),
+        ("E", m.young_modulus),
+        ("nu_b", m.nu_b),
+        ("G", m.hill_g),
+        ("Ps_coeff", m.ps_coeff),
+        ("g", m.g),
+        ("alpha", m.alpha),
+        ("lambda_b_over_L", m.lambda_b_over_l),
+        ("Re_cr", m.re_cr),
+    ] {
+        positive(&format!("model.{k}"), x)?;
+    }
+    if !(m.mu0 > 0.0 && m.mu0 <= 1.0) {
+        return Err(issue("model.mu0", m.mu0, "must lie in (0, 1]"));
+    }
+    within("model.Ps_exponent", m.ps_exponent, -5.0, 5.0)?;
+    at_least("model.N", m.chebyshev_order, 1)?;
+    at_least("model.Nt", m.time_samples, 4)?;
+    if !(m.d0_fraction >= 0.0 && m.d0_fraction < 1.0) {
+        return Err(issue(
+            "model.d0_fraction",
+            m.d0_fraction,
+            "must lie in [0, 1)",
+        ));
+    }
+    within("model.d0_decay", m.d0_decay, 0.0, 1e6)?;
+    // bounds
+    let b = &c.bounds;
+    interval("bounds.log10_Re", b.log10_re, false)?;
+    interval("bounds.hT_over_L", b.ht_over_l, true)?;
+    interval("bounds.R0", b.r0, false)?;
+    interval("bounds.R1", b.r1, false)?;
+    interval("bounds.D_over_L", b.d_over_l, true)?;
+    interval("bounds.B_over_L", b.b_over_l, true)?;
+    interval("bounds.C0", b.c0, false)?;
+    interval("bounds.C1", b.c1, false)?;
+    interval("bounds.C2", b.c2, false)?;
+    // masses
+    if c.masses.is_empty() {
+        return Err(issue(
+            "masses",
+            &c.masses,
+            "no masses: `b_from` > `b_to` or an empty `log10_a`",
+        ));
+    }
+    for (i, &x) in c.masses.iter().enumerate() {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(issue(
+                &format!("masses.list[{i}]"),
+                x,
+                "a mass must be a finite number > 0 [kg]",
+            ));
+        }
+        if i > 0 && mass_label(c.masses[i - 1]) == mass_label(x) {
+            return Err(issue(
+                "masses",
+                &c.masses,
+                format!("two masses share the label m={}", mass_label(x)),
+            ));
+        }
+    }
+    // seeds
+    if c.seeds.is_empty() {
+        return Err(issue("seeds", &c.seeds, "must list at least one seed"));
+    }
+    for (i, s) in c.seeds.iter().enumerate() {
+        if c.seeds[..i].contains(s) {
+            return Err(issue(&format!("seeds[{i}]"), s, "listed twice"));
+        }
+    }
+    // optimiser
+    let o = &c.optimiser;
+    at_least("optimiser.population", o.population, 2)?;
+    at_least("optimiser.generations", o.generations, 1)?;
+    if !(o.sigma0 > 0.0 && o.sigma0 <= 1.0) {
+        return Err(issue(
+            "optimiser.sigma0",
+            o.sigma0,
+            "must lie in (0, 1] (normalised coordinates)",
+        ));
+    }
+    within(
+        "optimiser.reference_point.margin",
+        o.reference_point.margin,
+        0.0,
+        100.0,
+    )?;
+    for (i, x) in o.reference_point.point.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(issue(
+                &format!("optimiser.reference_point.point[{i}]"),
+                x,
+                "must be finite",
+            ));
+        }
+    }
+    // stages
+    let s = &c.stages;
+    at_least("stages.sweep.log_every", s.sweep.log_every, 1)?;
+    for (i, &g) in s.sweep.sample_generations.iter().enumerate() {
+        if g == 0 {
+            return Err(issue(
+                &format!("stages.sweep.sample_generations[{i}]"),
+                g,
+                "generations count from 1",
+            ));
+        }
+    }
+    within(
+        "stages.front.feasibility_tolerance",
+        s.front.feasibility_tolerance,
+        0.0,
+        1.0,
+    )?;
+    for (i, obj) in s.alternatives.objectives.iter().enumerate() {
+        const OBJ: &[&str] = &["C_P_M", "C_P_T", "U", "COT"];
+        if !OBJ.contains(&obj.as_str()) {
+            let hint = closest(obj, OBJ.iter().copied())
+                .map(|h| format!("; did you mean `{h}`?"))
+                .unwrap_or_default();
+            return Err(issue(
+                &format!("stages.alternatives.objectives[{i}]"),
+                obj,
+                format!("unknown objective (known: C_P_M, C_P_T, U, COT){hint}"),
+            ));
+        }
+    }
+    at_least(
+        "stages.alternatives.generations",
+        s.alternatives.generations,
+        1,
+    )?;
+    if !(s.alternatives.sigma0 > 0.0 && s.alternatives.sigma0 <= 1.0) {
+        return Err(issue(
+            "stages.alternatives.sigma0",
+            s.alternatives.sigma0,
+            "must lie in (0, 1]",
+        ));
+    }
+    masses_in("stages.nsga2.masses", &s.nsga2.masses, c)?;
+    at_least("stages.nsga2.population", s.nsga2.population, 4)?;
+    at_least("stages.nsga2.generations", s.nsga2.generations, 1)?;
+    within(
+        "stages.nsga2.crossover_prob",
+        s.nsga2.crossover_prob,
+        0.0,
+        1.0,
+    )?;
+    within(
+        "stages.nsga2.crossover_eta",
+        s.nsga2.crossover_eta,
+        0.0,
+        1000.0,
+    )?;
+    within(
+        "stages.nsga2.mutation_eta",
+        s.nsga2.mutation_eta,
+        0.0,
+        1000.0,
+    )?;
+    positive("stages.allometry.Re_cr", s.allometry.re_cr)?;
+    if !(s.allometry.rt_margin >= 0.0 && s.allometry.rt_margin < 1.0) {
+        return Err(issue(
+            "stages.allometry.rt_margin",
+            s.allometry.rt_margin,
+            "must lie in [0, 1)",
+        ));
+    }
+    if !(s.allometry.confidence > 0.0 && s.allometry.confidence < 1.0) {
+        return Err(issue(
+            "stages.allometry.confidence",
+            s.allometry.confidence,
+            "must lie in (0, 1)",
+        ));
+    }
+    within(
+        "stages.similarity.kinematics_weight",
+        s.similarity.kinematics_weight,
+        0.0,
+        1.0,
+    )?;
+    at_least("stages.similarity.samples", s.similarity.samples, 10)?;
+    // figures
+    let f = &c.figures;
+    if f.out_dir.is_empty()
+        || Path::new(&f.out_dir).is_absolute()
+        || f.out_dir.split('/').any(|p| p == "..")
+    {
+        return Err(issue(
+            "figures.out_dir",
+            &f.out_dir,
+            "must be a relative path inside the project",
+        ));
+    }
+    for (k, x) in [("width_px", f.width_px), ("height_px", f.height_px)] {
+        if !(100..=20000).contains(&x) {
+            return Err(issue(
+                &format!("figures.{k}"),
+                x,
+                "must lie in [100, 20000] px",
+            ));
+        }
+    }
+    interval("figures.fig2.m_range", f.fig2.m_range, true)?;
+    interval("figures.figs12.m_range", f.figs12.m_range, true)?;
+    interval("figures.figs9.re_range", f.figs9.re_range, true)?;
+    masses_in("figures.fig3.masses", &f.fig3.masses, c)?;
+    masses_in("figures.fig4.masses", &f.fig4.masses, c)?;
+    at_least("figures.fig4.shapes_per_mass", f.fig4.shapes_per_mass, 1)?;
+    positive("figures.figs4.mass", f.figs4.mass)?;
+    for (k, x) in [("figs6", f.figs6.mass), ("figs8", f.figs8.mass)] {
+        masses_in(&format!("figures.{k}.mass"), &[x], c).map_err(|mut i| {
+            i.path = format!("figures.{k}.mass");
+            i
+        })?;
+    }
+    if f.figs4.orders.is_empty() || f.figs4.orders.contains(&0) {
+        return Err(issue(
+            "figures.figs4.orders",
+            &f.figs4.orders,
+            "must be a non-empty list of orders >= 1",
+        ));
+    }
+    positive("figures.toy_fig.scale", f.toy_fig.scale)?;
+    // toy
+    at_least("toy.rows", c.toy.rows, 1)?;
+    at_least("toy.steps", c.toy.steps, 1)?;
+    if !c.toy.merge_threshold.is_finite() {
+        return Err(issue(
+            "toy.merge_threshold",
+            c.toy.merge_threshold,
+            "must be finite",
+        ));
+    }
+    Ok(())
+}
+
+/// Turn a serde_norway error into a typed error with file, line, field path and suggestion.
+fn schema_error(e: &serde_norway::Error, file: &str) -> ConfigError {
+    let loc = e.location();
+    let full = e.to_string();
+    let msg = match full.rfind(" at line ") {
+        Some(i) => &full[..i],
+        None => full.as_str(),
+    };
+    let (mut path, message) = match msg.split_once(": ") {
+        Some((p, m)) if !p.is_empty() && !p.contains(char::is_whitespace) => {
+            (p.to_string(), m.to_string())
+        }
+        _ => (String::new(), msg.to_string()),
+    };
+    let ticks: Vec<&str> = message.split('`').skip(1).step_by(2).collect();
+    let mut suggestion = None;
+    if (message.starts_with("unknown field") || message.starts_with("unknown variant"))
+        && !ticks.is_empty()
+    {
+        let bad = ticks[0];
+        suggestion = closest(bad, ticks[1..].iter().copied());
+        if message.starts_with("unknown field") {
+            path = if path.is_empty() {
+                bad.to_string()
+            } else {
+                format!("{path}.{bad}")
+            };
+        }
+    }
+    if path.is_empty() {
+        path = "(document)".into();
+    }
+    ConfigError::Schema {
+        at: Location {
+            file: file.to_string(),
+            line: loc.as_ref().map(|l| l.line()),
+            column: loc.as_ref().map(|l| l.column()),
+        },
+        path,
+        message,
+        suggestion,
+    }
+}
+
+/// The 1-based line of the key at a dotted `path` in block-style YAML (list indices ignored);
+/// the deepest key found when the full path is not (e.g. flow style).
+pub fn locate(text: &str, path: &str) -> Option<usize> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut start = 0;
+    let mut parent_indent: isize = -1;
+    let mut found = None;
+    for seg in path.split('.') {
+        let key = seg.split('[').next().unwrap_or(seg);
+        if key.is_empty() {
+            continue;
+        }
+        let mut child_indent: Option<isize> = None;
+        let mut hit = None;
+        for (i, line) in lines.iter().enumerate().skip(start) {
+            let t = line.trim_start();
+            if t.is_empty() || t.starts_with('#') {
+                continue;
+            }
+            let ind = (line.len() - t.len()) as isize;
+            if ind <= parent_indent {
+                break;
+            }
+            let ci = *child_indent.get_or_insert(ind);
+            if ind != ci {
+                continue;
+            }
+            let unquoted = t.trim_start_matches(['"', '\'']);
+            if let Some(rest) = unquoted.strip_prefix(key) {
+                if rest
+                    .trim_start_matches(['"', '\''])
+                    .trim_start()
+                    .starts_with(':')
+                {
+                    hit = Some((i, ind));
+                    break;
+                }
+            }
+        }
+        match hit {
+            Some((i, ind)) => {
+                found = Some(i + 1);
+                start = i + 1;
+                parent_indent = ind;
+            }
+            None => break,
+        }
+    }
+    found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const KINDS: &[&str] = &["toy_sweep", "toy_merge"];
+
+    #[test]
+    fn the_default_masses_are_the_papers_40() {
+        let c = load_str("pipeline: [toy_sweep]\n", "p.yaml", None, KINDS).unwrap();
+        assert_eq!(c.masses.len(), 40);
+        assert_eq!(mass_label(c.masses[0]), "0.001");
+        assert_eq!(mass_label(c.masses[1]), "0.001778");
+        assert_eq!(mass_label(c.masses[39]), "5623000");
+    }
+
+    #[test]
+    fn locate_finds_nested_keys() {
+        let text = "a:\n  b: 1\n  c:\n    b: 2\n    d: 3\nprofiles:\n  q:\n    c:\n      d: 4\n";
+        assert_eq!(locate(text, "a.b"), Some(2));
+        assert_eq!(locate(text, "a.c.d"), Some(5));
+        assert_eq!(locate(text, "profiles.q.c.d"), Some(9));
+        assert_eq!(locate(text, "a.c.zz"), Some(3));
+    }
+
+    #[test]
+    fn a_typo_names_the_path_line_and_closest_key() {
+        let text =
+            "pipeline: [toy_sweep]\nprofiles:\n  quick:\n    optimiser:\n      populaton: 3\n";
+        let e = load_str(text, "p.yaml", None, KINDS).unwrap_err();
+        let s = e.to_string();
+        assert_eq!(e.path(), Some("profiles.quick.optimiser.populaton"), "{s}");
+        assert!(s.contains("line 5"), "{s}");
+        assert!(s.contains("did you mean `population`"), "{s}");
+    }
+
+    #[test]
+    fn an_out_of_range_profile_value_names_the_profile_path() {
+        let text =
+            "pipeline: [toy_sweep]\nprofiles:\n  quick:\n    optimiser:\n      population: 1\n";
+        let e = load_str(text, "p.yaml", Some("quick"), KINDS).unwrap_err();
+        let s = e.to_string();
+        assert_eq!(e.path(), Some("profiles.quick.optimiser.population"), "{s}");
+        assert!(s.contains("line 5") && s.contains("got 1"), "{s}");
+    }
+}

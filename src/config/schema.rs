@@ -1,0 +1,576 @@
+//! The serde mirror of `pipeline.yaml`: every section with `deny_unknown_fields`, defaults = the
+//! paper's settings. Each section `X` has a partial twin `XOverride` (every field optional) that a
+//! profile uses to override single fields of the base config.
+//!
+//! Units and meanings are documented on each field and in the README ("pipeline.yaml").
+
+use crate::model::constants::{
+    CorrectionConstants, ModelConstants, RootChoice, TailAmplitudeUnits,
+};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Defines a config section struct (all fields defaulted, unknown keys denied), its override
+/// twin (all fields optional) and `apply`, which copies the override's set fields.
+macro_rules! section {
+    (
+        $(#[$sm:meta])*
+        $name:ident / $over:ident {
+            $( $(#[$fm:meta])* $field:ident : $ty:ty = $default:expr, )*
+        }
+        $( nested { $( $(#[$nm:meta])* $nfield:ident : $nty:ident / $nover:ident, )* } )?
+    ) => {
+        $(#[$sm])*
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct $name {
+            $( $(#[$fm])* pub $field: $ty, )*
+            $( $( $(#[$nm])* pub $nfield: $nty, )* )?
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self {
+                    $( $field: $default, )*
+                    $( $( $nfield: <$nty>::default(), )* )?
+                }
+            }
+        }
+
+        #[doc = concat!("Profile override of [`", stringify!($name), "`]: only the fields set are applied.")]
+        #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct $over {
+            $( $(#[$fm])* #[serde(default, skip_serializing_if = "Option::is_none")] pub $field: Option<$ty>, )*
+            $( $( $(#[$nm])* #[serde(default, skip_serializing_if = "Option::is_none")] pub $nfield: Option<$nover>, )* )?
+        }
+
+        impl $name {
+            /// Apply a profile override in place.
+            pub fn apply(&mut self, o: &$over) {
+                $( if let Some(v) = &o.$field { self.$field = v.clone(); } )*
+                $( $( if let Some(v) = &o.$nfield { self.$nfield.apply(v); } )* )?
+            }
+        }
+    };
+}
+
+/// A closed interval `[lo, hi]`.
+pub type Range = [f64; 2];
+
+section! {
+    /// `bounds:` the optimisation box (MODEL.md C19). Each entry is `[lower, upper]`.
+    Bounds / BoundsOverride {
+        /// log10 of the Reynolds number Re = U L/ν [-].
+        #[serde(rename = "log10_Re")]
+        log10_re: Range = [2.0, 8.5],
+        /// Tail amplitude ĥ_T/L of the parametrised envelope [-] (C2).
+        #[serde(rename = "hT_over_L")]
+        ht_over_l: Range = [0.002, 0.4],
+        /// Envelope coefficient R0 [-] (C3).
+        #[serde(rename = "R0")]
+        r0: Range = [-1.5, 1.5],
+        /// Envelope coefficient R1 [-] (C3).
+        #[serde(rename = "R1")]
+        r1: Range = [-1.5, 1.5],
+        /// Tail height D/L [-] (C4).
+        #[serde(rename = "D_over_L")]
+        d_over_l: Range = [0.01, 0.5],
+        /// Maximum width B/L [-] (C4).
+        #[serde(rename = "B_over_L")]
+        b_over_l: Range = [0.01, 0.5],
+        /// Shape coefficient C0 [-] (C4).
+        #[serde(rename = "C0")]
+        c0: Range = [-1.5, 1.5],
+        /// Shape coefficient C1 [-] (C4).
+        #[serde(rename = "C1")]
+        c1: Range = [-1.5, 1.5],
+        /// Shape coefficient C2 [-] (C4).
+        #[serde(rename = "C2")]
+        c2: Range = [-1.5, 1.5],
+    }
+}
+
+section! {
+    /// `masses:` the body masses m [kg]. Either the generator m = 10^(log10_a + b) for every
+    /// `log10_a` and every integer b in `b_from ..= b_to` (the paper's 40), or an explicit `list`,
+    /// which, when non-empty, replaces the generator.
+    Masses / MassesOverride {
+        /// The values of log10 a [-].
+        log10_a: Vec<f64> = vec![0.0, 0.25, 0.5, 0.75],
+        /// The first decade exponent b.
+        b_from: i32 = -3,
+        /// The last decade exponent b (inclusive).
+        b_to: i32 = 6,
+        /// Explicit masses [kg]; when non-empty, used instead of the generator.
+        list: Vec<f64> = Vec::new(),
+    }
+}
+
+/// The multi-objective optimiser.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Algorithm {
+    /// MO-CMA-ES (Igel, Hansen & Roth 2007), the paper's optimiser.
+    #[serde(rename = "mo-cma-es")]
+    MoCmaEs,
+}
+
+/// Success definition of the MO-CMA-ES step-size rule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SuccessRule {
+    /// An offspring is successful if it is selected into the next population (Voß et al. 2010).
+    Population,
+    /// An offspring is successful if it dominates its parent (Igel et al. 2007).
+    Individual,
+}
+
+/// Covariance-matrix update of the MO-CMA-ES.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CovarianceUpdate {
+    /// Rank-one update of the covariance matrix (Igel et al. 2007).
+    RankOne,
+    /// Rank-one update of the Cholesky factor (Suttorp, Hansen & Igel 2009).
+    Cholesky,
+}
+
+/// How the hypervolume reference point is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferencePolicy {
+    /// The nadir of the front, moved outwards by `margin` times the front's extent.
+    NadirMargin,
+    /// The fixed point `point` (normalised objectives: [-Ũ, COT~]).
+    Fixed,
+}
+
+section! {
+    /// Hypervolume reference point.
+    ReferencePoint / ReferencePointOverride {
+        /// The policy.
+        policy: ReferencePolicy = ReferencePolicy::NadirMargin,
+        /// Relative margin for `nadir_margin` [-].
+        margin: f64 = 0.1,
+        /// The point for `fixed`, in minimised normalised objectives [-Ũ, COT~].
+        point: [f64; 2] = [0.0, 10.0],
+    }
+}
+
+section! {
+    /// `optimiser:` settings of the sweep's MO-CMA-ES (ESM 1.3).
+    Optimiser / OptimiserOverride {
+        /// The algorithm.
+        algorithm: Algorithm = Algorithm::MoCmaEs,
+        /// Population size μ = λ (parents = offspring per generation).
+        population: usize = 500,
+        /// Number of generations.
+        generations: usize = 500,
+        /// Initial step size σ0, in normalised coordinates (the box mapped to [0, 1]^9) [-].
+        sigma0: f64 = 0.3,
+        /// Success definition for the step-size rule.
+        success_rule: SuccessRule = SuccessRule::Population,
+        /// Covariance-update variant.
+        covariance_update: CovarianceUpdate = CovarianceUpdate::RankOne,
+    }
+    nested {
+        /// Hypervolume reference point.
+        reference_point: ReferencePoint / ReferencePointOverride,
+    }
+}
+
+section! {
+    /// `stages.sweep:` the MO-CMA-ES runs, one per (mass, seed).
+    SweepStage / SweepStageOverride {
+        /// Log every n-th generation in the per-generation log.
+        log_every: usize = 1,
+        /// Generations at which the whole population is sampled (Fig. S8).
+        sample_generations: Vec<usize> = vec![1, 10, 50, 100, 250, 500],
+    }
+}
+
+section! {
+    /// `stages.merge:` the union of the sweep populations over seeds.
+    MergeStage / MergeStageOverride {
+        /// Drop exact duplicate individuals (same 9 variables).
+        dedupe: bool = true,
+    }
+}
+
+section! {
+    /// `stages.front:` Π(m), the non-dominated feasible set.
+    FrontStage / FrontStageOverride {
+        /// Largest constraint violation still counted as feasible [-].
+        feasibility_tolerance: f64 = 0.0,
+    }
+}
+
+section! {
+    /// `stages.alternatives:` single-objective CMA-ES runs per mass.
+    AlternativesStage / AlternativesStageOverride {
+        /// Objectives optimised separately (C20 column names: C_P_M, C_P_T, U, COT).
+        objectives: Vec<String> = vec!["C_P_M".into(), "C_P_T".into(), "U".into(), "COT".into()],
+        /// CMA-ES population λ (0 = the default 4 + ⌊3 ln n⌋).
+        population: usize = 0,
+        /// Number of generations.
+        generations: usize = 500,
+        /// Initial step size σ0 in normalised coordinates [-].
+        sigma0: f64 = 0.3,
+    }
+}
+
+section! {
+    /// `stages.nsga2:` the NSGA-II cross-check for a few masses.
+    Nsga2Stage / Nsga2StageOverride {
+        /// Masses [kg] to run (each must be one of `masses`).
+        masses: Vec<f64> = vec![0.01, 1.0, 100.0],
+        /// Population size.
+        population: usize = 500,
+        /// Number of generations.
+        generations: usize = 500,
+        /// Crossover probability [-].
+        crossover_prob: f64 = 0.9,
+        /// SBX distribution index η_c [-].
+        crossover_eta: f64 = 20.0,
+        /// Polynomial-mutation distribution index η_m [-].
+        mutation_eta: f64 = 20.0,
+    }
+}
+
+/// Rule that detects the transition regions R_T.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RtRule {
+    /// Masses whose optimal organism swims with Re in [(1 − margin) Re_cr, Re_cr].
+    BelowReCr,
+}
+
+section! {
+    /// `stages.allometry:` power-law fits over m, split at the transition regions.
+    AllometryStage / AllometryStageOverride {
+        /// Critical Reynolds number used to detect R_T [-] (S.11).
+        #[serde(rename = "Re_cr")]
+        re_cr: f64 = 5e5,
+        /// The R_T detection rule.
+        rt_rule: RtRule = RtRule::BelowReCr,
+        /// Relative width of the band below Re_cr [-].
+        rt_margin: f64 = 0.5,
+        /// Confidence level of the exponent intervals [-].
+        confidence: f64 = 0.95,
+    }
+}
+
+section! {
+    /// `stages.similarity:` shape similarity S (Appendix A(c)) against species outlines.
+    SimilarityStage / SimilarityStageOverride {
+        /// Species (file stems in `data/outlines/`); empty = every outline found.
+        species: Vec<String> = Vec::new(),
+        /// Weight of the kinematics in the best match, 0 = shape only [-].
+        kinematics_weight: f64 = 0.0,
+        /// Sample points along the body for S [-].
+        samples: usize = 200,
+    }
+}
+
+section! {
+    /// `stages:` per-stage settings.
+    Stages / StagesOverride {}
+    nested {
+        /// The sweep.
+        sweep: SweepStage / SweepStageOverride,
+        /// The merge.
+        merge: MergeStage / MergeStageOverride,
+        /// The front.
+        front: FrontStage / FrontStageOverride,
+        /// The alternative objectives.
+        alternatives: AlternativesStage / AlternativesStageOverride,
+        /// The NSGA-II cross-check.
+        nsga2: Nsga2Stage / Nsga2StageOverride,
+        /// The allometry fits.
+        allometry: AllometryStage / AllometryStageOverride,
+        /// The similarity.
+        similarity: SimilarityStage / SimilarityStageOverride,
+    }
+}
+
+section! {
+    /// Settings of a figure plotted against mass.
+    MassAxisFigure / MassAxisFigureOverride {
+        /// The mass axis range [kg].
+        m_range: Range = [1e-3, 1e6],
+    }
+}
+
+section! {
+    /// Settings of a figure drawn for a selection of masses.
+    MassListFigure / MassListFigureOverride {
+        /// The masses [kg] shown (each must be one of `masses`).
+        masses: Vec<f64> = vec![0.01, 1.0, 100.0, 10000.0],
+        /// Shapes drawn per mass (Fig. 4) [-].
+        shapes_per_mass: usize = 5,
+    }
+}
+
+section! {
+    /// Settings of a figure drawn for one mass.
+    OneMassFigure / OneMassFigureOverride {
+        /// The mass [kg] (must be one of `masses`).
+        mass: f64 = 1.0,
+    }
+}
+
+section! {
+    /// Fig. S4: convergence of the corrected motion with the Chebyshev order N.
+    ConvergenceFigure / ConvergenceFigureOverride {
+        /// The orders N plotted [-].
+        orders: Vec<usize> = vec![5, 10, 20, 30, 40, 50, 60],
+        /// The mass [kg] of the example organism.
+        mass: f64 = 1.0,
+    }
+}
+
+section! {
+    /// Fig. S9: drag coefficients against Re.
+    ReAxisFigure / ReAxisFigureOverride {
+        /// The Re axis range [-].
+        re_range: Range = [1e2, 1e9],
+    }
+}
+
+section! {
+    /// The test-only figure of the toy pipeline.
+    ToyFigure / ToyFigureOverride {
+        /// Title written into the toy figure.
+        title: String = "toy".into(),
+        /// Scale factor applied to the plotted values [-].
+        scale: f64 = 1.0,
+    }
+}
+
+section! {
+    /// `figures:` output settings and per-figure settings.
+    Figures / FiguresOverride {
+        /// Directory the figure files are published to, relative to the project root.
+        out_dir: String = "figures".into(),
+        /// PNG width [px].
+        width_px: u32 = 2400,
+        /// PNG height [px].
+        height_px: u32 = 1600,
+    }
+    nested {
+        /// Fig. 2.
+        fig2: MassAxisFigure / MassAxisFigureOverride,
+        /// Fig. 3.
+        fig3: MassListFigure / MassListFigureOverride,
+        /// Fig. 4.
+        fig4: MassListFigure / MassListFigureOverride,
+        /// Fig. 5.
+        fig5: SimilarityFigure / SimilarityFigureOverride,
+        /// Fig. S12.
+        figs12: MassAxisFigure / MassAxisFigureOverride,
+        /// Fig. S4.
+        figs4: ConvergenceFigure / ConvergenceFigureOverride,
+        /// Fig. S6.
+        figs6: OneMassFigure / OneMassFigureOverride,
+        /// Fig. S8.
+        figs8: OneMassFigure / OneMassFigureOverride,
+        /// Fig. S9.
+        figs9: ReAxisFigure / ReAxisFigureOverride,
+        /// The toy pipeline's figure (tests only).
+        toy_fig: ToyFigure / ToyFigureOverride,
+    }
+}
+
+section! {
+    /// Fig. 5: species comparisons.
+    SimilarityFigure / SimilarityFigureOverride {
+        /// Species shown; empty = those of `stages.similarity`.
+        species: Vec<String> = Vec::new(),
+    }
+}
+
+section! {
+    /// `toy:` settings of the engine's demonstration stages (`toy_*`), used by the tests.
+    Toy / ToyOverride {
+        /// Rows produced by each `toy_sweep` instance.
+        rows: usize = 16,
+        /// Work steps per `toy_sweep` instance (each reports progress).
+        steps: usize = 4,
+        /// Sleep per step [ms]. Untracked: it does not change any artefact.
+        sleep_ms: u64 = 0,
+        /// `toy_merge` keeps rows with y > threshold [-].
+        merge_threshold: f64 = -1.0,
+        /// Masses [kg] whose `toy_sweep` fails (to test failures). Untracked.
+        fail_masses: Vec<f64> = Vec::new(),
+    }
+}
+
+section! {
+    /// `executor:` where stage instances run (local today; Slurm later).
+    Executor / ExecutorOverride {
+        /// Parallel instances; 0 = the number of cores.
+        jobs: usize = 0,
+    }
+}
+
+/// The top-level mirror of `pipeline.yaml`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RawConfig {
+    /// The stage kinds of the study, in any order (the DAG comes from their declared inputs).
+    pub pipeline: Option<Vec<String>>,
+    /// Model constants (MODEL.md preamble; keys are the paper's symbols).
+    pub model: ModelConstants,
+    /// The optimisation box.
+    pub bounds: Bounds,
+    /// The masses.
+    pub masses: Masses,
+    /// Seeds of the sweep: one MO-CMA-ES run per (mass, seed).
+    pub seeds: Option<Vec<u64>>,
+    /// Optimiser settings.
+    pub optimiser: Optimiser,
+    /// Per-stage settings.
+    pub stages: Stages,
+    /// Per-figure settings.
+    pub figures: Figures,
+    /// Toy stages (engine tests).
+    pub toy: Toy,
+    /// Execution settings.
+    pub executor: Executor,
+    /// Named profiles: partial overrides of everything above.
+    pub profiles: BTreeMap<String, Profile>,
+}
+
+/// A profile: any subset of the top-level sections, each any subset of its fields.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pipeline: Option<Vec<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelOverride>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bounds: Option<BoundsOverride>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub masses: Option<MassesOverride>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seeds: Option<Vec<u64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimiser: Option<OptimiserOverride>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stages: Option<StagesOverride>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub figures: Option<FiguresOverride>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub toy: Option<ToyOverride>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executor: Option<ExecutorOverride>,
+}
+
+/// Defines the override twin of a struct defined elsewhere (the model's constants).
+macro_rules! overrides {
+    ($target:ident / $over:ident { $( $key:literal $field:ident : $ty:ty, )* }) => {
+        #[doc = concat!("Profile override of [`", stringify!($target), "`]: only the keys set are applied.")]
+        #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct $over {
+            $( #[serde(rename = $key, default, skip_serializing_if = "Option::is_none")] pub $field: Option<$ty>, )*
+        }
+        impl $over {
+            /// The YAML keys this override accepts.
+            pub const KEYS: &'static [&'static str] = &[$($key),*];
+            /// Apply in place.
+            pub fn apply(&self, t: &mut $target) {
+                $( if let Some(v) = &self.$field { t.$field = v.clone(); } )*
+            }
+        }
+    };
+}
+
+overrides! {
+    ModelConstants / ModelOverride {
+        "rho" rho: f64,
+        "nu" nu: f64,
+        "F0" f0: f64,
+        "v_max" v_max: f64,
+        "E" young_modulus: f64,
+        "nu_b" nu_b: f64,
+        "mu0" mu0: f64,
+        "G" hill_g: f64,
+        "Ps_coeff" ps_coeff: f64,
+        "Ps_exponent" ps_exponent: f64,
+        "g" g: f64,
+        "alpha" alpha: f64,
+        "lambda_b_over_L" lambda_b_over_l: f64,
+        "N" chebyshev_order: usize,
+        "Re_cr" re_cr: f64,
+        "Nt" time_samples: usize,
+        "d0_fraction" d0_fraction: f64,
+        "d0_decay" d0_decay: f64,
+        "hT_units" tail_amplitude_units: TailAmplitudeUnits,
+        "bc_correction" bc_correction: bool,
+        "correction_constants" correction_constants: CorrectionConstants,
+        "root_choice" root_choice: RootChoice,
+    }
+}
+
+impl Profile {
+    /// Apply this profile to a base config (the profile's own `profiles` are not allowed).
+    pub fn apply(&self, base: &mut RawConfig) {
+        if let Some(p) = &self.pipeline {
+            base.pipeline = Some(p.clone());
+        }
+        if let Some(o) = &self.model {
+            o.apply(&mut base.model);
+        }
+        if let Some(o) = &self.bounds {
+            base.bounds.apply(o);
+        }
+        if let Some(o) = &self.masses {
+            base.masses.apply(o);
+        }
+        if let Some(s) = &self.seeds {
+            base.seeds = Some(s.clone());
+        }
+        if let Some(o) = &self.optimiser {
+            base.optimiser.apply(o);
+        }
+        if let Some(o) = &self.stages {
+            base.stages.apply(o);
+        }
+        if let Some(o) = &self.figures {
+            base.figures.apply(o);
+        }
+        if let Some(o) = &self.toy {
+            base.toy.apply(o);
+        }
+        if let Some(o) = &self.executor {
+            base.executor.apply(o);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn model_override_keys_match_the_model_constants() {
+        let mut a: Vec<&str> = ModelOverride::KEYS.to_vec();
+        let mut b: Vec<&str> = crate::model::constants::CONSTANT_KEYS.to_vec();
+        a.sort();
+        b.sort();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn an_override_changes_only_the_fields_it_sets() {
+        let mut o = Optimiser::default();
+        o.apply(&OptimiserOverride {
+            population: Some(8),
+            ..Default::default()
+        });
+        assert_eq!(o.population, 8);
+        assert_eq!(o.generations, Optimiser::default().generations);
+    }
+}

@@ -1,22 +1,59 @@
 //! Subcommands. Exit codes follow ripgrep's convention: 0 ok, 1 a failure of the work itself
 //! (a bad input line, a failed stage), 2 a usage or configuration error.
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
 
+mod common;
+mod dag;
 mod eval;
+mod gc;
+mod run;
+mod run_instance;
+mod status;
 
 /// Optimal shape and motion of undulatory swimmers (Tokić & Yue 2012), end to end.
 #[derive(Parser, Debug)]
 #[command(name = "swimopt", version, about, long_about = None)]
 pub struct Cli {
+    #[command(flatten)]
+    pub global: GlobalArgs,
     #[command(subcommand)]
     pub command: Command,
+}
+
+/// Options every subcommand accepts.
+#[derive(Args, Debug, Clone)]
+pub struct GlobalArgs {
+    /// The study's config file.
+    #[arg(
+        long,
+        global = true,
+        value_name = "FILE",
+        default_value = "pipeline.yaml"
+    )]
+    pub config: PathBuf,
+    /// The artefact store [default: .swimopt/ beside the config file].
+    #[arg(long, global = true, value_name = "DIR")]
+    pub store: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Evaluate swimmers: JSON lines {"m": kg, "xi": [9 variables]} in, one JSON object out per line.
     Eval(eval::EvalArgs),
+    /// Bring the study up to date: run every stage instance that is not fresh in the store.
+    Run(run::RunArgs),
+    /// Show which instances are fresh, stale, missing or pending, and why.
+    Status(status::StatusArgs),
+    /// Print the DAG of stage instances (text tree, DOT or Mermaid).
+    Dag(dag::DagArgs),
+    /// Remove stored artefacts that no run record refers to.
+    Gc(gc::GcArgs),
+    /// Compute one instance (by id or fingerprint) whose inputs are in the store (for cluster
+    /// executors).
+    #[command(name = "run-instance")]
+    RunInstance(run_instance::RunInstanceArgs),
 }
 
 pub fn main() -> i32 {
@@ -28,8 +65,14 @@ pub fn main() -> i32 {
             return code;
         }
     };
+    let g = cli.global;
     let result = match cli.command {
         Command::Eval(args) => eval::run(args),
+        Command::Run(args) => run::run(&g, args),
+        Command::Status(args) => status::run(&g, args),
+        Command::Dag(args) => dag::run(&g, args),
+        Command::Gc(args) => gc::run(&g, args),
+        Command::RunInstance(args) => run_instance::run(&g, args),
     };
     match result {
         Ok(code) => code,

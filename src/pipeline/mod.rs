@@ -1,9 +1,29 @@
 //! The pipeline engine: a content-hashed DAG of stage instances over an atomic Parquet
 //! artefact store.
 //!
+//! * [`stage`]: the [`Stage`] trait the scientific stages implement, [`InstanceSpec`],
+//!   [`Ctx`], [`Inputs`], [`Outputs`];
+//! * [`registry`]: the stage kinds; [`study`] declares the paper's, [`toy`] the engine's
+//!   test stages;
+//! * [`graph`]: the DAG and its renderings;
 //! * [`fingerprint`]: fingerprints and dirty reasons; [`code`] and [`codehash`]: code
-//!   fingerprints computed by `build.rs`.
+//!   fingerprints computed by `build.rs`;
+//! * [`store`]: the artefact store; [`record`]: run records;
+//! * [`exec`]: parallel execution; [`progress`]: the stderr display;
+//! * [`ops`]: the operations behind `run`, `status`, `dag`, `gc`, `run-instance`.
 
 pub mod code;
 pub mod codehash;
+pub mod exec;
 pub mod fingerprint;
+pub mod graph;
+pub mod ops;
+pub mod progress;
+pub mod record;
+pub mod registry;
+pub mod stage;
+pub mod store;
+pub mod study;
+pub mod toy;
+
+pub use stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};

@@ -1,0 +1,141 @@
+# swimopt: the whole study of Tokić & Yue (2012). `swimopt run --profile paper` (= `make figures`)
+# runs it with the paper's settings; `quick` is the same study shrunk to about a minute on
+# 2 cores; `test` runs in seconds. Every field, its unit and default: README, "pipeline.yaml".
+
+# The stage kinds of the study; the DAG comes from the inputs each instance declares.
+pipeline: [sweep, merge, front, alternatives, nsga2, allometry, similarity,
+           fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9]
+
+# Model constants (Appendix A(a), ESM S.5, S.11, S.12; MODEL.md). Keys are the paper's symbols.
+model:
+  rho: 1000.0          # density of water and body [kg/m^3]
+  nu: 1.0e-6           # kinematic viscosity [m^2/s]
+  F0: 150000.0         # isometric stress of red muscle [N/m^2]
+  v_max: 5.0           # maximum contraction velocity [fibre lengths/s]
+  E: 100000.0          # aggregate Young's modulus [N/m^2]
+  nu_b: 10000.0        # visco-elastic coefficient [Pa s] (C9)
+  mu0: 0.1             # muscle fraction of the cross-section [-]
+  G: 4.0               # Hill curvature constant [-] (S.12)
+  Ps_coeff: 0.1327     # standard metabolic rate P_s = Ps_coeff m^Ps_exponent [W]
+  Ps_exponent: 0.8     # [-]
+  g: 9.81              # gravity in COT [m/s^2] (eq. 8)
+  alpha: 35.0          # decay rate of the corrective function [-] (S.5)
+  lambda_b_over_L: 1.0 # body wavelength [L]
+  N: 50                # order of the Fourier-Chebyshev expansion (S.3)
+  Re_cr: 500000.0      # critical Reynolds number of the drag law (S.11)
+  Nt: 64               # time samples per period (C15)
+  d0_fraction: 0.025   # minimum height d0 = d0_fraction D (1 - exp(-d0_decay x/L)) (S.10)
+  d0_decay: 20.0       # [-]
+  hT_units: L          # tail-amplitude variable in body lengths (L) or metres (m) (C2)
+  bc_correction: true  # boundary-condition correction of ESM 1.2.1 (C12)
+  correction_constants: mid   # mid | nose (C12)
+  root_choice: smallest_admissible   # smallest_admissible | largest_admissible | smallest_upward (C14)
+
+# The optimisation box (MODEL.md C19): [lower, upper].
+bounds:
+  log10_Re: [2.0, 8.5]
+  hT_over_L: [0.002, 0.4]
+  R0: [-1.5, 1.5]
+  R1: [-1.5, 1.5]
+  D_over_L: [0.01, 0.5]
+  B_over_L: [0.01, 0.5]
+  C0: [-1.5, 1.5]
+  C1: [-1.5, 1.5]
+  C2: [-1.5, 1.5]
+
+# Body masses m = 10^(log10_a + b) [kg] for every log10_a and b = b_from ..= b_to: the paper's 40.
+# A non-empty `list` [kg] replaces the generator.
+masses:
+  log10_a: [0.0, 0.25, 0.5, 0.75]
+  b_from: -3
+  b_to: 6
+  list: []
+
+# One MO-CMA-ES run per (mass, seed); the runs of a mass are merged (ESM 1.3.1).
+seeds: [1, 2, 3, 4]
+
+# The sweep's optimiser (ESM 1.3).
+optimiser:
+  algorithm: mo-cma-es
+  population: 500          # mu = lambda
+  generations: 500
+  sigma0: 0.3              # initial step size, normalised coordinates (box -> [0,1]^9)
+  success_rule: population # population | individual
+  covariance_update: rank_one   # rank_one | cholesky
+  reference_point:         # hypervolume reference point (minimised [-U~, COT~])
+    policy: nadir_margin   # nadir_margin | fixed
+    margin: 0.1
+    point: [0.0, 10.0]
+
+stages:
+  sweep:
+    log_every: 1
+    sample_generations: [1, 10, 50, 100, 250, 500]   # population samples for Fig. S8
+  merge:
+    dedupe: true
+  front:
+    feasibility_tolerance: 0.0
+  alternatives:
+    objectives: [C_P_M, C_P_T, U, COT]
+    population: 0          # 0 = CMA-ES default 4 + floor(3 ln n)
+    generations: 500
+    sigma0: 0.3
+  nsga2:
+    masses: [0.01, 1.0, 100.0]
+    population: 500
+    generations: 500
+    crossover_prob: 0.9
+    crossover_eta: 20.0
+    mutation_eta: 20.0
+  allometry:
+    Re_cr: 500000.0
+    rt_rule: below_re_cr
+    rt_margin: 0.5
+    confidence: 0.95
+  similarity:
+    species: []            # empty = every outline in data/
+    kinematics_weight: 0.0
+    samples: 200
+
+figures:
+  out_dir: figures
+  width_px: 2400
+  height_px: 1600
+  fig2: {m_range: [1.0e-3, 1.0e6]}
+  fig3: {masses: [0.01, 1.0, 100.0, 10000.0], shapes_per_mass: 5}
+  fig4: {masses: [0.01, 1.0, 100.0, 10000.0], shapes_per_mass: 5}
+  fig5: {species: []}
+  figs12: {m_range: [1.0e-3, 1.0e6]}
+  figs4: {orders: [5, 10, 20, 30, 40, 50, 60], mass: 1.0}
+  figs6: {mass: 1.0}
+  figs8: {mass: 1.0}
+  figs9: {re_range: [1.0e2, 1.0e9]}
+
+executor:
+  jobs: 0                  # 0 = the number of cores
+
+profiles:
+  # The paper's settings: the base config above, unchanged.
+  paper: {}
+  # The same study, shrunk to about a minute on 2 cores.
+  quick:
+    masses: {log10_a: [0.0], b_from: -3, b_to: 4}
+    seeds: [1]
+    optimiser: {population: 40, generations: 40}
+    stages:
+      sweep: {sample_generations: [1, 10, 40]}
+      alternatives: {generations: 40}
+      nsga2: {population: 40, generations: 40}
+  # Seconds: for the test suite.
+  test:
+    masses: {list: [0.01, 1.0]}
+    seeds: [1]
+    optimiser: {population: 8, generations: 4}
+    stages:
+      sweep: {sample_generations: [1, 4]}
+      alternatives: {generations: 4}
+      nsga2: {masses: [1.0], population: 8, generations: 4}
+      similarity: {samples: 20}
+    figures:
+      fig3: {masses: [0.01, 1.0]}
+      fig4: {masses: [0.01, 1.0], shapes_per_mass: 2}

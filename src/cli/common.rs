@@ -1,0 +1,28 @@
+//! What the pipeline subcommands share: opening the session and mapping errors to exit codes.
+
+use super::GlobalArgs;
+use swimopt::pipeline::code::CodeFingerprints;
+use swimopt::pipeline::ops::{self, PipelineError, Session, SessionOptions};
+
+/// Test hook: see [`CodeFingerprints::with_salt`].
+const SALT_ENV: &str = "SWIMOPT_TEST_CODE_SALT";
+
+/// Load the config and the DAG, open the store.
+pub fn open(g: &GlobalArgs, profile: Option<&str>) -> Result<Session, PipelineError> {
+    let mut code = CodeFingerprints::builtin();
+    if let Ok(spec) = std::env::var(SALT_ENV) {
+        code = code.with_salt(&spec);
+    }
+    ops::open(SessionOptions {
+        config: &g.config,
+        store: g.store.as_deref(),
+        profile,
+        code,
+    })
+}
+
+/// Print an error and return its exit status.
+pub fn fail(e: &PipelineError) -> i32 {
+    eprintln!("swimopt: error: {e}");
+    e.exit_code()
+}

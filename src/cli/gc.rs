@@ -1,0 +1,42 @@
+//! `swimopt gc`.
+
+use super::GlobalArgs;
+use clap::Args;
+use std::path::PathBuf;
+use swimopt::pipeline::ops;
+
+#[derive(Args, Debug)]
+pub struct GcArgs {
+    /// List what would be removed, remove nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+pub fn run(g: &GlobalArgs, a: GcArgs) -> anyhow::Result<i32> {
+    let store = g.store.clone().unwrap_or_else(|| {
+        match g.config.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        }
+        .join(".swimopt")
+    });
+    match ops::gc(&store, a.dry_run) {
+        Ok(r) => {
+            let verb = if a.dry_run { "would remove" } else { "removed" };
+            for (fp, bytes) in &r.removed {
+                println!("{verb} {fp} ({bytes} bytes)");
+            }
+            let total: u64 = r.removed.iter().map(|(_, b)| b).sum();
+            eprintln!(
+                "swimopt: gc {verb} {} instances ({total} bytes), kept {}",
+                r.removed.len(),
+                r.kept
+            );
+            Ok(0)
+        }
+        Err(e) => {
+            eprintln!("swimopt: error: {e}");
+            Ok(e.exit_code())
+        }
+    }
+}

@@ -1,0 +1,37 @@
+//! `swimopt status`.
+
+use super::common;
+use super::GlobalArgs;
+use clap::Args;
+use swimopt::pipeline::ops::{self, State};
+
+#[derive(Args, Debug)]
+pub struct StatusArgs {
+    /// Profile of the config to apply.
+    #[arg(long, value_name = "P")]
+    pub profile: Option<String>,
+}
+
+pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<i32> {
+    let session = match common::open(g, a.profile.as_deref()) {
+        Ok(s) => s,
+        Err(e) => return Ok(common::fail(&e)),
+    };
+    let lines = match ops::status(&session) {
+        Ok(l) => l,
+        Err(e) => return Ok(common::fail(&e)),
+    };
+    let width = lines.iter().map(|l| l.id.len()).max().unwrap_or(0);
+    for l in &lines {
+        let why = if l.reasons.is_empty() {
+            String::new()
+        } else {
+            format!("  {}", l.reasons.join("; "))
+        };
+        let line = format!("{:<8} {:<width$}{why}", l.state.name(), l.id);
+        println!("{}", line.trim_end());
+    }
+    let fresh = lines.iter().filter(|l| l.state == State::Fresh).count();
+    eprintln!("swimopt: {fresh} of {} instances fresh", lines.len());
+    Ok(0)
+}

@@ -1,0 +1,372 @@
+//! Execution: instances whose inputs are done run in parallel on `jobs` worker threads. The
+//! scheduler always dispatches the ready instance that comes first in the DAG's topological
+//! order; since every instance is a pure function of its fingerprint's parts, the artefacts do
+//! not depend on `jobs` or on timing. Each worker verifies, locks, re-verifies (another run may
+//! have just stored it), loads the inputs, runs the stage and commits atomically.
+
+use super::code::CodeFingerprints;
+use super::fingerprint::{flatten, DirtyReason, FingerprintParts, ENGINE_FORMAT};
+use super::graph::Dag;
+use super::progress::Reporter;
+use super::record::{thread_cpu_seconds, unix_now, InstanceStatus, RecordEntry};
+use super::registry::Registry;
+use super::stage::{Ctx, Inputs, LineageEntry, StageError};
+use super::store::{BuildInfo, Lookup, Manifest, Store};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// Options of one execution.
+pub struct ExecOptions {
+    /// Parallel instances (≥ 1).
+    pub jobs: usize,
+    /// Selected nodes (see [`Dag::select`]).
+    pub selected: Vec<bool>,
+    /// Nodes that must already be in the store (not computed): for `run-instance`.
+    pub reuse_only: Vec<bool>,
+    /// Set by Ctrl-C.
+    pub cancel: Arc<AtomicBool>,
+    /// Code fingerprints.
+    pub code: CodeFingerprints,
+    /// Where published files go.
+    pub project_root: PathBuf,
+    /// git commit for manifests.
+    pub git_commit: Option<String>,
+    /// Host name for manifests.
+    pub host: String,
+}
+
+/// The fingerprint parts of a node given its inputs' manifests.
+pub fn parts_for(
+    dag: &Dag,
+    registry: &Registry,
+    code: &CodeFingerprints,
+    i: usize,
+    inputs: &[&Manifest],
+) -> FingerprintParts {
+    let spec = &dag.nodes[i].spec;
+    let mut params = BTreeMap::new();
+    for (k, v) in &spec.params {
+        flatten(k, v, &mut params);
+    }
+    let deps = registry
+        .get(&spec.kind)
+        .map(|s| s.code_deps())
+        .unwrap_or(&[]);
+    FingerprintParts {
+        engine: ENGINE_FORMAT,
+        kind: spec.kind.clone(),
+        params,
+        seed: spec.seed,
+        inputs: inputs
+            .iter()
+            .map(|m| (m.spec.id.clone(), m.content_hashes()))
+            .collect(),
+        code: deps.iter().map(|g| (g.to_string(), code.get(g))).collect(),
+    }
+}
+
+struct Job {
+    index: usize,
+    parts: FingerprintParts,
+    inputs: Vec<Manifest>,
+    lineage: Vec<LineageEntry>,
+    reasons: Vec<DirtyReason>,
+}
+
+enum Outcome {
+    Fresh(Box<Manifest>),
+    Executed(Box<Manifest>, Vec<DirtyReason>),
+    Failed(String),
+    Cancelled,
+}
+
+/// Run the selected nodes; one entry per selected node, in topological order.
+pub fn execute(
+    dag: &Dag,
+    registry: &Registry,
+    store: &Store,
+    previous: &BTreeMap<String, FingerprintParts>,
+    opts: &ExecOptions,
+    reporter: &Reporter,
+) -> Vec<RecordEntry> {
+    let n = dag.nodes.len();
+    let jobs = opts.jobs.max(1);
+    let mut manifests: Vec<Option<Manifest>> = vec![None; n];
+    let mut entries: Vec<Option<RecordEntry>> = vec![None; n];
+    let mut failed = vec![false; n];
+    let (job_tx, job_rx) = mpsc::channel::<Job>();
+    let job_rx = Arc::new(Mutex::new(job_rx));
+    let (res_tx, res_rx) = mpsc::channel::<(usize, FingerprintParts, Outcome, f64, f64, u64)>();
+
+    std::thread::scope(|s| {
+        for _ in 0..jobs {
+            let job_rx = Arc::clone(&job_rx);
+            let res_tx = res_tx.clone();
+            s.spawn(move || loop {
+                let job = {
+                    let rx = job_rx.lock().expect("job queue");
+                    rx.recv()
+                };
+                let Ok(job) = job else { break };
+                let (i, parts) = (job.index, job.parts.clone());
+                let (outcome, wall, cpu, evals) = work(dag, registry, store, opts, reporter, job);
+                if res_tx.send((i, parts, outcome, wall, cpu, evals)).is_err() {
+                    break;
+                }
+            });
+        }
+        drop(res_tx);
+
+        let ready_now = |i: usize, manifests: &[Option<Manifest>]| {
+            dag.nodes[i].inputs.iter().all(|&j| manifests[j].is_some())
+        };
+        let mut ready: BTreeSet<usize> = (0..n)
+            .filter(|&i| opts.selected[i] && dag.nodes[i].inputs.is_empty())
+            .collect();
+        let mut running = 0usize;
+        loop {
+            while running < jobs && !opts.cancel.load(Ordering::Relaxed) {
+                let Some(i) = ready.pop_first() else { break };
+                let inputs: Vec<Manifest> = dag.nodes[i]
+                    .inputs
+                    .iter()
+                    .map(|&j| manifests[j].clone().expect("inputs are done"))
+                    .collect();
+                let refs: Vec<&Manifest> = inputs.iter().collect();
+                let parts = parts_for(dag, registry, &opts.code, i, &refs);
+                let lineage = dag
+                    .ancestors(i)
+                    .into_iter()
+                    .filter_map(|j| manifests[j].as_ref())
+                    .map(|m| LineageEntry {
+                        id: m.spec.id.clone(),
+                        kind: m.spec.kind.clone(),
+                        fingerprint: m.fingerprint.clone(),
+                        params: m.spec.params.clone(),
+                        seed: m.spec.seed,
+                        artefacts: m.content_hashes(),
+                    })
+                    .collect();
+                let id = &dag.nodes[i].spec.id;
+                let reasons = match previous.get(id) {
+                    Some(old) => {
+                        let r = parts.dirty_reasons(old);
+                        if r.is_empty() {
+                            vec![DirtyReason::NotInStore]
+                        } else {
+                            r
+                        }
+                    }
+                    None => vec![DirtyReason::NeverBuilt],
+                };
+                job_tx
+                    .send(Job {
+                        index: i,
+                        parts,
+                        inputs,
+                        lineage,
+                        reasons,
+                    })
+                    .expect("workers are alive");
+                running += 1;
+            }
+            if running == 0 {
+                break;
+            }
+            let Ok((i, parts, outcome, wall, cpu, evals)) = res_rx.recv() else {
+                break;
+            };
+            running -= 1;
+            let spec = &dag.nodes[i].spec;
+            let mut entry = RecordEntry {
+                id: spec.id.clone(),
+                kind: spec.kind.clone(),
+                status: InstanceStatus::Fresh,
+                fingerprint: Some(parts.hash()),
+                parts: Some(parts),
+                artefacts: BTreeMap::new(),
+                reasons: Vec::new(),
+                error: None,
+                wall_s: wall,
+                cpu_s: cpu,
+                evaluations: evals,
+            };
+            match outcome {
+                Outcome::Fresh(m) => {
+                    entry.artefacts = m.artefacts.clone();
+                    manifests[i] = Some(*m);
+                }
+                Outcome::Executed(m, reasons) => {
+                    entry.status = InstanceStatus::Executed;
+                    entry.reasons = reasons;
+                    entry.artefacts = m.artefacts.clone();
+                    manifests[i] = Some(*m);
+                }
+                Outcome::Failed(e) => {
+                    entry.status = InstanceStatus::Failed;
+                    entry.error = Some(e);
+                    failed[i] = true;
+                }
+                Outcome::Cancelled => entry.status = InstanceStatus::Cancelled,
+            }
+            reporter.finished(&entry);
+            entries[i] = Some(entry);
+            if manifests[i].is_some() {
+                for &d in &dag.nodes[i].dependants {
+                    if opts.selected[d] && entries[d].is_none() && ready_now(d, &manifests) {
+                        ready.insert(d);
+                    }
+                }
+            }
+        }
+        drop(job_tx);
+    });
+
+    // Whatever did not run: skipped (an input failed) or cancelled.
+    let cancelled = opts.cancel.load(Ordering::Relaxed);
+    let mut upstream_failed = failed.clone();
+    for i in 0..n {
+        if dag.nodes[i].inputs.iter().any(|&j| upstream_failed[j]) {
+            upstream_failed[i] = true;
+        }
+    }
+    let mut out = Vec::new();
+    for i in 0..n {
+        if !opts.selected[i] {
+            continue;
+        }
+        let e = entries[i].take().unwrap_or_else(|| {
+            let spec = &dag.nodes[i].spec;
+            let status = if upstream_failed[i] && !cancelled {
+                InstanceStatus::Skipped
+            } else {
+                InstanceStatus::Cancelled
+            };
+            let e = RecordEntry {
+                id: spec.id.clone(),
+                kind: spec.kind.clone(),
+                status,
+                fingerprint: None,
+                parts: None,
+                artefacts: BTreeMap::new(),
+                reasons: Vec::new(),
+                error: None,
+                wall_s: 0.0,
+                cpu_s: 0.0,
+                evaluations: 0,
+            };
+            reporter.finished(&e);
+            e
+        });
+        out.push(e);
+    }
+    out
+}
+
+fn work(
+    dag: &Dag,
+    registry: &Registry,
+    store: &Store,
+    opts: &ExecOptions,
+    reporter: &Reporter,
+    job: Job,
+) -> (Outcome, f64, f64, u64) {
+    let i = job.index;
+    let spec = &dag.nodes[i].spec;
+    let fp = job.parts.hash();
+    let mut reasons = job.reasons;
+    let publish = |m: &Manifest| {
+        store
+            .publish(m, &opts.project_root)
+            .map_err(|e| e.to_string())
+    };
+    match store.lookup(&fp) {
+        Lookup::Valid(m) => {
+            return match publish(&m) {
+                Ok(_) => (Outcome::Fresh(m), 0.0, 0.0, 0),
+                Err(e) => (Outcome::Failed(e), 0.0, 0.0, 0),
+            }
+        }
+        Lookup::Corrupt(problems) => {
+            reporter.warn(&format!(
+                "{}: stored artefacts are corrupt ({}); recomputing",
+                spec.id,
+                problems.join("; ")
+            ));
+            reasons = vec![DirtyReason::Corrupt { problems }];
+        }
+        Lookup::Missing => {}
+    }
+    if opts.reuse_only[i] {
+        return (
+            Outcome::Failed(format!(
+                "input {} is not in the store (fingerprint {fp}); run its stage first",
+                spec.id
+            )),
+            0.0,
+            0.0,
+            0,
+        );
+    }
+    let lock = match store.lock_instance(&fp, &opts.cancel) {
+        Ok(Some(l)) => l,
+        Ok(None) => return (Outcome::Cancelled, 0.0, 0.0, 0),
+        Err(e) => return (Outcome::Failed(e.to_string()), 0.0, 0.0, 0),
+    };
+    // Another run may have stored it while we waited for the lock.
+    if let Lookup::Valid(m) = store.lookup(&fp) {
+        return match publish(&m) {
+            Ok(_) => (Outcome::Fresh(m), 0.0, 0.0, 0),
+            Err(e) => (Outcome::Failed(e), 0.0, 0.0, 0),
+        };
+    }
+    let mut loaded = Vec::with_capacity(job.inputs.len());
+    for m in &job.inputs {
+        match store.load(m) {
+            Ok(a) => loaded.push(a),
+            Err(e) => return (Outcome::Failed(e.to_string()), 0.0, 0.0, 0),
+        }
+    }
+    let Some(stage) = registry.get(&spec.kind) else {
+        return (
+            Outcome::Failed(format!("stage kind {} is not registered", spec.kind)),
+            0.0,
+            0.0,
+            0,
+        );
+    };
+    reporter.started(&spec.id);
+    let ctx = Ctx::new(spec, &fp, &job.lineage, reporter, &opts.cancel);
+    let inputs = Inputs::new(loaded);
+    let (t0, c0) = (Instant::now(), thread_cpu_seconds());
+    let result = stage.run(&ctx, &inputs);
+    let (wall, cpu) = (t0.elapsed().as_secs_f64(), thread_cpu_seconds() - c0);
+    let evals = ctx.evaluations();
+    let outputs = match result {
+        Ok(o) => o,
+        Err(StageError::Cancelled) => return (Outcome::Cancelled, wall, cpu, evals),
+        Err(e) => return (Outcome::Failed(e.to_string()), wall, cpu, evals),
+    };
+    let build = BuildInfo {
+        swimopt_version: env!("CARGO_PKG_VERSION").to_string(),
+        git_commit: opts.git_commit.clone(),
+        wall_s: wall,
+        cpu_s: cpu,
+        evaluations: evals,
+        host: opts.host.clone(),
+        created_unix: unix_now(),
+    };
+    let m = match store.commit(&lock, spec, &job.parts, &outputs, build) {
+        Ok(m) => m,
+        Err(e) => return (Outcome::Failed(e.to_string()), wall, cpu, evals),
+    };
+    drop(lock);
+    if let Err(e) = publish(&m) {
+        return (Outcome::Failed(e), wall, cpu, evals);
+    }
+    (Outcome::Executed(Box::new(m), reasons), wall, cpu, evals)
+}

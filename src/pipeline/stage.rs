@@ -1,0 +1,393 @@
+//! The stage abstraction the scientific stages implement.
+//!
+//! A [`Stage`] is a *kind* of work (`sweep`, `merge`, `fig2` …). From the resolved config it
+//! declares its [`InstanceSpec`]s: the unit of caching and parallelism, each with an id such as
+//! `sweep[m=0.1,seed=3]`, the parameters it reads (and only those: they enter its fingerprint),
+//! its inputs (other instances' ids), its seed and the code module groups it depends on. The
+//! engine runs an instance by calling [`Stage::run`] with a [`Ctx`] and its loaded [`Inputs`];
+//! the stage returns [`Outputs`]: named DataFrames (stored as Parquet), small JSON documents and
+//! files to publish outside the store (figures). Stages never touch the store or the clock.
+
+use crate::config::ResolvedConfig;
+use polars::prelude::{DataFrame, PolarsError};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+/// An instance id, e.g. `sweep[m=0.1,seed=3]`, `allometry`.
+pub type InstanceId = String;
+
+/// What one instance of a stage is: declared, not computed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InstanceSpec {
+    /// The unique id (`kind[key=value,…]`).
+    pub id: InstanceId,
+    /// The stage kind.
+    pub kind: String,
+    /// The parameters the instance reads, by dotted path (`model`, `optimiser.population`, or an
+    /// instance key such as `m`). They are flattened to leaves in the fingerprint.
+    pub params: BTreeMap<String, Value>,
+    /// Settings that provably do not change any artefact (sleeps, thread counts). Not in the
+    /// fingerprint.
+    pub untracked: BTreeMap<String, Value>,
+    /// The instances whose artefacts this one reads.
+    pub inputs: Vec<InstanceId>,
+    /// The seed of the instance's random stream, if it uses one.
+    pub seed: Option<u64>,
+}
+
+impl InstanceSpec {
+    /// A spec with id `kind[k1=v1,k2=v2]` (or `kind` when `keys` is empty); the keys also
+    /// become parameters.
+    pub fn new(kind: &str, keys: &[(&str, String)]) -> Self {
+        let id = if keys.is_empty() {
+            kind.to_string()
+        } else {
+            let inner: Vec<String> = keys.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            format!("{kind}[{}]", inner.join(","))
+        };
+        let mut params = BTreeMap::new();
+        for (k, v) in keys {
+            params.insert(format!("key.{k}"), Value::String(v.clone()));
+        }
+        Self {
+            id,
+            kind: kind.to_string(),
+            params,
+            untracked: BTreeMap::new(),
+            inputs: Vec::new(),
+            seed: None,
+        }
+    }
+
+    /// Read the config value at a dotted `path` into the parameters.
+    ///
+    /// # Panics
+    /// If the path does not exist in the resolved config: a bug in the stage, caught by its tests.
+    pub fn param(mut self, cfg: &ResolvedConfig, path: &str) -> Self {
+        let v = cfg
+            .select(path)
+            .unwrap_or_else(|| panic!("stage {}: no config path `{path}`", self.kind));
+        self.params.insert(path.to_string(), v);
+        self
+    }
+
+    /// An explicit parameter (e.g. the mass `m` as a number).
+    pub fn value(mut self, key: &str, v: impl Serialize) -> Self {
+        self.params.insert(key.to_string(), to_json(v));
+        self
+    }
+
+    /// An untracked setting (see [`InstanceSpec::untracked`]).
+    pub fn untracked(mut self, key: &str, v: impl Serialize) -> Self {
+        self.untracked.insert(key.to_string(), to_json(v));
+        self
+    }
+
+    /// Declare an input.
+    pub fn input(mut self, id: impl Into<InstanceId>) -> Self {
+        self.inputs.push(id.into());
+        self
+    }
+
+    /// Set the seed.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = Some(seed);
+        self
+    }
+}
+
+fn to_json(v: impl Serialize) -> Value {
+    serde_json::to_value(v).expect("a parameter always serialises to JSON")
+}
+
+/// A stage kind. Implementations are stateless; register them in a
+/// [`Registry`](super::registry::Registry).
+pub trait Stage: Send + Sync {
+    /// The kind, as listed in `pipeline:` (e.g. `sweep`).
+    fn kind(&self) -> &'static str;
+    /// Code module groups (see [`codehash`](super::codehash)) whose fingerprints enter this
+    /// stage's fingerprint, e.g. `["model", "optim", "stages/sweep"]`.
+    fn code_deps(&self) -> &'static [&'static str];
+    /// The instances for this config. Inputs may name instances of any kind in `pipeline:`.
+    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec>;
+    /// Compute one instance. Must be a pure function of `ctx.spec()` (params, seed) and
+    /// `inputs`: no clock, no environment, no files.
+    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError>;
+}
+
+/// A failure of a stage instance.
+#[derive(Debug, thiserror::Error)]
+pub enum StageError {
+    /// Ctrl-C: the instance stopped early and is not stored.
+    #[error("cancelled")]
+    Cancelled,
+    /// A declared parameter is missing or has the wrong shape (a bug in the stage).
+    #[error("parameter `{path}`: {message}")]
+    Param { path: String, message: String },
+    /// An input lacks an artefact.
+    #[error("input `{input}` has no artefact `{artefact}`")]
+    MissingArtefact { input: String, artefact: String },
+    /// An input is not among the instance's inputs.
+    #[error("`{0}` is not an input of this instance")]
+    UnknownInput(String),
+    /// The stage kind is declared but its computation is not written yet.
+    #[error("stage kind `{0}` is not implemented yet")]
+    NotImplemented(String),
+    /// A DataFrame operation failed.
+    #[error("polars: {0}")]
+    Polars(#[from] PolarsError),
+    /// Anything else the stage reports.
+    #[error("{0}")]
+    Failed(String),
+}
+
+/// Progress reported by a running instance, e.g. generation 40 of 500.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    /// Steps done.
+    pub step: u64,
+    /// Total steps.
+    pub total: u64,
+    /// What a step is ("generation", "step" …).
+    pub unit: &'static str,
+}
+
+/// Where progress goes (the engine's display).
+pub trait ProgressSink: Send + Sync {
+    /// `evaluations` is the instance's running total.
+    fn progress(&self, id: &str, p: Progress, evaluations: u64);
+}
+
+/// An upstream instance of the lineage of the instance being run (for provenance sidecars).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LineageEntry {
+    /// Instance id.
+    pub id: InstanceId,
+    /// Stage kind.
+    pub kind: String,
+    /// Its fingerprint.
+    pub fingerprint: String,
+    /// Its parameters.
+    pub params: BTreeMap<String, Value>,
+    /// Its seed.
+    pub seed: Option<u64>,
+    /// Its artefacts' content hashes.
+    pub artefacts: BTreeMap<String, String>,
+}
+
+/// The context of one running instance.
+pub struct Ctx<'a> {
+    spec: &'a InstanceSpec,
+    fingerprint: &'a str,
+    lineage: &'a [LineageEntry],
+    sink: &'a dyn ProgressSink,
+    cancel: &'a AtomicBool,
+    evaluations: AtomicU64,
+}
+
+impl<'a> Ctx<'a> {
+    /// Built by the engine (and by stage unit tests).
+    pub fn new(
+        spec: &'a InstanceSpec,
+        fingerprint: &'a str,
+        lineage: &'a [LineageEntry],
+        sink: &'a dyn ProgressSink,
+        cancel: &'a AtomicBool,
+    ) -> Self {
+        Self {
+            spec,
+            fingerprint,
+            lineage,
+            sink,
+            cancel,
+            evaluations: AtomicU64::new(0),
+        }
+    }
+
+    /// The instance being run.
+    pub fn spec(&self) -> &InstanceSpec {
+        self.spec
+    }
+
+    /// The instance's fingerprint (deterministic: a figure may embed it).
+    pub fn fingerprint(&self) -> &str {
+        self.fingerprint
+    }
+
+    /// Every upstream instance (transitively), in topological order.
+    pub fn lineage(&self) -> &[LineageEntry] {
+        self.lineage
+    }
+
+    /// A declared parameter, deserialised: `path` is a declared key or lies below one
+    /// (`figures.fig3.masses` when `figures.fig3` was declared).
+    pub fn param<T: DeserializeOwned>(&self, path: &str) -> Result<T, StageError> {
+        let v = self.lookup(path).ok_or_else(|| StageError::Param {
+            path: path.to_string(),
+            message: "not declared in instances()".into(),
+        })?;
+        serde_json::from_value(v.clone()).map_err(|e| StageError::Param {
+            path: path.to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    fn lookup(&self, path: &str) -> Option<&Value> {
+        if let Some(v) = self.spec.params.get(path) {
+            return Some(v);
+        }
+        self.spec.params.iter().find_map(|(k, v)| {
+            let rest = path.strip_prefix(k.as_str())?.strip_prefix('.')?;
+            rest.split('.').try_fold(v, |v, seg| v.get(seg))
+        })
+    }
+
+    /// An untracked setting, or `default` when absent.
+    pub fn untracked<T: DeserializeOwned>(&self, key: &str, default: T) -> T {
+        self.spec
+            .untracked
+            .get(key)
+            .and_then(|v| serde_json::from_value(v.clone()).ok())
+            .unwrap_or(default)
+    }
+
+    /// The seed (0 when the instance declared none).
+    pub fn seed(&self) -> u64 {
+        self.spec.seed.unwrap_or(0)
+    }
+
+    /// Report progress (shown on stderr; never stored).
+    pub fn progress(&self, step: u64, total: u64, unit: &'static str) {
+        self.sink.progress(
+            &self.spec.id,
+            Progress { step, total, unit },
+            self.evaluations(),
+        );
+    }
+
+    /// Count model evaluations (stored in the manifest; shown as evaluations per second).
+    pub fn add_evaluations(&self, n: u64) {
+        self.evaluations.fetch_add(n, Ordering::Relaxed);
+    }
+
+    /// Evaluations counted so far.
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations.load(Ordering::Relaxed)
+    }
+
+    /// Has the user pressed Ctrl-C?
+    pub fn is_cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+
+    /// `Err(Cancelled)` after Ctrl-C: call it between units of work.
+    pub fn check_cancelled(&self) -> Result<(), StageError> {
+        if self.is_cancelled() {
+            Err(StageError::Cancelled)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// The loaded artefacts of one input instance.
+#[derive(Debug, Clone)]
+pub struct Artefacts {
+    /// The input's spec (its params tell e.g. its mass and seed).
+    pub spec: InstanceSpec,
+    /// Its fingerprint.
+    pub fingerprint: String,
+    /// Its DataFrames.
+    pub frames: BTreeMap<String, DataFrame>,
+    /// Its JSON documents.
+    pub json: BTreeMap<String, Value>,
+}
+
+impl Artefacts {
+    /// A DataFrame artefact.
+    pub fn frame(&self, name: &str) -> Result<&DataFrame, StageError> {
+        self.frames
+            .get(name)
+            .ok_or_else(|| StageError::MissingArtefact {
+                input: self.spec.id.clone(),
+                artefact: name.to_string(),
+            })
+    }
+
+    /// A JSON artefact.
+    pub fn json(&self, name: &str) -> Result<&Value, StageError> {
+        self.json
+            .get(name)
+            .ok_or_else(|| StageError::MissingArtefact {
+                input: self.spec.id.clone(),
+                artefact: name.to_string(),
+            })
+    }
+}
+
+/// The inputs of an instance, in the order it declared them.
+#[derive(Debug, Clone, Default)]
+pub struct Inputs {
+    items: Vec<Artefacts>,
+}
+
+impl Inputs {
+    /// Built by the engine (and by stage unit tests).
+    pub fn new(items: Vec<Artefacts>) -> Self {
+        Self { items }
+    }
+
+    /// One input by id.
+    pub fn get(&self, id: &str) -> Result<&Artefacts, StageError> {
+        self.items
+            .iter()
+            .find(|a| a.spec.id == id)
+            .ok_or_else(|| StageError::UnknownInput(id.to_string()))
+    }
+
+    /// All inputs, in declaration order.
+    pub fn iter(&self) -> impl Iterator<Item = &Artefacts> {
+        self.items.iter()
+    }
+
+    /// The inputs of one stage kind, in declaration order.
+    pub fn of_kind<'s>(&'s self, kind: &'s str) -> impl Iterator<Item = &'s Artefacts> + 's {
+        self.items.iter().filter(move |a| a.spec.kind == kind)
+    }
+}
+
+/// What an instance produces. Names must be plain file-name stems (`[A-Za-z0-9_.-]`).
+#[derive(Debug, Clone, Default)]
+pub struct Outputs {
+    /// DataFrames, stored as `<name>.parquet`.
+    pub frames: BTreeMap<String, DataFrame>,
+    /// Small JSON documents, stored as `<name>.json` (canonical, sorted keys).
+    pub json: BTreeMap<String, Value>,
+    /// Files to publish outside the store, by path relative to the project root (e.g.
+    /// `figures/fig2.png`). They are stored too (hashed like every artefact), so a fresh
+    /// instance republishes a missing or edited file without re-running.
+    pub publish: BTreeMap<String, Vec<u8>>,
+}
+
+impl Outputs {
+    /// Add a DataFrame.
+    pub fn frame(mut self, name: &str, df: DataFrame) -> Self {
+        self.frames.insert(name.to_string(), df);
+        self
+    }
+
+    /// Add a JSON document.
+    pub fn json(mut self, name: &str, v: Value) -> Self {
+        self.json.insert(name.to_string(), v);
+        self
+    }
+
+    /// Add a file to publish at `rel_path` (relative to the project root).
+    pub fn publish(mut self, rel_path: &str, bytes: Vec<u8>) -> Self {
+        self.publish.insert(rel_path.to_string(), bytes);
+        self
+    }
+}

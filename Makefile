@@ -17,13 +17,15 @@ bench:
 	$(CARGO) bench --locked
 
 ## Regenerate every figure of the paper (the `paper` profile).
+## (Will be `swimopt run --profile paper` once the stages and figures exist.)
 figures:
-	@echo "make figures: the pipeline and the figure stages are not built yet (issues 4-6)." >&2
-	@echo "Nothing was generated." >&2
+	@echo "make figures: the pipeline engine is built (swimopt run/status/dag), but the study's" >&2
+	@echo "stages (issue 5) and figures (issue 6) are not: nothing was generated." >&2
 	@exit 1
 
+## (Will be `swimopt run --profile quick` once the stages exist.)
 quick:
-	@echo "make quick: the pipeline is not built yet (issue 4)." >&2
+	@echo "make quick: the study's stages are not built yet (issue 5); see 'swimopt dag --profile quick'." >&2
 	@exit 1
 
 clean:

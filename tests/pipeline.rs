@@ -683,3 +683,44 @@ fn typos_get_the_closest_valid_key_and_unknown_profiles_are_named() {
         "{err}"
     );
 }
+
+#[test]
+fn ctrl_c_stops_cleanly_and_a_rerun_completes() {
+    let reference = Project::new(TOY);
+    reference.ok(&["run"]);
+    let expected = artefacts(&reference.store());
+
+    let slow = TOY.replace("toy: {rows: 50}", "toy: {rows: 50, sleep_ms: 25}");
+    let p = Project::new(&slow);
+    let child = p
+        .cmd(&["run", "--jobs", "1"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Interrupt once the first instance is stored (the handler is installed by then).
+    let objects = p.store().join("objects");
+    while fs::read_dir(&objects)
+        .map(|rd| {
+            rd.flatten()
+                .all(|e| e.file_name().to_string_lossy().starts_with('.'))
+        })
+        .unwrap_or(true)
+    {
+        sleep(Duration::from_millis(5));
+    }
+    // SAFETY: sending SIGINT to our own child process.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rec = last_record(&p.store());
+    assert_eq!(rec["status"], "cancelled");
+    assert!(!with_status(&rec, "cancelled").is_empty());
+    assert_eq!(temp_files(&p.store()), Vec::<PathBuf>::new());
+    p.ok(&["run"]);
+    assert_eq!(artefacts(&p.store()), expected);
+}

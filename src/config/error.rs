@@ -38,7 +38,7 @@ pub enum ConfigError {
     /// The YAML does not match the schema (syntax, unknown key, wrong type).
     #[error("{at}: {path}: {message}{}", suggestion_text(.suggestion))]
     Schema {
-        at: Location,
+        at: Box<Location>,
         /// Dotted field path, e.g. `profiles.quick.optimiser.population`.
         path: String,
         message: String,
@@ -48,7 +48,7 @@ pub enum ConfigError {
     /// A value is well-typed but out of range or inconsistent.
     #[error("{at}: {path}: {message} (got {value})")]
     Invalid {
-        at: Location,
+        at: Box<Location>,
         path: String,
         /// The bad value, as YAML/JSON text.
         value: String,

@@ -125,11 +125,11 @@ pub fn load_str(
     let invalid = |issue: Issue, prefix: &str| {
         let path = format!("{prefix}{}", issue.path);
         ConfigError::Invalid {
-            at: Location {
+            at: Box::new(Location {
                 file: file.to_string(),
                 line: locate(text, &path),
                 column: None,
-            },
+            }),
             path,
             value: issue.value,
             message: issue.message,
@@ -592,11 +592,11 @@ fn schema_error(e: &serde_norway::Error, file: &str) -> ConfigError {
         path = "(document)".into();
     }
     ConfigError::Schema {
-        at: Location {
+        at: Box::new(Location {
             file: file.to_string(),
             line: loc.as_ref().map(|l| l.line()),
             column: loc.as_ref().map(|l| l.column()),
-        },
+        }),
         path,
         message,
         suggestion,

@@ -32,6 +32,8 @@ impl Mode {
     }
 }
 
+type Running = (Option<ProgressBar>, Instant, Instant);
+
 /// The progress display of one run.
 pub struct Reporter {
     mode: Mode,
@@ -39,7 +41,8 @@ pub struct Reporter {
     done: AtomicUsize,
     multi: Option<MultiProgress>,
     overall: Option<ProgressBar>,
-    running: Mutex<HashMap<String, (Option<ProgressBar>, Instant, Instant)>>,
+    /// Per running instance: its spinner (bars mode), start and last plain progress line.
+    running: Mutex<HashMap<String, Running>>,
 }
 
 impl Reporter {

@@ -724,3 +724,23 @@ fn ctrl_c_stops_cleanly_and_a_rerun_completes() {
     p.ok(&["run"]);
     assert_eq!(artefacts(&p.store()), expected);
 }
+
+#[test]
+fn a_changed_data_file_reruns_only_the_instance_that_reads_it() {
+    let yaml = format!("{TOY}figures: {{toy_fig: {{overlay: data/obs.csv}}}}\n");
+    let p = Project::new(&yaml);
+    let o = p.run(&["run"]);
+    assert_eq!(o.status.code(), Some(1), "the data file is missing");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("data file data/obs.csv"));
+    fs::create_dir_all(p.path().join("data")).unwrap();
+    fs::write(p.path().join("data/obs.csv"), "m,U\n1,0.5\n").unwrap();
+    p.ok(&["run"]);
+    assert_eq!(executed(&p.store()), set(&["toy_fig"]));
+    fs::write(p.path().join("data/obs.csv"), "m,U\n1,0.5\n10,1.1\n").unwrap();
+    let st = String::from_utf8(p.ok(&["status"]).stdout).unwrap();
+    assert!(st.contains("data file data/obs.csv changed"), "{st}");
+    p.ok(&["run"]);
+    assert_eq!(executed(&p.store()), set(&["toy_fig"]));
+    let svg = fs::read_to_string(p.path().join("figures/toy_fig.svg")).unwrap();
+    assert!(svg.contains("overlay: 4 lines"), "{svg}");
+}

@@ -344,6 +344,8 @@ section! {
         title: String = "toy".into(),
         /// Scale factor applied to the plotted values [-].
         scale: f64 = 1.0,
+        /// A data file to overlay (path relative to the project root; empty = none).
+        overlay: String = String::new(),
     }
 }
 

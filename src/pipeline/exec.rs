@@ -5,7 +5,7 @@
 //! have just stored it), loads the inputs, runs the stage and commits atomically.
 
 use super::code::CodeFingerprints;
-use super::fingerprint::{flatten, DirtyReason, FingerprintParts, ENGINE_FORMAT};
+use super::fingerprint::{flatten, sha256_hex, DirtyReason, FingerprintParts, ENGINE_FORMAT};
 use super::graph::Dag;
 use super::progress::Reporter;
 use super::record::{thread_cpu_seconds, unix_now, InstanceStatus, RecordEntry};
@@ -13,7 +13,7 @@ use super::registry::Registry;
 use super::stage::{Ctx, Inputs, LineageEntry, StageError};
 use super::store::{BuildInfo, Lookup, Manifest, Store};
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
@@ -39,11 +39,16 @@ pub struct ExecOptions {
     pub host: String,
 }
 
-/// The fingerprint parts of a node given its inputs' manifests.
+/// Marks a declared data file that does not exist.
+pub const MISSING_DATA: &str = "missing";
+
+/// The fingerprint parts of a node given its inputs' manifests; data files are hashed from
+/// `project_root`.
 pub fn parts_for(
     dag: &Dag,
     registry: &Registry,
     code: &CodeFingerprints,
+    project_root: &Path,
     i: usize,
     inputs: &[&Manifest],
 ) -> FingerprintParts {
@@ -66,6 +71,16 @@ pub fn parts_for(
             .map(|m| (m.spec.id.clone(), m.content_hashes()))
             .collect(),
         code: deps.iter().map(|g| (g.to_string(), code.get(g))).collect(),
+        data: spec
+            .data
+            .iter()
+            .map(|rel| {
+                let h = std::fs::read(project_root.join(rel))
+                    .map(|b| sha256_hex(&b))
+                    .unwrap_or_else(|_| MISSING_DATA.to_string());
+                (rel.clone(), h)
+            })
+            .collect(),
     }
 }
 
@@ -137,7 +152,7 @@ pub fn execute(
                     .map(|&j| manifests[j].clone().expect("inputs are done"))
                     .collect();
                 let refs: Vec<&Manifest> = inputs.iter().collect();
-                let parts = parts_for(dag, registry, &opts.code, i, &refs);
+                let parts = parts_for(dag, registry, &opts.code, &opts.project_root, i, &refs);
                 let lineage = dag
                     .ancestors(i)
                     .into_iter()
@@ -149,6 +164,7 @@ pub fn execute(
                         params: m.spec.params.clone(),
                         seed: m.spec.seed,
                         artefacts: m.content_hashes(),
+                        data: m.parts.data.clone(),
                     })
                     .collect();
                 let id = &dag.nodes[i].spec.id;
@@ -331,6 +347,29 @@ fn work(
             Err(e) => return (Outcome::Failed(e.to_string()), 0.0, 0.0, 0),
         }
     }
+    let mut data = BTreeMap::new();
+    for (rel, hash) in &job.parts.data {
+        let bytes = match std::fs::read(opts.project_root.join(rel)) {
+            Ok(b) => b,
+            Err(e) => {
+                return (
+                    Outcome::Failed(format!("data file {rel}: {e}")),
+                    0.0,
+                    0.0,
+                    0,
+                )
+            }
+        };
+        if sha256_hex(&bytes) != *hash {
+            return (
+                Outcome::Failed(format!("data file {rel} changed during the run")),
+                0.0,
+                0.0,
+                0,
+            );
+        }
+        data.insert(rel.clone(), bytes);
+    }
     let Some(stage) = registry.get(&spec.kind) else {
         return (
             Outcome::Failed(format!("stage kind {} is not registered", spec.kind)),
@@ -340,7 +379,7 @@ fn work(
         );
     };
     reporter.started(&spec.id);
-    let ctx = Ctx::new(spec, &fp, &job.lineage, reporter, &opts.cancel);
+    let ctx = Ctx::new(spec, &fp, &job.lineage, &data, reporter, &opts.cancel);
     let inputs = Inputs::new(loaded);
     let (t0, c0) = (Instant::now(), thread_cpu_seconds());
     let result = stage.run(&ctx, &inputs);

@@ -41,6 +41,9 @@ pub struct FingerprintParts {
     pub inputs: BTreeMap<String, BTreeMap<String, String>>,
     /// Module group → code fingerprint.
     pub code: BTreeMap<String, String>,
+    /// Data file (relative to the project root) → SHA-256 of its content (`missing` if absent).
+    #[serde(default)]
+    pub data: BTreeMap<String, String>,
 }
 
 impl FingerprintParts {
@@ -101,6 +104,11 @@ impl FingerprintParts {
                 group: group.to_string(),
             })
         });
+        diff_maps(&old.data, &self.data, |path, _, _| {
+            r.push(DirtyReason::Data {
+                path: path.to_string(),
+            })
+        });
         r
     }
 }
@@ -151,6 +159,8 @@ pub enum DirtyReason {
     InputRemoved { id: String },
     /// A code module group changed.
     Code { group: String },
+    /// A data file changed (or was added or removed).
+    Data { path: String },
 }
 
 fn show(v: &Option<Value>) -> String {
@@ -178,6 +188,7 @@ impl fmt::Display for DirtyReason {
             DirtyReason::InputAdded { id } => write!(f, "new input {id}"),
             DirtyReason::InputRemoved { id } => write!(f, "input {id} removed"),
             DirtyReason::Code { group } => write!(f, "code of {group} changed"),
+            DirtyReason::Data { path } => write!(f, "data file {path} changed"),
         }
     }
 }
@@ -257,6 +268,7 @@ mod tests {
             seed: Some(1),
             inputs: BTreeMap::new(),
             code: [("model".to_string(), "aa".to_string())].into(),
+            data: BTreeMap::new(),
         }
     }
 

@@ -374,7 +374,14 @@ pub fn status(session: &Session) -> Result<Vec<StatusLine>, PipelineError> {
             .iter()
             .map(|&j| manifests[j].as_ref().expect("checked"))
             .collect();
-        let parts = parts_for(dag, &session.registry, &session.code, i, &refs);
+        let parts = parts_for(
+            dag,
+            &session.registry,
+            &session.code,
+            &session.project_root,
+            i,
+            &refs,
+        );
         let fp = parts.hash();
         let (state, reasons) = match session.store.lookup(&fp) {
             Lookup::Valid(m) => {

@@ -36,6 +36,10 @@ pub struct InstanceSpec {
     pub inputs: Vec<InstanceId>,
     /// The seed of the instance's random stream, if it uses one.
     pub seed: Option<u64>,
+    /// Data files it reads (e.g. `data/outlines/cod.csv`), relative to the project root: their
+    /// content hashes enter the fingerprint; read them with [`Ctx::data_file`].
+    #[serde(default)]
+    pub data: Vec<String>,
 }
 
 impl InstanceSpec {
@@ -59,6 +63,7 @@ impl InstanceSpec {
             untracked: BTreeMap::new(),
             inputs: Vec::new(),
             seed: None,
+            data: Vec::new(),
         }
     }
 
@@ -89,6 +94,12 @@ impl InstanceSpec {
     /// Declare an input.
     pub fn input(mut self, id: impl Into<InstanceId>) -> Self {
         self.inputs.push(id.into());
+        self
+    }
+
+    /// Declare a data file (path relative to the project root, `/`-separated).
+    pub fn data_file(mut self, rel_path: &str) -> Self {
+        self.data.push(rel_path.to_string());
         self
     }
 
@@ -176,6 +187,8 @@ pub struct LineageEntry {
     pub seed: Option<u64>,
     /// Its artefacts' content hashes.
     pub artefacts: BTreeMap<String, String>,
+    /// The data files it read, with their SHA-256.
+    pub data: BTreeMap<String, String>,
 }
 
 /// The context of one running instance.
@@ -183,6 +196,7 @@ pub struct Ctx<'a> {
     spec: &'a InstanceSpec,
     fingerprint: &'a str,
     lineage: &'a [LineageEntry],
+    data: &'a BTreeMap<String, Vec<u8>>,
     sink: &'a dyn ProgressSink,
     cancel: &'a AtomicBool,
     evaluations: AtomicU64,
@@ -194,6 +208,7 @@ impl<'a> Ctx<'a> {
         spec: &'a InstanceSpec,
         fingerprint: &'a str,
         lineage: &'a [LineageEntry],
+        data: &'a BTreeMap<String, Vec<u8>>,
         sink: &'a dyn ProgressSink,
         cancel: &'a AtomicBool,
     ) -> Self {
@@ -201,6 +216,7 @@ impl<'a> Ctx<'a> {
             spec,
             fingerprint,
             lineage,
+            data,
             sink,
             cancel,
             evaluations: AtomicU64::new(0),
@@ -220,6 +236,17 @@ impl<'a> Ctx<'a> {
     /// Every upstream instance (transitively), in topological order.
     pub fn lineage(&self) -> &[LineageEntry] {
         self.lineage
+    }
+
+    /// The bytes of a declared data file (verified against the hash in the fingerprint).
+    pub fn data_file(&self, rel_path: &str) -> Result<&[u8], StageError> {
+        self.data
+            .get(rel_path)
+            .map(|v| v.as_slice())
+            .ok_or_else(|| StageError::Param {
+                path: rel_path.to_string(),
+                message: "data file not declared in instances()".into(),
+            })
     }
 
     /// A declared parameter, deserialised: `path` is a declared key or lies below one

@@ -209,23 +209,34 @@ impl Stage for ToyFig {
         &["pipeline/toy", "figures/style"]
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
-        vec![InstanceSpec::new("toy_fig", &[])
+        let mut s = InstanceSpec::new("toy_fig", &[])
             .param(cfg, "figures.toy_fig")
             .param(cfg, "figures.out_dir")
-            .input("toy_summary")]
+            .input("toy_summary");
+        if !cfg.figures.toy_fig.overlay.is_empty() {
+            s = s.data_file(&cfg.figures.toy_fig.overlay);
+        }
+        vec![s]
     }
     fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
         let title: String = ctx.param("figures.toy_fig.title")?;
         let scale: f64 = ctx.param("figures.toy_fig.scale")?;
         let out_dir: String = ctx.param("figures.out_dir")?;
+        let overlay: String = ctx.param("figures.toy_fig.overlay")?;
+        let overlay_lines = if overlay.is_empty() {
+            0
+        } else {
+            ctx.data_file(&overlay)?.split(|&b| b == b'\n').count()
+        };
         let df = inputs.get("toy_summary")?.frame("summary")?;
         let ms = f64s(df, "m")?;
         let ys = f64s(df, "mean_y")?;
         let mut svg = format!(
             "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"200\" height=\"100\">\
-             <metadata>{{\"fingerprint\":\"{}\"}}</metadata><title>{}</title>",
+             <metadata>{{\"fingerprint\":\"{}\"}}</metadata><title>{}</title>\
+             <desc>overlay: {overlay_lines} lines</desc>",
             ctx.fingerprint(),
-            title.replace('<', "&lt;").replace('&', "&amp;")
+            title.replace('&', "&amp;").replace('<', "&lt;")
         );
         let ys_scaled: Vec<f64> = ys.iter().map(|y| y * scale).collect();
         for (k, y) in ys_scaled.iter().enumerate() {

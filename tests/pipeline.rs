@@ -744,3 +744,36 @@ fn a_changed_data_file_reruns_only_the_instance_that_reads_it() {
     let svg = fs::read_to_string(p.path().join("figures/toy_fig.svg")).unwrap();
     assert!(svg.contains("overlay: 4 lines"), "{svg}");
 }
+
+#[test]
+fn leftovers_of_a_crash_mid_commit_are_cleaned_and_the_instance_recomputed() {
+    let p = Project::new(TOY);
+    p.ok(&["run"]);
+    let expected = artefacts(&p.store());
+    let rec = last_record(&p.store());
+    let fp = rec["instances"][3]["fingerprint"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    // A crash between staging and rename: the object is absent, its half-written staging
+    // directory and a dead process's temporary record are left behind.
+    let objects = p.store().join("objects");
+    fs::remove_dir_all(objects.join(&fp)).unwrap();
+    let staging = objects.join(format!(".tmp-{fp}"));
+    fs::create_dir_all(&staging).unwrap();
+    fs::write(staging.join("population.parquet"), b"PAR1 half").unwrap();
+    let dead = p
+        .store()
+        .join("runs")
+        .join(".20260101T000000.000Z-0.json.tmp-999999999");
+    fs::write(&dead, b"{").unwrap();
+    let st = String::from_utf8(p.ok(&["status"]).stdout).unwrap();
+    assert!(st.contains("artefacts not in the store"), "{st}");
+    p.ok(&["run"]);
+    assert_eq!(
+        executed(&p.store()),
+        set(&[rec["instances"][3]["id"].as_str().unwrap()])
+    );
+    assert_eq!(artefacts(&p.store()), expected);
+    assert_eq!(temp_files(&p.store()), Vec::<PathBuf>::new());
+}

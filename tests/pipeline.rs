@@ -413,6 +413,29 @@ fn a_failing_stage_exits_1_and_skips_its_dependants_only() {
 }
 
 #[test]
+fn a_panicking_stage_fails_its_instance_not_the_run() {
+    let p = Project::new(&TOY.replace("toy: {rows: 50}", "toy: {rows: 50, panic_masses: [10.0]}"));
+    let o = p.run(&["run"]);
+    assert_eq!(o.status.code(), Some(1));
+    let rec = last_record(&p.store());
+    assert_eq!(
+        with_status(&rec, "failed"),
+        set(&["toy_sweep[m=10,seed=1]", "toy_sweep[m=10,seed=2]"])
+    );
+    let e = rec["instances"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["status"] == "failed")
+        .unwrap();
+    assert!(e["error"]
+        .as_str()
+        .unwrap()
+        .contains("stage panicked: toy panic requested"));
+    assert!(with_status(&rec, "executed").contains("toy_merge[m=1]"));
+}
+
+#[test]
 fn only_runs_the_named_stage_and_its_upstream() {
     let p = Project::new(TOY);
     p.ok(&["run", "--only", "toy_merge"]);

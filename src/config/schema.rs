@@ -404,6 +404,8 @@ section! {
         merge_threshold: f64 = -1.0,
         /// Masses [kg] whose `toy_sweep` fails (to test failures). Untracked.
         fail_masses: Vec<f64> = Vec::new(),
+        /// Masses [kg] whose `toy_sweep` panics (to test that a panic fails one instance). Untracked.
+        panic_masses: Vec<f64> = Vec::new(),
     }
 }
 

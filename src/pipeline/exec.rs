@@ -382,7 +382,17 @@ fn work(
     let ctx = Ctx::new(spec, &fp, &job.lineage, &data, reporter, &opts.cancel);
     let inputs = Inputs::new(loaded);
     let (t0, c0) = (Instant::now(), thread_cpu_seconds());
-    let result = stage.run(&ctx, &inputs);
+    // A panicking stage fails its instance, not the run.
+    let result =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| stage.run(&ctx, &inputs)))
+            .unwrap_or_else(|p| {
+                let msg = p
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| p.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "(no message)".into());
+                Err(StageError::Failed(format!("stage panicked: {msg}")))
+            });
     let (wall, cpu) = (t0.elapsed().as_secs_f64(), thread_cpu_seconds() - c0);
     let evals = ctx.evaluations();
     let outputs = match result {

@@ -26,4 +26,6 @@ pub mod store;
 pub mod study;
 pub mod toy;
 
-pub use stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
+pub use stage::{
+    derived_seed, Artefacts, Ctx, Inputs, InstanceSpec, NoProgress, Outputs, Stage, StageError,
+};

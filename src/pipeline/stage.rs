@@ -172,6 +172,26 @@ pub trait ProgressSink: Send + Sync {
     fn progress(&self, id: &str, p: Progress, evaluations: u64);
 }
 
+/// A sink that drops progress (for stage unit tests).
+pub struct NoProgress;
+
+impl ProgressSink for NoProgress {
+    fn progress(&self, _id: &str, _p: Progress, _evaluations: u64) {}
+}
+
+/// A 32-byte seed for a random stream derived from (stage kind, seed, mass) only, so that a
+/// stage's results never depend on scheduling or thread count (STYLE.md principle 8). Feed it
+/// to e.g. `rand_chacha::ChaCha8Rng::from_seed`.
+pub fn derived_seed(kind: &str, seed: u64, m: f64) -> [u8; 32] {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    h.update(kind.as_bytes());
+    h.update([0u8]);
+    h.update(seed.to_le_bytes());
+    h.update(m.to_bits().to_le_bytes());
+    h.finalize().into()
+}
+
 /// An upstream instance of the lineage of the instance being run (for provenance sidecars).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LineageEntry {

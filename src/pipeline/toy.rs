@@ -4,14 +4,13 @@
 //! Select them with `pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]`.
 
 use super::registry::Registry;
-use super::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
+use super::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::config::{mass_label, ResolvedConfig};
 use crate::model::ModelConstants;
 use polars::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
-use sha2::{Digest, Sha256};
 use std::time::Duration;
 
 /// Register the toy kinds.
@@ -20,18 +19,6 @@ pub fn register(r: &mut Registry) {
     r.register(ToyMerge);
     r.register(ToySummary);
     r.register(ToyFig);
-}
-
-/// A random stream derived from (stage, seed, mass) only: independent of scheduling.
-pub fn derived_rng(stage: &str, seed: u64, m: f64) -> ChaCha8Rng {
-    let mut h = Sha256::new();
-    h.update(stage.as_bytes());
-    h.update(seed.to_le_bytes());
-    h.update(m.to_bits().to_le_bytes());
-    let d = h.finalize();
-    let mut b = [0u8; 32];
-    b.copy_from_slice(&d);
-    ChaCha8Rng::from_seed(b)
 }
 
 fn sweep_id(m: f64, seed: u64) -> String {
@@ -85,6 +72,13 @@ impl Stage for ToySweep {
                     .param(cfg, "toy.steps")
                     .untracked("sleep_ms", cfg.toy.sleep_ms)
                     .untracked("fail", fails)
+                    .untracked(
+                        "panic",
+                        cfg.toy
+                            .panic_masses
+                            .iter()
+                            .any(|&f| mass_label(f) == mass_label(m)),
+                    )
                     .seed(seed),
                 );
             }
@@ -103,7 +97,10 @@ impl Stage for ToySweep {
                 mass_label(m)
             )));
         }
-        let mut rng = derived_rng("toy_sweep", ctx.seed(), m);
+        if ctx.untracked("panic", false) {
+            panic!("toy panic requested for m={}", mass_label(m));
+        }
+        let mut rng = ChaCha8Rng::from_seed(derived_seed("toy_sweep", ctx.seed(), m));
         for s in 1..=steps {
             ctx.check_cancelled()?;
             std::thread::sleep(Duration::from_millis(sleep));

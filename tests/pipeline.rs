@@ -539,6 +539,14 @@ fn every_verb_has_help() {
 }
 
 #[test]
+fn dag_and_status_create_no_store() {
+    let p = Project::new(TOY);
+    p.ok(&["dag"]);
+    p.ok(&["status"]);
+    assert!(!p.store().exists());
+}
+
+#[test]
 fn the_store_can_live_elsewhere() {
     let p = Project::new(TOY);
     let other = tempfile::tempdir().unwrap();

@@ -91,7 +91,8 @@ pub fn open(o: SessionOptions) -> Result<Session, PipelineError> {
         .store
         .map(Path::to_path_buf)
         .unwrap_or_else(|| project_root.join(".swimopt"));
-    let store = Store::open(&store_dir)?;
+    // Created by the first run: `dag` and `status` leave no trace.
+    let store = Store::at(&store_dir);
     Ok(Session {
         cfg,
         dag,
@@ -226,6 +227,7 @@ fn run_selection(
 ) -> Result<RunReport, PipelineError> {
     let t0 = Instant::now();
     let (run_id, started) = new_run_id();
+    session.store.create()?;
     let _store_lock = session.store.lock_store(false)?;
     session.store.clean_stale()?;
     let (records, warnings) = read_records(&session.store);

@@ -175,13 +175,26 @@ pub struct Store {
 impl Store {
     /// Open (and create) the store at `root`.
     pub fn open(root: &Path) -> Result<Store, StoreError> {
+        let s = Store::at(root);
+        s.create()?;
+        Ok(s)
+    }
+
+    /// The store at `root`, without creating anything (reading a store that does not exist
+    /// finds nothing).
+    pub fn at(root: &Path) -> Store {
+        Store {
+            root: root.to_path_buf(),
+        }
+    }
+
+    /// Create the store's directories.
+    pub fn create(&self) -> Result<(), StoreError> {
         for sub in ["objects", "locks", "runs"] {
-            let p = root.join(sub);
+            let p = self.root.join(sub);
             fs::create_dir_all(&p).map_err(io_err(&p))?;
         }
-        Ok(Store {
-            root: root.to_path_buf(),
-        })
+        Ok(())
     }
 
     /// The root directory.

@@ -539,6 +539,21 @@ fn every_verb_has_help() {
 }
 
 #[test]
+fn status_json_lists_every_instance_with_its_state_and_fingerprint() {
+    let p = Project::new(TOY);
+    p.ok(&["run", "--only", "toy_sweep"]);
+    let v: Value = serde_json::from_slice(&p.ok(&["status", "--json"]).stdout).unwrap();
+    let v = v.as_array().unwrap();
+    assert_eq!(v.len(), 11);
+    assert!(v[..6]
+        .iter()
+        .all(|e| e["state"] == "fresh" && e["fingerprint"].is_string()));
+    assert_eq!(v[6]["state"], "missing");
+    assert_eq!(v[10]["state"], "pending");
+    assert!(v[10]["fingerprint"].is_null());
+}
+
+#[test]
 fn dag_and_status_create_no_store() {
     let p = Project::new(TOY);
     p.ok(&["dag"]);

@@ -10,6 +10,9 @@ pub struct StatusArgs {
     /// Profile of the config to apply.
     #[arg(long, value_name = "P")]
     pub profile: Option<String>,
+    /// One JSON array on stdout: {id, state, fingerprint, reasons} per instance.
+    #[arg(long)]
+    pub json: bool,
 }
 
 pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<i32> {
@@ -21,6 +24,21 @@ pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<i32> {
         Ok(l) => l,
         Err(e) => return Ok(common::fail(&e)),
     };
+    if a.json {
+        let v: Vec<serde_json::Value> = lines
+            .iter()
+            .map(|l| {
+                serde_json::json!({
+                    "id": l.id,
+                    "state": l.state.name(),
+                    "fingerprint": l.fingerprint,
+                    "reasons": l.reasons,
+                })
+            })
+            .collect();
+        println!("{}", serde_json::Value::Array(v));
+        return Ok(0);
+    }
     let width = lines.iter().map(|l| l.id.len()).max().unwrap_or(0);
     for l in &lines {
         let why = if l.reasons.is_empty() {

@@ -5,5 +5,6 @@
 //! clocks, no globals; randomness arrives as a seeded generator). The CLI in `src/cli/` sits on
 //! top and only parses arguments, reads and writes files, and calls one library function.
 
+pub mod figures;
 pub mod model;
 pub mod optim;

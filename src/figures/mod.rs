@@ -10,10 +10,12 @@
 //!   provenance text chunks) and to SVG (with a `<metadata>` element), and writes both plus a
 //!   `<name>.provenance.json` sidecar atomically. Provenance is *supplied by the caller* (the
 //!   pipeline); nothing here computes it.
+//! * [`figs4`]: ESM Fig. S4, which needs only the model library.
 //!
 //! Text is drawn with DejaVu Sans compiled into the binary ([`style::register_fonts`]): no
 //! fontconfig, freetype or system font is used, so rendering works on a bare machine.
 
+pub mod figs4;
 pub mod output;
 pub mod style;
 

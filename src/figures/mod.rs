@@ -10,12 +10,13 @@
 //!   provenance text chunks) and to SVG (with a `<metadata>` element), and writes both plus a
 //!   `<name>.provenance.json` sidecar atomically. Provenance is *supplied by the caller* (the
 //!   pipeline); nothing here computes it.
-//! * [`figs4`]: ESM Fig. S4, which needs only the model library.
+//! * [`figs4`], [`figs9`]: the two figures that need only the model library.
 //!
 //! Text is drawn with DejaVu Sans compiled into the binary ([`style::register_fonts`]): no
 //! fontconfig, freetype or system font is used, so rendering works on a bare machine.
 
 pub mod figs4;
+pub mod figs9;
 pub mod output;
 pub mod style;
 
@@ -23,7 +24,7 @@ pub use output::{render_png, render_svg, FigureOutput, ProvenanceStamp, WrittenF
 
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingAreaErrorKind, DrawingBackend};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Errors of the figure layer.
 #[derive(Debug, thiserror::Error)]
@@ -72,4 +73,24 @@ pub trait Figure {
     fn size(&self) -> (u32, u32);
     /// Draw onto `root` (already filled white).
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError>;
+}
+
+/// Write the figures that need only the model library, ESM Fig. S4 and Fig. S9 (without
+/// optimal organisms), into `dir` with the paper's default settings.
+///
+/// `provenance` is embedded in both figures and written as their sidecars; it must hold the
+/// string fields `run_id` and `fingerprint` ([`ProvenanceStamp::from_value`]). Returns the paths
+/// written (PNG, SVG, sidecar for each figure).
+pub fn render_model_figures(
+    dir: &Path,
+    provenance: &serde_json::Value,
+) -> Result<Vec<PathBuf>, FigureError> {
+    let out = FigureOutput::new(dir);
+    let s4 = figs4::FigS4::new(figs4::s4_data(&figs4::S4Params::default())?);
+    let s9 = figs9::FigS9::new(figs9::s9_data(&figs9::S9Params::default(), &[])?);
+    let mut paths = Vec::new();
+    for written in [out.write(&s4, provenance)?, out.write(&s9, provenance)?] {
+        paths.extend([written.png, written.svg, written.provenance]);
+    }
+    Ok(paths)
 }

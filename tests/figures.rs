@@ -9,7 +9,8 @@ use swimopt::figures::figs9::{s9_data, FigS9, Optimum, OrganismPoint, S9Params};
 use swimopt::figures::output::{KEY_FINGERPRINT, KEY_PROVENANCE, KEY_RUN_ID, SVG_NAMESPACE};
 use swimopt::figures::style::SINGLE_PANEL;
 use swimopt::figures::{
-    render_model_figures, render_png, render_svg, FigureError, FigureOutput, ProvenanceStamp,
+    render_model_figures, render_png, render_svg, Figure, FigureError, FigureOutput,
+    ProvenanceStamp,
 };
 
 fn temp_dir(tag: &str) -> PathBuf {
@@ -271,4 +272,110 @@ fn s9_with_organisms_renders_in_memory_and_bad_provenance_writes_nothing() {
         .unwrap_err();
     assert!(matches!(err, FigureError::Provenance(_)), "{err}");
     assert!(!dir.exists(), "nothing is written for a bad provenance");
+}
+
+/// A synthetic 3 × 2 panel figure in the style of Fig. 2, exercising every style helper that
+/// the later figure modules use (band, circles, stars, dashed and thin lines, tags, legends).
+struct GridDemo;
+
+impl swimopt::figures::Figure for GridDemo {
+    fn name(&self) -> &str {
+        "grid_demo"
+    }
+    fn size(&self) -> (u32, u32) {
+        let (w, h) = swimopt::figures::style::grid_size(3, 2);
+        (w, h + swimopt::figures::style::legend_strip_height(2))
+    }
+    fn draw<DB: plotters::prelude::DrawingBackend>(
+        &self,
+        root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), FigureError> {
+        use swimopt::figures::style::*;
+        let masses: Vec<f64> = (0..=36)
+            .map(|i| 10f64.powf(-3.0 + 0.25 * i as f64))
+            .collect();
+        let labels = [
+            "Re",
+            "U [m s^{-1}]",
+            "COT [J kg^{-1} m^{-1}]",
+            "T [s]",
+            "h_{T}/L",
+            "μ_{max}",
+        ];
+        let (strip, grid) = root.split_vertically(legend_strip_height(2));
+        let mut entries = Vec::new();
+        for (i, area) in panel_grid(&grid, 3, 2).iter().enumerate() {
+            let law = |a: f64, b: f64| -> Vec<(f64, f64)> {
+                masses.iter().map(|&m| (m, a * m.powf(b))).collect()
+            };
+            let (lo, hi) = (
+                law(0.5, 0.25 + 0.05 * i as f64),
+                law(1.0, 0.25 + 0.05 * i as f64),
+            );
+            let x = Axis::log_decades("m [kg]", -3, 6)?;
+            let y = Axis::log_covering(labels[i], lo.iter().chain(&hi).map(|p| p.1))?;
+            let mut p = Panel::new(area, x, y)?;
+            p.band(&lo, &hi, PARETO_BAND, Some("range of Π(m)"))?;
+            p.markers(
+                &hi,
+                Marker::new(MarkerShape::FilledCircle, U_OPT),
+                Some("U-opt"),
+            )?;
+            p.markers(
+                &lo,
+                Marker::new(MarkerShape::FilledCircle, COT_OPT),
+                Some("COT-opt"),
+            )?;
+            p.line(
+                &law(0.7, 0.3),
+                LineStyle::solid(CP_M),
+                Some("C_{P}^{M}-opt"),
+            )?;
+            p.line(
+                &law(0.6, 0.3),
+                LineStyle::solid(CP_T),
+                Some("C_{P}^{T}-opt"),
+            )?;
+            p.vline(1.0, LineStyle::dashed(U_OPT), Some("(R_{T})_{U-opt}"))?;
+            p.markers(
+                &law(0.8, 0.3)[4..8],
+                Marker::new(MarkerShape::Star, FISH),
+                Some("fish"),
+            )?;
+            p.markers(
+                &law(0.8, 0.3)[28..32],
+                Marker::new(MarkerShape::Star, CETACEAN),
+                Some("cetaceans"),
+            )?;
+            if i == 0 {
+                entries = p.legend_entries().to_vec();
+            }
+            panel_tag(area, i)?;
+        }
+        legend_strip(&strip, &entries)
+    }
+}
+
+#[test]
+fn a_multi_panel_figure_renders_at_its_grid_size() {
+    let stamp = ProvenanceStamp::from_value(&provenance()).unwrap();
+    let (dims, _, itxt) = decode_png(&render_png(&GridDemo, &stamp).unwrap());
+    assert_eq!(dims, GridDemo.size());
+    assert!(lookup(&itxt, KEY_PROVENANCE).is_some());
+    let svg = render_svg(&GridDemo, &stamp).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let texts: Vec<String> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text().map(str::to_string))
+        .collect();
+    for tag in ["(a)", "(f)", "10⁻³", "10⁶", "μ", "fish"] {
+        assert!(texts.iter().any(|t| t.contains(tag)), "{tag} in {texts:?}");
+    }
+    // To look at it: SWIMOPT_FIGURE_DUMP=<dir> cargo test --release --test figures multi_panel
+    if let Some(dir) = std::env::var_os("SWIMOPT_FIGURE_DUMP") {
+        FigureOutput::new(Path::new(&dir))
+            .write(&GridDemo, &provenance())
+            .unwrap();
+    }
 }

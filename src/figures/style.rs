@@ -48,7 +48,7 @@ pub const LINE_WIDTH: u32 = 5;
 /// Width of reference lines (empirical laws, thresholds).
 pub const THIN_LINE: u32 = 3;
 /// Marker radius in pixels.
-pub const MARKER_SIZE: u32 = 14;
+pub const MARKER_SIZE: u32 = 11;
 
 /// U-optimal organisms (red).
 pub const U_OPT: RGBColor = RGBColor(215, 25, 28);
@@ -528,7 +528,12 @@ pub fn parse_markup(text: &str) -> Vec<(Script, String)> {
         match (after.starts_with('{'), after.find('}')) {
             (true, Some(close)) => {
                 push(Script::Normal, &rest[..i]);
-                push(script, &after[1..close]);
+                let inner = &after[1..close];
+                // Digits and signs have real Unicode sub/superscripts, which kern better.
+                match unicode_script(script, inner) {
+                    Some(u) => push(Script::Normal, &u),
+                    None => push(script, inner),
+                }
                 rest = &after[close + 1..];
             }
             _ => {
@@ -538,6 +543,28 @@ pub fn parse_markup(text: &str) -> Vec<(Script, String)> {
         }
     }
     runs
+}
+
+/// `text` in Unicode sub- or superscript characters, if it has only digits, `+`, `-`, `−`.
+fn unicode_script(script: Script, text: &str) -> Option<String> {
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    const SUB: [char; 10] = ['₀', '₁', '₂', '₃', '₄', '₅', '₆', '₇', '₈', '₉'];
+    let (digits, minus, plus) = match script {
+        Script::Super => (SUP, '⁻', '⁺'),
+        Script::Sub => (SUB, '₋', '₊'),
+        Script::Normal => return None,
+    };
+    if text.is_empty() {
+        return None;
+    }
+    text.chars()
+        .map(|c| match c {
+            '0'..='9' => c.to_digit(10).map(|d| digits[d as usize]),
+            '-' | '−' => Some(minus),
+            '+' => Some(plus),
+            _ => None,
+        })
+        .collect()
 }
 
 /// Text without its markup (what a reader of the SVG source or a test sees).
@@ -560,12 +587,16 @@ fn run_style(script: Script, size: f64, vertical: bool) -> TextStyle<'static> {
     }
 }
 
-fn run_shift(script: Script, size: f64) -> i32 {
-    match script {
-        Script::Normal => 0,
-        Script::Sub => (0.35 * size).round() as i32,
-        Script::Super => (-0.05 * size).round() as i32,
-    }
+/// Downward shift of a run's top; stacked scripts (C_P^M) are pulled further apart.
+fn run_shift(script: Script, size: f64, stacked: bool) -> i32 {
+    let f = match (script, stacked) {
+        (Script::Normal, _) => 0.0,
+        (Script::Sub, false) => 0.35,
+        (Script::Super, false) => -0.05,
+        (Script::Sub, true) => 0.42,
+        (Script::Super, true) => -0.14,
+    };
+    (f * size).round() as i32
 }
 
 /// Advance of one run; sub- and superscripts get a little space after them, as small glyphs
@@ -586,17 +617,53 @@ fn run_advance<DB: DrawingBackend>(
     Ok(w + gap)
 }
 
+/// A run of text: script, text, offset along the line, stacked with its neighbour.
+type PlacedRun = (Script, String, i32, bool);
+
+/// Place the runs of marked-up `text`: (script, run, offset along the text), and the total
+/// advance. A subscript directly followed by a superscript (or the reverse) is stacked, as in
+/// C_P^M.
+fn layout_runs<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    text: &str,
+    size: f64,
+) -> Result<(Vec<PlacedRun>, i32), FigureError> {
+    let mut placed: Vec<PlacedRun> = Vec::new();
+    let mut along = 0i32;
+    let mut last_script: Option<(Script, i32, i32)> = None;
+    for (script, run) in parse_markup(text) {
+        let w = run_advance(area, script, &run, size)?;
+        match (script, last_script) {
+            (Script::Sub | Script::Super, Some((prev, start, pw))) if prev != script => {
+                if let Some(last) = placed.last_mut() {
+                    last.3 = true;
+                }
+                placed.push((script, run, start, true));
+                along = start + pw.max(w);
+                last_script = None;
+            }
+            (Script::Normal, _) => {
+                placed.push((script, run, along, false));
+                along += w;
+                last_script = None;
+            }
+            _ => {
+                placed.push((script, run, along, false));
+                last_script = Some((script, along, w));
+                along += w;
+            }
+        }
+    }
+    Ok((placed, along))
+}
+
 /// Width in pixels of marked-up `text` at `size`.
 pub fn rich_width<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     text: &str,
     size: f64,
 ) -> Result<u32, FigureError> {
-    let mut w = 0;
-    for (script, run) in parse_markup(text) {
-        w += run_advance(area, script, &run, size)? as u32;
-    }
-    Ok(w)
+    Ok(layout_runs(area, text, size)?.1.max(0) as u32)
 }
 
 /// Draw marked-up `text` ([`parse_markup`]) with the top-left corner of its first letter at
@@ -608,18 +675,15 @@ pub fn draw_rich<DB: DrawingBackend>(
     size: f64,
     vertical: bool,
 ) -> Result<(), FigureError> {
-    let mut along = 0i32;
-    for (script, run) in parse_markup(text) {
+    for (script, run, along, stacked) in layout_runs(area, text, size)?.0 {
         let style = run_style(script, size, vertical);
-        let shift = run_shift(script, size);
+        let shift = run_shift(script, size, stacked);
         let at = if vertical {
             (pos.0 + shift, pos.1 - along)
         } else {
             (pos.0 + along, pos.1 + shift)
         };
-        let width = run_advance(area, script, &run, size)?;
         area.draw(&Text::new(run, at, style))?;
-        along += width;
     }
     Ok(())
 }
@@ -948,10 +1012,70 @@ impl<'a, DB: DrawingBackend + 'a> Panel<'a, DB> {
         Ok(())
     }
 
+    /// The legend rows collected so far (for a figure-wide [`legend_strip`]).
+    pub fn legend_entries(&self) -> &[(LegendSymbol, String)] {
+        &self.legend
+    }
+
     /// The underlying plotters chart, for drawing not covered above (plot coordinates).
     pub fn chart(&mut self) -> &mut ChartContext<'a, DB, Cartesian2d<AxisCoord, AxisCoord>> {
         &mut self.chart
     }
+}
+
+/// Height of a [`legend_strip`] with `rows` rows.
+pub fn legend_strip_height(rows: u32) -> u32 {
+    (FONT_LEGEND * 1.6).round() as u32 * rows + 2 * LEGEND_PAD as u32
+}
+
+/// A figure-wide legend: the entries side by side, centred, wrapped into as many rows as the
+/// width of `area` needs (use with a strip split off the canvas, [`legend_strip_height`]).
+/// Multi-panel figures use this instead of a legend inside every panel.
+pub fn legend_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(LegendSymbol, String)],
+) -> Result<(), FigureError> {
+    let (w, _) = area.dim_in_pixel();
+    let gap = 2 * LEGEND_PAD + 20;
+    let mut widths = Vec::with_capacity(entries.len());
+    for (_, label) in entries {
+        widths.push(LEGEND_SYMBOL_W + LEGEND_PAD + rich_width(area, label, FONT_LEGEND)? as i32);
+    }
+    // Greedy rows.
+    let mut rows: Vec<Vec<usize>> = vec![Vec::new()];
+    let mut used = 0;
+    for (i, &ew) in widths.iter().enumerate() {
+        let need = if used == 0 { ew } else { used + gap + ew };
+        if need > w as i32 - 2 * LEGEND_PAD && used > 0 {
+            rows.push(vec![i]);
+            used = ew;
+        } else {
+            if let Some(r) = rows.last_mut() {
+                r.push(i);
+            }
+            used = need;
+        }
+    }
+    let row_h = (FONT_LEGEND * 1.6).round() as i32;
+    for (r, row) in rows.iter().enumerate() {
+        let total: i32 = row.iter().map(|&i| widths[i]).sum::<i32>() + gap * (row.len() as i32 - 1);
+        let mut x = (w as i32 - total) / 2;
+        let mid = LEGEND_PAD + r as i32 * row_h + row_h / 2;
+        for &i in row {
+            let (symbol, label) = &entries[i];
+            draw_legend_symbol(area, *symbol, (x, mid))?;
+            let text_top = mid - (FONT_LEGEND * 0.25).round() as i32;
+            draw_rich(
+                area,
+                (x + LEGEND_SYMBOL_W + LEGEND_PAD, text_top),
+                label,
+                FONT_LEGEND,
+                false,
+            )?;
+            x += widths[i] + gap;
+        }
+    }
+    Ok(())
 }
 
 fn band_style(colour: RGBColor) -> ShapeStyle {
@@ -1132,6 +1256,7 @@ mod tests {
             ]
         );
         assert_eq!(plain_text("(R_{T})_{U-opt}"), "(RT)U-opt");
+        assert_eq!(plain_text("U [m s^{-1}], x_{2}"), "U [m s⁻¹], x₂");
         assert_eq!(
             parse_markup("a_b"),
             vec![(Script::Normal, "a_b".to_string())]

@@ -683,9 +683,21 @@ pub fn draw_rich<DB: DrawingBackend>(
         } else {
             (pos.0 + along, pos.1 + shift)
         };
-        area.draw(&Text::new(run, at, style))?;
+        area.draw(&Text::new(keep_edge_spaces(&run), at, style))?;
     }
     Ok(())
+}
+
+/// Leading and trailing spaces as no-break spaces: SVG viewers drop them at the ends of a
+/// `<text>` element, which would glue a run to the subscript before it ("D_L= 0.1").
+fn keep_edge_spaces(run: &str) -> String {
+    let core = run.trim_matches(' ');
+    let lead = run.len() - run.trim_start_matches(' ').len();
+    let trail = run.len() - run.trim_end_matches(' ').len();
+    if core.is_empty() {
+        return "\u{a0}".repeat(run.len());
+    }
+    format!("{}{core}{}", "\u{a0}".repeat(lead), "\u{a0}".repeat(trail))
 }
 
 /// What a legend row shows in front of its label.
@@ -1265,6 +1277,13 @@ mod tests {
             parse_markup("x^{2"),
             vec![(Script::Normal, "x^{2".to_string())]
         );
+    }
+
+    #[test]
+    fn edge_spaces_survive_svg() {
+        assert_eq!(keep_edge_spaces(" = 0.1"), "\u{a0}= 0.1");
+        assert_eq!(keep_edge_spaces("a b "), "a b\u{a0}");
+        assert_eq!(keep_edge_spaces("  "), "\u{a0}\u{a0}");
     }
 
     #[test]

@@ -112,7 +112,7 @@ fn s4_converges_exponentially_to_round_off() {
     let at = |n: usize| d.orders.iter().position(|&o| o == n).unwrap();
     // Not converged at small N: the fourth derivative still changes by more than 1 %.
     assert!(d.delta[4][at(5)] > 1e-2, "{}", d.delta[4][at(5)]);
-    // The first N from which every Δ_χ (χ = ĥ … d⁴ĥ/ds⁴) stays below 1e-6: we find N = 29,
+    // The first N from which every Δ_χ (χ = ĥ … d⁴ĥ/ds⁴) stays below 1e-6: we find N = 27,
     // i.e. N = 50 of the paper is well converged.
     let converged_from = d
         .orders

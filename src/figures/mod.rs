@@ -14,6 +14,9 @@
 //!
 //! Text is drawn with DejaVu Sans compiled into the binary ([`style::register_fonts`]): no
 //! fontconfig, freetype or system font is used, so rendering works on a bare machine.
+//!
+//! `docs/figures.md` records the decisions (provenance keys, markup for subscripts, sizes,
+//! legend policy) and what a new figure module has to follow.
 
 pub mod figs4;
 pub mod figs9;

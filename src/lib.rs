@@ -8,6 +8,7 @@
 //! top and only parses arguments, reads and writes files, and calls one library function.
 
 pub mod config;
+pub mod figures;
 pub mod model;
 pub mod optim;
 pub mod pipeline;

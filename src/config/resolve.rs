@@ -316,38 +316,10 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
             return Err(issue(&format!("pipeline[{i}]"), k, "listed twice"));
         }
     }
-    // model
-    let m = &c.model;
-    for (k, x) in [
-        ("rho", m.rho),
-        ("nu", m.nu),
-        ("F0", m.f0),
-        ("v_max", m.v_max),
-        ("E", m.young_modulus),
-        ("nu_b", m.nu_b),
-        ("G", m.hill_g),
-        ("Ps_coeff", m.ps_coeff),
-        ("g", m.g),
-        ("alpha", m.alpha),
-        ("lambda_b_over_L", m.lambda_b_over_l),
-        ("Re_cr", m.re_cr),
-    ] {
-        positive(&format!("model.{k}"), x)?;
+    // model: the model's own validation, so the two can never disagree.
+    if let Err(e) = c.model.validate() {
+        return Err(issue(&format!("model.{}", e.key), e.value, e.reason));
     }
-    if !(m.mu0 > 0.0 && m.mu0 <= 1.0) {
-        return Err(issue("model.mu0", m.mu0, "must lie in (0, 1]"));
-    }
-    within("model.Ps_exponent", m.ps_exponent, -5.0, 5.0)?;
-    at_least("model.N", m.chebyshev_order, 1)?;
-    at_least("model.Nt", m.time_samples, 4)?;
-    if !(m.d0_fraction >= 0.0 && m.d0_fraction < 1.0) {
-        return Err(issue(
-            "model.d0_fraction",
-            m.d0_fraction,
-            "must lie in [0, 1)",
-        ));
-    }
-    within("model.d0_decay", m.d0_decay, 0.0, 1e6)?;
     // bounds
     let b = &c.bounds;
     interval("bounds.log10_Re", b.log10_re, false)?;

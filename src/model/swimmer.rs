@@ -68,9 +68,11 @@ pub struct ConstantsError {
 }
 
 impl ModelConstants {
-    /// Check every constant is in its physical range.
+    /// Check every constant is in its physical range (used by `swimopt eval` and by the
+    /// pipeline's config validation, so both report the same rule).
     pub fn validate(&self) -> Result<(), ConstantsError> {
-        let positive: [(&'static str, f64); 14] = [
+        let err = |key, value, reason| Err(ConstantsError { key, value, reason });
+        let positive: [(&'static str, f64); 11] = [
             ("rho", self.rho),
             ("nu", self.nu),
             ("F0", self.f0),
@@ -82,60 +84,49 @@ impl ModelConstants {
             ("alpha", self.alpha),
             ("lambda_b_over_L", self.lambda_b_over_l),
             ("Re_cr", self.re_cr),
-            ("d0_decay", self.d0_decay),
-            ("Ps_coeff", self.ps_coeff + 1.0), // P_s may be switched off (0)
-            ("d0_fraction", self.d0_fraction + 1.0),
         ];
         for (key, value) in positive {
             if !(value.is_finite() && value > 0.0) {
-                return Err(ConstantsError {
-                    key,
-                    value,
-                    reason: "must be finite and > 0",
-                });
+                return err(key, value, "must be a finite number > 0");
             }
         }
+        // These may be switched off (0).
         let non_negative = [
             ("nu_b", self.nu_b),
             ("Ps_coeff", self.ps_coeff),
-            ("d0_fraction", self.d0_fraction),
+            ("d0_decay", self.d0_decay),
         ];
         for (key, value) in non_negative {
             if !(value.is_finite() && value >= 0.0) {
-                return Err(ConstantsError {
-                    key,
-                    value,
-                    reason: "must be finite and >= 0",
-                });
+                return err(key, value, "must be a finite number >= 0");
             }
         }
-        if !self.ps_exponent.is_finite() {
-            return Err(ConstantsError {
-                key: "Ps_exponent",
-                value: self.ps_exponent,
-                reason: "must be finite",
-            });
-        }
         if self.mu0 > 1.0 {
-            return Err(ConstantsError {
-                key: "mu0",
-                value: self.mu0,
-                reason: "is a fraction of the cross-section, must be <= 1",
-            });
+            return err(
+                "mu0",
+                self.mu0,
+                "is a fraction of the cross-section: must lie in (0, 1]",
+            );
+        }
+        if !(self.ps_exponent.is_finite() && self.ps_exponent.abs() <= 5.0) {
+            return err("Ps_exponent", self.ps_exponent, "must lie in [-5, 5]");
+        }
+        if !(self.d0_fraction.is_finite() && (0.0..1.0).contains(&self.d0_fraction)) {
+            return err("d0_fraction", self.d0_fraction, "must lie in [0, 1)");
         }
         if !(8..=400).contains(&self.chebyshev_order) {
-            return Err(ConstantsError {
-                key: "N",
-                value: self.chebyshev_order as f64,
-                reason: "must be between 8 and 400",
-            });
+            return err(
+                "N",
+                self.chebyshev_order as f64,
+                "must be an integer in [8, 400]",
+            );
         }
         if !(4..=100_000).contains(&self.time_samples) {
-            return Err(ConstantsError {
-                key: "Nt",
-                value: self.time_samples as f64,
-                reason: "must be between 4 and 100000",
-            });
+            return err(
+                "Nt",
+                self.time_samples as f64,
+                "must be an integer in [4, 100000]",
+            );
         }
         Ok(())
     }
@@ -194,6 +185,7 @@ impl Model {
         let motion = MotionBasis::new(settings, &grid.sigma);
         let phases = PhaseTable::new(constants.time_samples);
         let uniform = UniformGrid::new(constants.d0_fraction, constants.d0_decay);
+
         Ok(Self {
             constants,
             grid,
@@ -436,11 +428,12 @@ impl Model {
         let mut scratch = vec![0.0; 3 * self.phases.len()];
         for j in 1..last {
             let st = station(moment[j], hss[j], &sections[j]);
+            // P_mech and max|v_r| are exact in t and cheap: every node.
+            p_mech_node[j] = 0.5 * (st.moment * st.curvature_rate.conj()).re;
+            vr_node[j] = st.half_width * st.curvature_rate.norm_sqr().sqrt() / c.v_max;
             let sm = sample_station(&st, &hill, &self.phases, &mut scratch);
             mu_node[j] = sm.mu_max;
-            vr_node[j] = sm.vr_max;
             p_musc_node[j] = sm.p_musc;
-            p_mech_node[j] = sm.p_mech;
             if sm.p_musc > 0.0 {
                 eta_local_max = eta_local_max.max(sm.p_mech / sm.p_musc);
             }

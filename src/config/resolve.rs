@@ -318,7 +318,13 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
     }
     // model: the model's own validation, so the two can never disagree.
     if let Err(e) = c.model.validate() {
-        return Err(issue(&format!("model.{}", e.key), e.value, e.reason));
+        let path = format!("model.{}", e.key);
+        // Integer constants (N, Nt) read back as integers.
+        return Err(if e.value.fract() == 0.0 && e.value.abs() < 1e15 {
+            issue(&path, e.value as i64, e.reason)
+        } else {
+            issue(&path, e.value, e.reason)
+        });
     }
     // bounds
     let b = &c.bounds;

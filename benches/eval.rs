@@ -6,25 +6,15 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 use swimopt::model::Model;
+use swimopt::swimmer_problem::SwimmerBounds;
 
 /// 1 000 feasible swimmers drawn uniformly from the C19 box (log10 Re uniform), seed 2012.
 fn feasible_swimmers(model: &Model) -> Vec<(f64, [f64; 9])> {
     let mut rng = ChaCha8Rng::seed_from_u64(2012);
     let mut out = Vec::new();
     while out.len() < 1000 {
-        let log_m: f64 = rng.random_range(-3.0..6.0);
-        let m = 10f64.powf(log_m);
-        let xi = [
-            10f64.powf(rng.random_range(2.0..8.5)),
-            rng.random_range(0.002..0.4),
-            rng.random_range(-1.5..1.5),
-            rng.random_range(-1.5..1.5),
-            rng.random_range(0.01..0.5),
-            rng.random_range(0.01..0.5),
-            rng.random_range(-1.5..1.5),
-            rng.random_range(-1.5..1.5),
-            rng.random_range(-1.5..1.5),
-        ];
+        let m = 10f64.powf(rng.random_range(-3.0..6.0));
+        let xi = SwimmerBounds::default().sample_variables(&mut rng);
         if let Ok(o) = model.evaluate(m, &xi) {
             if o.feasible {
                 out.push((m, xi));

@@ -2,6 +2,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use swimopt::model::Model;
+use swimopt::swimmer_problem::SwimmerBounds;
 
 fn main() {
     let model = Model::paper();
@@ -9,17 +10,7 @@ fn main() {
     let mut set = Vec::new();
     while set.len() < 200 {
         let m = 10f64.powf(rng.random_range(-3.0..6.0));
-        let xi = [
-            10f64.powf(rng.random_range(2.0..8.5)),
-            rng.random_range(0.002..0.4),
-            rng.random_range(-1.5..1.5),
-            rng.random_range(-1.5..1.5),
-            rng.random_range(0.01..0.5),
-            rng.random_range(0.01..0.5),
-            rng.random_range(-1.5..1.5),
-            rng.random_range(-1.5..1.5),
-            rng.random_range(-1.5..1.5),
-        ];
+        let xi = SwimmerBounds::default().sample_variables(&mut rng);
         if matches!(model.evaluate(m, &xi), Ok(o) if o.feasible) {
             set.push((m, xi));
         }

@@ -32,6 +32,18 @@ impl Default for SwimmerBounds {
     }
 }
 
+impl SwimmerBounds {
+    /// A point drawn uniformly from the box (log10 Re uniform), returned as the model's
+    /// variables ξ (Re itself, C2): for tests, benchmarks and examples.
+    pub fn sample_variables(&self, rng: &mut impl rand::Rng) -> [f64; 9] {
+        let mut x = [0.0; 9];
+        for (i, v) in x.iter_mut().enumerate() {
+            *v = rng.random_range(self.lower[i]..self.upper[i]);
+        }
+        SwimmerProblem::variables(&x)
+    }
+}
+
 /// What is optimised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -7,22 +7,12 @@ use swimopt::model::constants::{CorrectionConstants, RootChoice};
 use swimopt::model::motion::{basis_motion, MotionSettings};
 use swimopt::model::muscle::maximum_local_efficiency;
 use swimopt::model::{EvalError, Model, ModelConstants, Outputs, OUTPUT_NAMES};
+use swimopt::swimmer_problem::SwimmerBounds;
 
 /// A random draw from the C19 box (log10 Re uniform) and a log-uniform mass in 1e-3 … 1e6 kg.
 fn random_swimmer(rng: &mut ChaCha8Rng) -> (f64, [f64; 9]) {
     let m = 10f64.powf(rng.random_range(-3.0..6.0));
-    let xi = [
-        10f64.powf(rng.random_range(2.0..8.5)),
-        rng.random_range(0.002..0.4),
-        rng.random_range(-1.5..1.5),
-        rng.random_range(-1.5..1.5),
-        rng.random_range(0.01..0.5),
-        rng.random_range(0.01..0.5),
-        rng.random_range(-1.5..1.5),
-        rng.random_range(-1.5..1.5),
-        rng.random_range(-1.5..1.5),
-    ];
-    (m, xi)
+    (m, SwimmerBounds::default().sample_variables(rng))
 }
 
 /// `count` evaluable swimmers with a fixed seed that satisfy the shape and motion integrity

@@ -61,7 +61,7 @@ optimiser:
   generations: 500
   sigma0: 0.3              # initial step size, normalised coordinates (box -> [0,1]^9)
   success_rule: population # population | individual
-  covariance_update: rank_one   # rank_one | cholesky
+  covariance_update: paper  # paper | deap_shark: the c_cov factor of Igel et al. 2007 or DEAP/Shark's
   reference_point:         # hypervolume reference point (minimised [-U~, COT~])
     policy: nadir_margin   # nadir_margin | fixed
     margin: 0.1

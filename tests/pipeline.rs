@@ -636,6 +636,10 @@ const MALFORMED: &[(&str, &str)] = &[
         "optimiser.success_rule",
     ),
     (
+        "optimiser: {covariance_update: rank_one}\n",
+        "optimiser.covariance_update",
+    ),
+    (
         "optimiser: {reference_point: {polcy: fixed}}\n",
         "optimiser.reference_point.polcy",
     ),

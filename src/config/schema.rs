@@ -125,14 +125,15 @@ pub enum SuccessRule {
     Individual,
 }
 
-/// Covariance-matrix update of the MO-CMA-ES.
+/// Which factor multiplies C in the covariance update of the MO-CMA-ES when the smoothed
+/// success rate is above p_thresh (`optim::mocmaes::CovarianceVariant`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CovarianceUpdate {
-    /// Rank-one update of the covariance matrix (Igel et al. 2007).
-    RankOne,
-    /// Rank-one update of the Cholesky factor (Suttorp, Hansen & Igel 2009).
-    Cholesky,
+    /// Igel, Hansen & Roth 2007, Algorithm 2: `1 − c_cov + c_cov c_c (2 − c_c)` (the paper's).
+    Paper,
+    /// `1 − c_cov + c_c (2 − c_c)`, as in DEAP's and Shark's code.
+    DeapShark,
 }
 
 /// How the hypervolume reference point is chosen.
@@ -171,7 +172,7 @@ section! {
         /// Success definition for the step-size rule.
         success_rule: SuccessRule = SuccessRule::Population,
         /// Covariance-update variant.
-        covariance_update: CovarianceUpdate = CovarianceUpdate::RankOne,
+        covariance_update: CovarianceUpdate = CovarianceUpdate::Paper,
     }
     nested {
         /// Hypervolume reference point.

@@ -12,4 +12,5 @@ pub mod figures;
 pub mod model;
 pub mod optim;
 pub mod pipeline;
+pub mod stages;
 pub mod swimmer_problem;

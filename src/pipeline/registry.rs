@@ -18,6 +18,7 @@ impl Registry {
     pub fn standard() -> Self {
         let mut r = Self::empty();
         super::study::register(&mut r);
+        crate::stages::register(&mut r);
         super::toy::register(&mut r);
         r
     }

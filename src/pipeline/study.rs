@@ -42,51 +42,9 @@ pub fn sweep_id(m: f64, seed: u64) -> String {
     InstanceSpec::new("sweep", &[("m", mass_label(m)), ("seed", seed.to_string())]).id
 }
 
-fn per_mass(kind: &str, m: f64) -> InstanceSpec {
+/// A per-mass spec `kind[m=…]` with the mass `m` as a parameter.
+pub fn per_mass(kind: &str, m: f64) -> InstanceSpec {
     InstanceSpec::new(kind, &[("m", mass_label(m))]).value("m", m)
-}
-
-fn sweep(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
-    let mut v = Vec::new();
-    for &m in &cfg.masses {
-        for &seed in &cfg.seeds {
-            v.push(
-                InstanceSpec::new("sweep", &[("m", mass_label(m)), ("seed", seed.to_string())])
-                    .value("m", m)
-                    .param(cfg, "model")
-                    .param(cfg, "bounds")
-                    .param(cfg, "optimiser")
-                    .param(cfg, "stages.sweep")
-                    .seed(seed),
-            );
-        }
-    }
-    v
-}
-
-fn merge(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
-    cfg.masses
-        .iter()
-        .map(|&m| {
-            let mut s = per_mass("merge", m).param(cfg, "stages.merge");
-            for &seed in &cfg.seeds {
-                s = s.input(sweep_id(m, seed));
-            }
-            s
-        })
-        .collect()
-}
-
-fn front(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
-    cfg.masses
-        .iter()
-        .map(|&m| {
-            per_mass("front", m)
-                .param(cfg, "stages.front")
-                .param(cfg, "optimiser.reference_point")
-                .input(per_mass_id("merge", m))
-        })
-        .collect()
 }
 
 fn alternatives(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
@@ -125,12 +83,6 @@ fn all_masses(mut s: InstanceSpec, cfg: &ResolvedConfig, kind: &str) -> Instance
         s = s.input(per_mass_id(kind, m));
     }
     s
-}
-
-fn allometry(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
-    let s = InstanceSpec::new("allometry", &[]).param(cfg, "stages.allometry");
-    let s = all_masses(s, cfg, "front");
-    vec![all_masses(s, cfg, "alternatives")]
 }
 
 fn similarity(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
@@ -203,19 +155,15 @@ fn figs9(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
     )]
 }
 
-/// Register the study's kinds (declared only).
+/// Register the study's kinds not yet implemented in [`crate::stages`] (declared only).
 pub fn register(r: &mut Registry) {
     let table: &[(&'static str, &'static [&'static str], Declare)] = &[
-        ("sweep", &["model", "optim", "stages/sweep"], sweep),
-        ("merge", &["stages/merge"], merge),
-        ("front", &["optim", "stages/front"], front),
         (
             "alternatives",
             &["model", "optim", "stages/alternatives"],
             alternatives,
         ),
         ("nsga2", &["model", "optim", "stages/nsga2"], nsga2),
-        ("allometry", &["stages/allometry"], allometry),
         ("similarity", &["model", "stages/similarity"], similarity),
         ("fig2", &["figures/fig2", "figures/style"], fig2),
         ("fig3", &["model", "figures/fig3", "figures/style"], fig3),

@@ -1,0 +1,236 @@
+//! Helpers shared by the study's stages: DataFrame building and reading, the swimmer problem
+//! from the config, and the population table (variables + every C20 output) of a set of
+//! optimiser members.
+
+use crate::config::schema::{Bounds, CovarianceUpdate, Optimiser, ReferencePolicy, SuccessRule};
+use crate::model::{Model, ModelConstants, FLAG_NAMES, OUTPUT_NAMES, VARIABLE_NAMES};
+use crate::optim::constraints::Member;
+use crate::optim::mocmaes::{self, LogReference, MoCmaEsParams};
+use crate::pipeline::stage::{Ctx, StageError};
+use crate::swimmer_problem::{SwimmerBounds, SwimmerObjective, SwimmerProblem};
+use polars::prelude::*;
+
+/// A `StageError::Failed` from any displayable error.
+pub fn fail(e: impl std::fmt::Display) -> StageError {
+    StageError::Failed(e.to_string())
+}
+
+/// The optimiser-coordinate name of variable 0 (the others are the model's own variables).
+pub const LOG10_RE: &str = "log10_Re";
+
+/// Builds a DataFrame column by column, in order.
+#[derive(Default)]
+pub struct FrameBuilder {
+    columns: Vec<Column>,
+}
+
+impl FrameBuilder {
+    /// An empty builder.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// A Float64 column.
+    pub fn f64(mut self, name: &str, v: Vec<f64>) -> Self {
+        self.columns.push(Column::new(name.into(), v));
+        self
+    }
+    /// A UInt64 column.
+    pub fn u64(mut self, name: &str, v: Vec<u64>) -> Self {
+        self.columns.push(Column::new(name.into(), v));
+        self
+    }
+    /// A UInt32 column.
+    pub fn u32(mut self, name: &str, v: Vec<u32>) -> Self {
+        self.columns.push(Column::new(name.into(), v));
+        self
+    }
+    /// A Boolean column.
+    pub fn bool(mut self, name: &str, v: Vec<bool>) -> Self {
+        self.columns.push(Column::new(name.into(), v));
+        self
+    }
+    /// A String column.
+    pub fn str(mut self, name: &str, v: Vec<String>) -> Self {
+        self.columns.push(Column::new(name.into(), v));
+        self
+    }
+    /// The frame.
+    pub fn build(self) -> Result<DataFrame, StageError> {
+        Ok(DataFrame::new_infer_height(self.columns)?)
+    }
+}
+
+/// A Float64 column as values (nulls read as NaN).
+pub fn f64s(df: &DataFrame, col: &str) -> Result<Vec<f64>, StageError> {
+    Ok(df
+        .column(col)?
+        .f64()?
+        .iter()
+        .map(|v| v.unwrap_or(f64::NAN))
+        .collect())
+}
+
+/// A Boolean column as values (nulls read as false).
+pub fn bools(df: &DataFrame, col: &str) -> Result<Vec<bool>, StageError> {
+    Ok(df
+        .column(col)?
+        .bool()?
+        .iter()
+        .map(|v| v.unwrap_or(false))
+        .collect())
+}
+
+/// The config's box as the problem's bounds.
+pub fn swimmer_bounds(b: &Bounds) -> SwimmerBounds {
+    let r = [
+        b.log10_re,
+        b.ht_over_l,
+        b.r0,
+        b.r1,
+        b.d_over_l,
+        b.b_over_l,
+        b.c0,
+        b.c1,
+        b.c2,
+    ];
+    SwimmerBounds {
+        lower: r.map(|x| x[0]),
+        upper: r.map(|x| x[1]),
+    }
+}
+
+/// The swimmer problem of mass `m` from the declared `model` and `bounds` parameters.
+pub fn problem(
+    ctx: &Ctx,
+    m: f64,
+    objective: SwimmerObjective,
+) -> Result<SwimmerProblem, StageError> {
+    let constants: ModelConstants = ctx.param("model")?;
+    let bounds: Bounds = ctx.param("bounds")?;
+    let model = Model::new(constants).map_err(fail)?;
+    Ok(SwimmerProblem::new(
+        model,
+        m,
+        swimmer_bounds(&bounds),
+        objective,
+    ))
+}
+
+/// MO-CMA-ES strategy parameters from the `optimiser:` section (n = 9).
+pub fn mocmaes_params(o: &Optimiser) -> MoCmaEsParams {
+    let mut p = MoCmaEsParams::new(9, o.population);
+    p.sigma0 = o.sigma0;
+    p.success = match o.success_rule {
+        SuccessRule::Population => mocmaes::SuccessRule::PopulationBased,
+        SuccessRule::Individual => mocmaes::SuccessRule::IndividualBased,
+    };
+    p.covariance = match o.covariance_update {
+        CovarianceUpdate::Paper => mocmaes::CovarianceVariant::Paper,
+        CovarianceUpdate::DeapShark => mocmaes::CovarianceVariant::DeapShark,
+    };
+    p.log_reference = log_reference(o);
+    p
+}
+
+/// The logged hypervolume's reference from `optimiser.reference_point`.
+pub fn log_reference(o: &Optimiser) -> LogReference {
+    match o.reference_point.policy {
+        ReferencePolicy::Fixed => LogReference::Fixed(o.reference_point.point),
+        ReferencePolicy::NadirMargin => LogReference::InitialNadir {
+            margin_fraction: o.reference_point.margin,
+        },
+    }
+}
+
+/// Output names that are already columns as variables or keys (`m`, `Re`, `D_over_L`,
+/// `B_over_L`): the model copies them from its input, so one column serves both.
+fn is_variable_column(name: &str) -> bool {
+    name == "m" || VARIABLE_NAMES.contains(&name)
+}
+
+/// The population table of `members` (docs/stages.md, "population"): `seed`, `m`, `index`,
+/// `log10_Re`, the nine model variables, every other C20 output, the C20 flags, `ok` and
+/// `error`. Each member is re-evaluated with the problem's full outputs (in parallel,
+/// order-preserving); an unevaluable one has NaN outputs, `ok` false and the error message.
+pub fn population_frame(
+    problem: &SwimmerProblem,
+    members: &[Member],
+    seed: u64,
+) -> Result<DataFrame, StageError> {
+    use rayon::prelude::*;
+    let evals: Vec<_> = members
+        .par_iter()
+        .map(|mem| problem.outputs(&mem.x))
+        .collect();
+    let n = members.len();
+    let mut fb = FrameBuilder::new()
+        .u64("seed", vec![seed; n])
+        .f64("m", vec![problem.mass; n])
+        .u32("index", (0..n as u32).collect())
+        .f64(LOG10_RE, members.iter().map(|m| m.x[0]).collect());
+    for (k, name) in VARIABLE_NAMES.iter().enumerate() {
+        fb = fb.f64(
+            name,
+            members
+                .iter()
+                .map(|m| SwimmerProblem::variables(&m.x)[k])
+                .collect(),
+        );
+    }
+    let values: Vec<Option<Vec<f64>>> = evals
+        .iter()
+        .map(|e| e.as_ref().ok().map(|o| o.values()))
+        .collect();
+    for (k, name) in OUTPUT_NAMES.iter().enumerate() {
+        if is_variable_column(name) {
+            continue;
+        }
+        fb = fb.f64(
+            name,
+            values
+                .iter()
+                .map(|v| v.as_ref().map_or(f64::NAN, |v| v[k]))
+                .collect(),
+        );
+    }
+    let flag = |f: fn(&crate::model::Outputs) -> u32| -> Vec<u32> {
+        evals
+            .iter()
+            .map(|e| e.as_ref().map_or(0, |o| f(o)))
+            .collect()
+    };
+    debug_assert_eq!(FLAG_NAMES.len(), 4);
+    fb = fb
+        .u32(FLAG_NAMES[0], flag(|o| o.n_roots))
+        .u32(FLAG_NAMES[1], flag(|o| o.n_admissible_roots))
+        .bool(
+            FLAG_NAMES[2],
+            evals
+                .iter()
+                .map(|e| e.as_ref().is_ok_and(|o| o.stable))
+                .collect(),
+        )
+        .bool(
+            FLAG_NAMES[3],
+            evals
+                .iter()
+                .map(|e| e.as_ref().is_ok_and(|o| o.feasible && o.viol_max <= 0.0))
+                .collect(),
+        )
+        .bool("ok", evals.iter().map(|e| e.is_ok()).collect())
+        .str(
+            "error",
+            evals
+                .iter()
+                .map(|e| e.as_ref().err().map_or(String::new(), |e| e.to_string()))
+                .collect(),
+        );
+    fb.build()
+}
+
+/// The variable columns of the population table, optimiser coordinates first.
+pub fn variable_columns() -> Vec<&'static str> {
+    let mut v = vec![LOG10_RE];
+    v.extend(VARIABLE_NAMES.iter().skip(1));
+    v
+}

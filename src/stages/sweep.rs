@@ -1,0 +1,178 @@
+//! `sweep[m, seed]`: one MO-CMA-ES run on (maximise Ũ, minimise COT~) for one body mass and one
+//! seed (ESM 1.3), with the settings of `optimiser:`. The random stream is
+//! `ChaCha12Rng::from_seed(derived_seed("sweep", seed, m))`: it depends on (seed, mass) only, and
+//! the driver evaluates batches in order-preserving parallel, so the artefacts are bit-identical
+//! whatever the scheduling and the thread count.
+//!
+//! Artefacts (docs/stages.md): `population` (the final population with every C20 output),
+//! `generations` (the per-generation log) and `samples` (the population's objectives at
+//! `stages.sweep.sample_generations`, for Fig. S8).
+
+use super::common::{fail, mocmaes_params, population_frame, FrameBuilder};
+use crate::config::schema::{Optimiser, SweepStage};
+use crate::config::{mass_label, ResolvedConfig};
+use crate::optim::driver::{self, Budget, Control, GenerationRecord, Optimiser as _};
+use crate::optim::mocmaes::MoCmaEs;
+use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
+use crate::swimmer_problem::SwimmerObjective;
+use rand::SeedableRng;
+use rand_chacha::ChaCha12Rng;
+
+/// The sweep stage.
+pub struct Sweep;
+
+/// Rows of the `samples` artefact.
+#[derive(Default)]
+struct Samples {
+    generation: Vec<u64>,
+    index: Vec<u32>,
+    u: Vec<f64>,
+    cot: Vec<f64>,
+    u_norm: Vec<f64>,
+    cot_norm: Vec<f64>,
+    feasible: Vec<bool>,
+}
+
+impl Stage for Sweep {
+    fn kind(&self) -> &'static str {
+        "sweep"
+    }
+    fn code_deps(&self) -> &'static [&'static str] {
+        &[
+            "model",
+            "optim",
+            "swimmer_problem",
+            "stages/common",
+            "stages/sweep",
+        ]
+    }
+    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
+        let mut v = Vec::new();
+        for &m in &cfg.masses {
+            for &seed in &cfg.seeds {
+                v.push(
+                    InstanceSpec::new("sweep", &[("m", mass_label(m)), ("seed", seed.to_string())])
+                        .value("m", m)
+                        .param(cfg, "model")
+                        .param(cfg, "bounds")
+                        .param(cfg, "optimiser")
+                        .param(cfg, "stages.sweep")
+                        .seed(seed),
+                );
+            }
+        }
+        v
+    }
+    fn run(&self, ctx: &Ctx, _inputs: &Inputs) -> Result<Outputs, StageError> {
+        let m: f64 = ctx.param("m")?;
+        let opt: Optimiser = ctx.param("optimiser")?;
+        let settings: SweepStage = ctx.param("stages.sweep")?;
+        let problem = super::common::problem(ctx, m, SwimmerObjective::SpeedAndCost)?;
+        let rng = ChaCha12Rng::from_seed(derived_seed("sweep", ctx.seed(), m));
+        let mut es = MoCmaEs::new(&problem, mocmaes_params(&opt), rng).map_err(fail)?;
+
+        let total = opt.generations as u64;
+        let log_every = settings.log_every.max(1);
+        let mut log: Vec<GenerationRecord> = Vec::new();
+        let mut counted = 0usize;
+        let mut cancelled = false;
+        let mut samples = Samples::default();
+        // Run the driver up to each sample generation in turn, sampling in between.
+        let mut stops: Vec<usize> = settings
+            .sample_generations
+            .iter()
+            .copied()
+            .filter(|&g| g <= opt.generations)
+            .collect();
+        stops.push(opt.generations);
+        stops.sort_unstable();
+        stops.dedup();
+        for stop in stops {
+            let mut observer = |r: &GenerationRecord| {
+                if r.evaluations > counted {
+                    ctx.add_evaluations((r.evaluations - counted) as u64);
+                    counted = r.evaluations;
+                }
+                let logged = log.last().map(|l| l.generation);
+                if logged != Some(r.generation)
+                    && (r.generation % log_every == 0 || r.generation == opt.generations)
+                {
+                    log.push(r.clone());
+                }
+                ctx.progress(r.generation as u64, total, "generation");
+                if ctx.is_cancelled() {
+                    cancelled = true;
+                    Control::Stop
+                } else {
+                    Control::Continue
+                }
+            };
+            let budget = Budget {
+                max_evaluations: usize::MAX,
+                max_generations: Some(stop),
+            };
+            driver::run(&mut es, &problem, budget, &mut observer).map_err(fail)?;
+            if cancelled {
+                return Err(StageError::Cancelled);
+            }
+            if settings.sample_generations.contains(&es.generation()) {
+                sample(&problem, &es, &mut samples);
+            }
+        }
+        ctx.check_cancelled()?;
+
+        let population = population_frame(&problem, &es.population(), ctx.seed())?;
+        let generations = generations_frame(&log)?;
+        let samples = FrameBuilder::new()
+            .u64("generation", samples.generation)
+            .u32("index", samples.index)
+            .f64("U", samples.u)
+            .f64("COT", samples.cot)
+            .f64("U_norm", samples.u_norm)
+            .f64("COT_norm", samples.cot_norm)
+            .bool("feasible", samples.feasible)
+            .build()?;
+        Ok(Outputs::default()
+            .frame("population", population)
+            .frame("generations", generations)
+            .frame("samples", samples))
+    }
+}
+
+/// The objectives of the current population: Ũ = −f1 and COT~ = f2, and U, COT in SI units
+/// from the normalisations U = Ũ·0.50 m^0.27, COT = COT~·0.33 m^−0.24 (eq. 10).
+fn sample(problem: &crate::swimmer_problem::SwimmerProblem, es: &MoCmaEs, s: &mut Samples) {
+    let m = problem.mass;
+    let (u_ref, cot_ref) = (0.50 * m.powf(0.27), 0.33 * m.powf(-0.24));
+    for (i, mem) in es.population().iter().enumerate() {
+        let f = &mem.evaluation.objectives;
+        s.generation.push(es.generation() as u64);
+        s.index.push(i as u32);
+        s.u_norm.push(-f[0]);
+        s.cot_norm.push(f[1]);
+        s.u.push(-f[0] * u_ref);
+        s.cot.push(f[1] * cot_ref);
+        s.feasible.push(mem.evaluation.is_feasible());
+    }
+}
+
+fn generations_frame(log: &[GenerationRecord]) -> Result<polars::prelude::DataFrame, StageError> {
+    FrameBuilder::new()
+        .u64(
+            "generation",
+            log.iter().map(|r| r.generation as u64).collect(),
+        )
+        .u64(
+            "evaluations",
+            log.iter().map(|r| r.evaluations as u64).collect(),
+        )
+        .f64("hypervolume", log.iter().map(|r| r.hypervolume).collect())
+        .u64(
+            "front_size",
+            log.iter().map(|r| r.front_size as u64).collect(),
+        )
+        .f64("mean_sigma", log.iter().map(|r| r.mean_sigma).collect())
+        .f64("min_sigma", log.iter().map(|r| r.min_sigma).collect())
+        .f64("max_sigma", log.iter().map(|r| r.max_sigma).collect())
+        .build()
+}

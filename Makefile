@@ -23,10 +23,10 @@ figures:
 	@echo "stages (issue 5) and figures (issue 6) are not: nothing was generated." >&2
 	@exit 1
 
-## (Will be `swimopt run --profile quick` once the stages exist.)
+## The `quick` profile, restricted to the stages implemented so far (sweep, merge, front,
+## allometry, similarity); becomes `swimopt run --profile quick` once every stage and figure exists.
 quick:
-	@echo "make quick: the study's stages are not built yet (issue 5); see 'swimopt dag --profile quick'." >&2
-	@exit 1
+	$(CARGO) run --release --locked -- run --profile quick --only allometry similarity
 
 clean:
 	$(CARGO) clean

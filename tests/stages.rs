@@ -17,9 +17,16 @@ use swimopt::stages::front::pareto_front;
 const BIN: &str = env!("CARGO_BIN_EXE_swimopt");
 const PIPELINE: &str = include_str!("../pipeline.yaml");
 
+/// A temporary project: the repository's pipeline.yaml and a copy of its data/outlines/.
 fn project() -> tempfile::TempDir {
     let d = tempfile::tempdir().unwrap();
     fs::write(d.path().join("pipeline.yaml"), PIPELINE).unwrap();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/outlines");
+    let dst = d.path().join("data/outlines");
+    fs::create_dir_all(&dst).unwrap();
+    for e in fs::read_dir(src).unwrap().flatten() {
+        fs::copy(e.path(), dst.join(e.file_name())).unwrap();
+    }
     d
 }
 
@@ -249,7 +256,15 @@ fn the_test_profile_produces_the_documented_artefacts() {
     let p = project();
     run(
         p.path(),
-        &["run", "--profile", "test", "--only", "allometry", "-q"],
+        &[
+            "run",
+            "--profile",
+            "test",
+            "--only",
+            "allometry",
+            "similarity",
+            "-q",
+        ],
         "2",
     );
     let obj = objects(p.path());
@@ -366,6 +381,72 @@ fn the_test_profile_produces_the_documented_artefacts() {
             "law_exponent_in_ci",
             "mean_log10_ratio"
         ])
+    );
+    let sim = obj
+        .get("similarity")
+        .unwrap_or_else(|| panic!("no similarity in {:?}", obj.keys()));
+    let matches = read_both(&sim.join("matches.parquet"));
+    assert_eq!(
+        columns(&matches),
+        strs(&[
+            "outline",
+            "species",
+            "scientific_name",
+            "specimen_length_m",
+            "m_specimen",
+            "m_lo",
+            "m_hi",
+            "n_masses",
+            "n_organisms",
+            "S",
+            "m",
+            "front_row",
+            "D_over_L",
+            "B_over_L",
+            "C0",
+            "C1",
+            "C2",
+            "U",
+            "COT",
+            "Re"
+        ])
+    );
+    assert_eq!(matches.height(), 16, "every shipped outline");
+    let s = matches.column("S").unwrap().f64().unwrap();
+    assert!(s.into_no_null_iter().all(|v| v.is_finite() && v <= 1.0));
+    let profiles = read_both(&sim.join("profiles.parquet"));
+    assert_eq!(
+        columns(&profiles),
+        strs(&[
+            "outline",
+            "x_over_L",
+            "outline_height_over_L",
+            "organism_height_over_L"
+        ])
+    );
+    assert_eq!(
+        profiles.height(),
+        16 * 21,
+        "stages.similarity.samples = 20 on `test`"
+    );
+    let pairs = read_both(&sim.join("pairs.parquet"));
+    assert_eq!(
+        columns(&pairs),
+        strs(&[
+            "species",
+            "outline_a",
+            "outline_b",
+            "S_a_ref_b",
+            "S_b_ref_a",
+            "best_S_a",
+            "best_S_b",
+            "best_S_spread"
+        ])
+    );
+    assert_eq!(
+        pairs.height(),
+        5,
+        "mackerel, largemouth bass, sandfish, skipjack, striped bass"
     );
 }
 

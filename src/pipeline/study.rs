@@ -85,11 +85,6 @@ fn all_masses(mut s: InstanceSpec, cfg: &ResolvedConfig, kind: &str) -> Instance
     s
 }
 
-fn similarity(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
-    let s = InstanceSpec::new("similarity", &[]).param(cfg, "stages.similarity");
-    vec![all_masses(s, cfg, "front")]
-}
-
 fn figure(cfg: &ResolvedConfig, kind: &str) -> InstanceSpec {
     InstanceSpec::new(kind, &[])
         .param(cfg, &format!("figures.{kind}"))
@@ -164,7 +159,6 @@ pub fn register(r: &mut Registry) {
             alternatives,
         ),
         ("nsga2", &["model", "optim", "stages/nsga2"], nsga2),
-        ("similarity", &["model", "stages/similarity"], similarity),
         ("fig2", &["figures/fig2", "figures/style"], fig2),
         ("fig3", &["model", "figures/fig3", "figures/style"], fig3),
         ("fig4", &["model", "figures/fig4", "figures/style"], fig4),

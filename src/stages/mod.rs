@@ -7,6 +7,8 @@ pub mod allometry;
 pub mod common;
 pub mod front;
 pub mod merge;
+pub mod outlines;
+pub mod similarity;
 pub mod stats;
 pub mod sweep;
 
@@ -18,4 +20,5 @@ pub fn register(r: &mut Registry) {
     r.register(merge::Merge);
     r.register(front::Front);
     r.register(allometry::Allometry);
+    r.register(similarity::Similarity);
 }

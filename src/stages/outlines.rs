@@ -1,0 +1,284 @@
+//! The loader of the body outlines in `data/outlines/` (sources and licences:
+//! `data/SOURCES.md`). A file is a CSV with a header; the columns read are `species`,
+//! `scientific_name`, `x_over_L` (axial position in body lengths, from 0 at the nose to 1,
+//! strictly increasing), `height_over_L` (dorso-ventral height in body lengths, ≥ 0) and,
+//! where present, `specimen_length_m` (the specimen's length in metres, > 0, the same on every
+//! row). Column names carry the unit; a file with e.g. `height_m` instead of `height_over_L` is
+//! rejected. Every error names the file, the line (1-based, the header is line 1) and the
+//! column.
+
+/// The outline files shipped in `data/outlines/` (file stems), in a fixed order.
+pub const OUTLINES: [&str; 16] = [
+    "krm_atlantic_cod_39cm",
+    "krm_atlantic_mackerel_19.52cm",
+    "krm_atlantic_mackerel_26.94cm",
+    "krm_black_crappie_236",
+    "krm_bocaccio_56cm",
+    "krm_channel_catfish_1086",
+    "krm_largemouth_bass_620",
+    "krm_largemouth_bass_627",
+    "krm_pacific_sardine_21cm",
+    "krm_sandfish_175_male",
+    "krm_sandfish_200_female",
+    "krm_skipjack_tuna_41.18cm",
+    "krm_skipjack_tuna_46.54cm",
+    "krm_striped_bass_205",
+    "krm_striped_bass_628",
+    "right_whale_height_derived",
+];
+
+/// The project-relative path of an outline file.
+pub fn outline_path(stem: &str) -> String {
+    format!("data/outlines/{stem}.csv")
+}
+
+/// A malformed data file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DataError {
+    #[error("{file}: line 1: missing column `{column}`{hint}")]
+    MissingColumn {
+        file: String,
+        column: String,
+        hint: String,
+    },
+    #[error("{file}: line {line}: expected {expected} fields, found {found}")]
+    FieldCount {
+        file: String,
+        line: usize,
+        expected: usize,
+        found: usize,
+    },
+    #[error("{file}: line {line}: column `{column}`: {reason} (got `{value}`)")]
+    Value {
+        file: String,
+        line: usize,
+        column: String,
+        value: String,
+        reason: String,
+    },
+    #[error("{file}: {reason}")]
+    File { file: String, reason: String },
+}
+
+/// One specimen's outline.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outline {
+    /// File stem.
+    pub stem: String,
+    pub species: String,
+    pub scientific_name: String,
+    /// Specimen length [m], if the file gives it.
+    pub length_m: Option<f64>,
+    /// Axial positions x/L, strictly increasing from 0 to 1.
+    pub x: Vec<f64>,
+    /// Heights d/L.
+    pub height: Vec<f64>,
+}
+
+impl Outline {
+    /// Height d/L at `x` (linear interpolation; 0 outside [0, 1]).
+    pub fn height_at(&self, x: f64) -> f64 {
+        if x < self.x[0] || x > *self.x.last().unwrap() {
+            return 0.0;
+        }
+        let k = self.x.partition_point(|&v| v < x);
+        if k == 0 {
+            return self.height[0];
+        }
+        let (x0, x1) = (self.x[k - 1], self.x[k]);
+        let t = (x - x0) / (x1 - x0);
+        self.height[k - 1] + t * (self.height[k] - self.height[k - 1])
+    }
+}
+
+/// Splits one CSV line (double-quoted fields may hold commas; `""` is a quote).
+fn split_csv(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// Parses and validates an outline file (`file` is the name used in errors).
+pub fn parse_outline(file: &str, stem: &str, bytes: &[u8]) -> Result<Outline, DataError> {
+    let text = std::str::from_utf8(bytes).map_err(|e| DataError::File {
+        file: file.into(),
+        reason: format!("not UTF-8: {e}"),
+    })?;
+    let mut lines = text.lines();
+    let header = split_csv(lines.next().ok_or_else(|| DataError::File {
+        file: file.into(),
+        reason: "empty file".into(),
+    })?);
+    let col = |name: &str, hint: &str| {
+        header
+            .iter()
+            .position(|h| h.trim() == name)
+            .ok_or_else(|| DataError::MissingColumn {
+                file: file.into(),
+                column: name.into(),
+                hint: hint.into(),
+            })
+    };
+    let c_species = col("species", "")?;
+    let c_sci = col("scientific_name", "")?;
+    let c_x = col("x_over_L", " (axial position in body lengths)")?;
+    let c_h = col("height_over_L", " (height in body lengths)")?;
+    let c_len = header.iter().position(|h| h.trim() == "specimen_length_m");
+    let mut o = Outline {
+        stem: stem.into(),
+        species: String::new(),
+        scientific_name: String::new(),
+        length_m: None,
+        x: Vec::new(),
+        height: Vec::new(),
+    };
+    for (k, line) in lines.enumerate() {
+        let line_no = k + 2;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f = split_csv(line);
+        if f.len() != header.len() {
+            return Err(DataError::FieldCount {
+                file: file.into(),
+                line: line_no,
+                expected: header.len(),
+                found: f.len(),
+            });
+        }
+        let bad = |c: usize, reason: &str| DataError::Value {
+            file: file.into(),
+            line: line_no,
+            column: header[c].clone(),
+            value: f[c].clone(),
+            reason: reason.into(),
+        };
+        let num = |c: usize| -> Result<f64, DataError> {
+            f[c].trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(c, "not a finite number"))
+        };
+        let x = num(c_x)?;
+        let h = num(c_h)?;
+        if !(0.0..=1.0).contains(&x) {
+            return Err(bad(c_x, "x/L must lie in [0, 1]"));
+        }
+        if o.x.last().is_some_and(|&p| x <= p) {
+            return Err(bad(c_x, "x/L must increase strictly"));
+        }
+        if h < 0.0 {
+            return Err(bad(c_h, "height/L must be ≥ 0"));
+        }
+        if h > 1.0 {
+            return Err(bad(c_h, "height/L above 1: not in body lengths?"));
+        }
+        if let Some(c) = c_len {
+            let l = num(c)?;
+            if l <= 0.0 {
+                return Err(bad(c, "length must be positive [m]"));
+            }
+            if o.length_m.is_some_and(|p| p != l) {
+                return Err(bad(c, "length differs from earlier rows"));
+            }
+            o.length_m = Some(l);
+        }
+        if o.x.is_empty() {
+            o.species = f[c_species].trim().to_string();
+            o.scientific_name = f[c_sci].trim().to_string();
+        }
+        o.x.push(x);
+        o.height.push(h);
+    }
+    if o.x.len() < 2 || o.x[0] != 0.0 || *o.x.last().unwrap() != 1.0 {
+        return Err(DataError::File {
+            file: file.into(),
+            reason: "x_over_L must run from 0 to 1 with at least two rows".into(),
+        });
+    }
+    if !o.height.iter().any(|&h| h > 0.0) {
+        return Err(DataError::File {
+            file: file.into(),
+            reason: "height_over_L is zero everywhere".into(),
+        });
+    }
+    Ok(o)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = "species,scientific_name,x_over_L,height_over_L,specimen_length_m\n\
+                        Cod,\"Gadus, morhua\",0,0,0.39\nCod,\"Gadus, morhua\",0.5,0.2,0.39\n\
+                        Cod,\"Gadus, morhua\",1,0,0.39\n";
+
+    #[test]
+    fn a_good_file_parses_and_interpolates() {
+        let o = parse_outline("cod.csv", "cod", GOOD.as_bytes()).unwrap();
+        assert_eq!(o.scientific_name, "Gadus, morhua");
+        assert_eq!(o.length_m, Some(0.39));
+        assert!((o.height_at(0.25) - 0.1).abs() < 1e-15);
+    }
+
+    #[test]
+    fn errors_name_file_line_and_column() {
+        let e = parse_outline(
+            "cod.csv",
+            "cod",
+            GOOD.replace("0.5,0.2", "0.5,abc").as_bytes(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert_eq!(
+            e,
+            "cod.csv: line 3: column `height_over_L`: not a finite number (got `abc`)"
+        );
+        let e = parse_outline(
+            "cod.csv",
+            "cod",
+            GOOD.replace("height_over_L", "height_m").as_bytes(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("line 1: missing column `height_over_L`"), "{e}");
+        let e = parse_outline(
+            "cod.csv",
+            "cod",
+            GOOD.replace("\nCod,\"Gadus, morhua\",1,", "\nCod,\"Gadus, morhua\",0.4,")
+                .as_bytes(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("line 4: column `x_over_L`: x/L must increase strictly"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_shipped_outlines_are_valid() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        for stem in OUTLINES {
+            let rel = outline_path(stem);
+            let bytes = std::fs::read(root.join(&rel)).unwrap();
+            let o = parse_outline(&rel, stem, &bytes).unwrap_or_else(|e| panic!("{e}"));
+            assert!(o.x.len() > 100, "{stem}");
+        }
+    }
+}

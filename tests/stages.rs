@@ -263,6 +263,7 @@ fn the_test_profile_produces_the_documented_artefacts() {
             "--only",
             "allometry",
             "similarity",
+            "alternatives",
             "-q",
         ],
         "2",
@@ -333,6 +334,26 @@ fn the_test_profile_produces_the_documented_artefacts() {
             assert!(summary.get(k).is_some(), "summary lacks {k}");
         }
         assert_eq!(summary["size"].as_u64().unwrap(), front.height() as u64);
+
+        let alt = &obj[&format!("alternatives[m={m}]")];
+        let optima = read_both(&alt.join("optima.parquet"));
+        let mut oc = pop_cols.clone();
+        oc.extend(strs(&["objective", "generations", "evaluations", "stop"]));
+        assert_eq!(columns(&optima), oc);
+        assert_eq!(optima.height(), 4, "C_P_M, C_P_T, U, COT");
+        let cmp = read_both(&alt.join("comparison.parquet"));
+        assert_eq!(
+            columns(&cmp),
+            strs(&[
+                "quantity",
+                "cmaes",
+                "front",
+                "relative_difference",
+                "cmaes_better",
+                "cmaes_feasible"
+            ])
+        );
+        assert_eq!(cmp.height(), 2);
     }
     let a = &obj["allometry"];
     let optima = read_both(&a.join("optima.parquet"));

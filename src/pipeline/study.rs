@@ -47,20 +47,6 @@ pub fn per_mass(kind: &str, m: f64) -> InstanceSpec {
     InstanceSpec::new(kind, &[("m", mass_label(m))]).value("m", m)
 }
 
-fn alternatives(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
-    cfg.masses
-        .iter()
-        .map(|&m| {
-            per_mass("alternatives", m)
-                .param(cfg, "model")
-                .param(cfg, "bounds")
-                .param(cfg, "stages.alternatives")
-                .input(per_mass_id("front", m))
-                .seed(cfg.seeds[0])
-        })
-        .collect()
-}
-
 fn nsga2(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
     cfg.stages
         .nsga2
@@ -153,11 +139,6 @@ fn figs9(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
 /// Register the study's kinds not yet implemented in [`crate::stages`] (declared only).
 pub fn register(r: &mut Registry) {
     let table: &[(&'static str, &'static [&'static str], Declare)] = &[
-        (
-            "alternatives",
-            &["model", "optim", "stages/alternatives"],
-            alternatives,
-        ),
         ("nsga2", &["model", "optim", "stages/nsga2"], nsga2),
         ("fig2", &["figures/fig2", "figures/style"], fig2),
         ("fig3", &["model", "figures/fig3", "figures/style"], fig3),

@@ -4,6 +4,7 @@
 //! [`crate::pipeline::study`] (their `run` returns `NotImplemented`).
 
 pub mod allometry;
+pub mod alternatives;
 pub mod common;
 pub mod front;
 pub mod merge;
@@ -19,6 +20,7 @@ pub fn register(r: &mut Registry) {
     r.register(sweep::Sweep);
     r.register(merge::Merge);
     r.register(front::Front);
+    r.register(alternatives::Alternatives);
     r.register(allometry::Allometry);
     r.register(similarity::Similarity);
 }

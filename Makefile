@@ -24,9 +24,9 @@ figures:
 	@exit 1
 
 ## The `quick` profile, restricted to the stages implemented so far (sweep, merge, front,
-## allometry, similarity, alternatives); becomes `swimopt run --profile quick` once every stage and figure exists.
+## allometry, similarity, alternatives, nsga2); becomes `swimopt run --profile quick` once every stage and figure exists.
 quick:
-	$(CARGO) run --release --locked -- run --profile quick --only allometry similarity alternatives
+	$(CARGO) run --release --locked -- run --profile quick --only allometry similarity alternatives nsga2
 
 clean:
 	$(CARGO) clean

@@ -264,6 +264,7 @@ fn the_test_profile_produces_the_documented_artefacts() {
             "allometry",
             "similarity",
             "alternatives",
+            "nsga2",
             "-q",
         ],
         "2",
@@ -402,6 +403,36 @@ fn the_test_profile_produces_the_documented_artefacts() {
             "law_exponent_in_ci",
             "mean_log10_ratio"
         ])
+    );
+    let n2 = &obj["nsga2[m=1]"];
+    let nf = read_both(&n2.join("front.parquet"));
+    let mut fc = population_columns();
+    fc.extend(strs(&["u_opt", "cot_opt"]));
+    assert_eq!(columns(&nf), fc);
+    let ng = read_both(&n2.join("generations.parquet"));
+    assert_eq!(ng.width(), 7);
+    let cmp = read_both(&n2.join("comparison.parquet"));
+    assert_eq!(
+        columns(&cmp),
+        strs(&[
+            "algorithm",
+            "evaluations",
+            "front_size",
+            "hypervolume",
+            "reference_0",
+            "reference_1"
+        ])
+    );
+    let evals: Vec<u64> = cmp
+        .column("evaluations")
+        .unwrap()
+        .u64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    assert!(
+        evals[1] <= evals[0],
+        "NSGA-II within MO-CMA-ES's evaluations: {evals:?}"
     );
     let sim = obj
         .get("similarity")

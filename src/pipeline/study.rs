@@ -47,23 +47,6 @@ pub fn per_mass(kind: &str, m: f64) -> InstanceSpec {
     InstanceSpec::new(kind, &[("m", mass_label(m))]).value("m", m)
 }
 
-fn nsga2(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
-    cfg.stages
-        .nsga2
-        .masses
-        .iter()
-        .map(|&m| {
-            per_mass("nsga2", m)
-                .param(cfg, "model")
-                .param(cfg, "bounds")
-                .param(cfg, "stages.nsga2")
-                .param(cfg, "optimiser.reference_point")
-                .input(per_mass_id("front", m))
-                .seed(cfg.seeds[0])
-        })
-        .collect()
-}
-
 fn all_masses(mut s: InstanceSpec, cfg: &ResolvedConfig, kind: &str) -> InstanceSpec {
     for &m in &cfg.masses {
         s = s.input(per_mass_id(kind, m));
@@ -139,7 +122,6 @@ fn figs9(cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
 /// Register the study's kinds not yet implemented in [`crate::stages`] (declared only).
 pub fn register(r: &mut Registry) {
     let table: &[(&'static str, &'static [&'static str], Declare)] = &[
-        ("nsga2", &["model", "optim", "stages/nsga2"], nsga2),
         ("fig2", &["figures/fig2", "figures/style"], fig2),
         ("fig3", &["model", "figures/fig3", "figures/style"], fig3),
         ("fig4", &["model", "figures/fig4", "figures/style"], fig4),

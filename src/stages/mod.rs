@@ -8,6 +8,7 @@ pub mod alternatives;
 pub mod common;
 pub mod front;
 pub mod merge;
+pub mod nsga2;
 pub mod outlines;
 pub mod similarity;
 pub mod stats;
@@ -21,6 +22,7 @@ pub fn register(r: &mut Registry) {
     r.register(merge::Merge);
     r.register(front::Front);
     r.register(alternatives::Alternatives);
+    r.register(nsga2::Nsga2Run);
     r.register(allometry::Allometry);
     r.register(similarity::Similarity);
 }

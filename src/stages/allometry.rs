@@ -151,8 +151,8 @@ impl OptimaTable {
             for (j, name) in QUANTITIES.iter().enumerate() {
                 m.push(mass);
                 q.push(name.to_string());
-                for k in 0..4 {
-                    cols[k].push(self.values[j][k][i]);
+                for (col, series) in cols.iter_mut().zip(&self.values[j]) {
+                    col.push(series[i]);
                 }
             }
         }
@@ -228,7 +228,8 @@ pub fn segment_fits(
     rt: Option<[f64; 2]>,
     confidence: f64,
 ) -> Vec<(&'static str, SegmentFit)> {
-    let segments: Vec<(&'static str, Box<dyn Fn(f64) -> bool>)> = match rt {
+    type Keep = Box<dyn Fn(f64) -> bool>;
+    let segments: Vec<(&'static str, Keep)> = match rt {
         Some([lo, hi]) => vec![
             ("below", Box::new(move |x| x < lo)),
             ("above", Box::new(move |x| x > hi)),
@@ -452,9 +453,8 @@ mod tests {
                     "U" => u,
                     _ => 0.7 * mass.powf(0.1),
                 };
-                for k in 0..2 {
-                    values[q][k].push(v);
-                }
+                values[q][0].push(v);
+                values[q][1].push(v);
                 values[q][2].push(0.5 * v);
                 values[q][3].push(2.0 * v);
             }

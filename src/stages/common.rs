@@ -194,10 +194,7 @@ pub fn population_frame(
         );
     }
     let flag = |f: fn(&crate::model::Outputs) -> u32| -> Vec<u32> {
-        evals
-            .iter()
-            .map(|e| e.as_ref().map_or(0, |o| f(o)))
-            .collect()
+        evals.iter().map(|e| e.as_ref().map_or(0, f)).collect()
     };
     debug_assert_eq!(FLAG_NAMES.len(), 4);
     fb = fb

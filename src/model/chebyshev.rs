@@ -423,7 +423,7 @@ impl ChebyshevTransform {
         // extension gives 2 Σ''_j f_j cos(nπj/K).
         let mut e = values[..=k].to_vec();
         for v in e.iter_mut().skip(1).take(k - 1) {
-            *v = *v * 2.0;
+            *v *= 2.0;
         }
         let sums = self.cosine_sum(&e, buf);
         let kf = k as f64;

@@ -154,6 +154,11 @@ impl PhaseTable {
         self.cos.len()
     }
 
+    /// Never true: a table holds at least one phase.
+    pub fn is_empty(&self) -> bool {
+        self.cos.is_empty()
+    }
+
     /// Whether only half a period is stored (Nt even).
     pub fn is_half(&self) -> bool {
         self.cos.len() < self.n_full
@@ -167,8 +172,9 @@ impl PhaseTable {
 #[inline(always)]
 pub fn exp_nonpositive(x: f64) -> f64 {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    // ln 2 split so that n·LN2_HI is exact for |n| < 2^11 (Cody–Waite).
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
     const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
     let x = x.max(-708.0);
     let t = x * LOG2E + SHIFT;

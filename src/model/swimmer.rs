@@ -598,7 +598,9 @@ impl Model {
     }
 }
 
-/// Where [`Model::evaluate_stage`] stopped.
+/// Where [`Model::evaluate_stage`] stopped (transient, returned by value: boxing the larger
+/// variant would cost an allocation per evaluation for nothing).
+#[allow(clippy::large_enum_variant)]
 enum Stage {
     Steady(SteadySwimming),
     Done(Outputs, Option<Fields>),

@@ -231,3 +231,27 @@ pub fn variable_columns() -> Vec<&'static str> {
     v.extend(VARIABLE_NAMES.iter().skip(1));
     v
 }
+
+/// The optimiser's per-generation log as a frame (sweep and nsga2 artefact `generations`).
+pub(crate) fn generations_frame(
+    log: &[crate::optim::driver::GenerationRecord],
+) -> Result<polars::prelude::DataFrame, StageError> {
+    FrameBuilder::new()
+        .u64(
+            "generation",
+            log.iter().map(|r| r.generation as u64).collect(),
+        )
+        .u64(
+            "evaluations",
+            log.iter().map(|r| r.evaluations as u64).collect(),
+        )
+        .f64("hypervolume", log.iter().map(|r| r.hypervolume).collect())
+        .u64(
+            "front_size",
+            log.iter().map(|r| r.front_size as u64).collect(),
+        )
+        .f64("mean_sigma", log.iter().map(|r| r.mean_sigma).collect())
+        .f64("min_sigma", log.iter().map(|r| r.min_sigma).collect())
+        .f64("max_sigma", log.iter().map(|r| r.max_sigma).collect())
+        .build()
+}

@@ -14,7 +14,7 @@
 //! point; `nadir_margin` → the nadir of the two fronts together plus `margin` times their joint
 //! extent.
 
-use super::common::{f64s, fail, log_reference, population_frame, FrameBuilder};
+use super::common::{f64s, fail, generations_frame, log_reference, population_frame, FrameBuilder};
 use super::front::{pareto_front, reference_point};
 use crate::config::schema::{Nsga2Stage, Optimiser, ReferencePoint};
 use crate::config::ResolvedConfig;
@@ -151,24 +151,7 @@ impl Stage for Nsga2Run {
             .f64("reference_0", vec![r[0]; 2])
             .f64("reference_1", vec![r[1]; 2])
             .build()?;
-        let generations = FrameBuilder::new()
-            .u64(
-                "generation",
-                log.iter().map(|r| r.generation as u64).collect(),
-            )
-            .u64(
-                "evaluations",
-                log.iter().map(|r| r.evaluations as u64).collect(),
-            )
-            .f64("hypervolume", log.iter().map(|r| r.hypervolume).collect())
-            .u64(
-                "front_size",
-                log.iter().map(|r| r.front_size as u64).collect(),
-            )
-            .f64("mean_sigma", log.iter().map(|r| r.mean_sigma).collect())
-            .f64("min_sigma", log.iter().map(|r| r.min_sigma).collect())
-            .f64("max_sigma", log.iter().map(|r| r.max_sigma).collect())
-            .build()?;
+        let generations = generations_frame(&log)?;
         Ok(Outputs::default()
             .frame("front", front)
             .frame("generations", generations)

@@ -8,7 +8,7 @@
 //! `generations` (the per-generation log) and `samples` (the population's objectives at
 //! `stages.sweep.sample_generations`, for Fig. S8).
 
-use super::common::{fail, mocmaes_params, population_frame, FrameBuilder};
+use super::common::{fail, generations_frame, mocmaes_params, population_frame, FrameBuilder};
 use crate::config::schema::{Optimiser, SweepStage};
 use crate::config::{mass_label, ResolvedConfig};
 use crate::optim::driver::{self, Budget, Control, GenerationRecord, Optimiser as _};
@@ -154,25 +154,4 @@ fn sample(problem: &crate::swimmer_problem::SwimmerProblem, es: &MoCmaEs, s: &mu
         s.cot.push(f[1] * cot_ref);
         s.feasible.push(mem.evaluation.is_feasible());
     }
-}
-
-fn generations_frame(log: &[GenerationRecord]) -> Result<polars::prelude::DataFrame, StageError> {
-    FrameBuilder::new()
-        .u64(
-            "generation",
-            log.iter().map(|r| r.generation as u64).collect(),
-        )
-        .u64(
-            "evaluations",
-            log.iter().map(|r| r.evaluations as u64).collect(),
-        )
-        .f64("hypervolume", log.iter().map(|r| r.hypervolume).collect())
-        .u64(
-            "front_size",
-            log.iter().map(|r| r.front_size as u64).collect(),
-        )
-        .f64("mean_sigma", log.iter().map(|r| r.mean_sigma).collect())
-        .f64("min_sigma", log.iter().map(|r| r.min_sigma).collect())
-        .f64("max_sigma", log.iter().map(|r| r.max_sigma).collect())
-        .build()
 }

@@ -320,14 +320,7 @@ impl Optimiser for CmaEs {
     }
 
     fn tell(&mut self, evaluations: Vec<Evaluation>) -> Result<(), OptimError> {
-        for e in &evaluations {
-            if e.objectives.len() != 1 {
-                return Err(OptimError::ObjectiveLength {
-                    expected: 1,
-                    got: e.objectives.len(),
-                });
-            }
-        }
+        crate::optim::error::check_objectives(&evaluations, 1)?;
         if let Phase::Init(init) = &mut self.phase {
             let k = evaluations.len();
             let done = init.tell(evaluations)?;
@@ -340,15 +333,7 @@ impl Optimiser for CmaEs {
             }
             return Ok(());
         }
-        if self.pending.is_empty() {
-            return Err(OptimError::NoPendingAsk);
-        }
-        if evaluations.len() != self.pending.len() {
-            return Err(OptimError::BatchMismatch {
-                expected: self.pending.len(),
-                got: evaluations.len(),
-            });
-        }
+        crate::optim::error::check_batch(self.pending.len(), evaluations.len())?;
         self.evaluations += evaluations.len();
         let alpha = self.params.constraints.alpha;
         let pending = std::mem::take(&mut self.pending);

@@ -38,3 +38,31 @@ pub enum OptimError {
     #[error("tell called without a pending ask")]
     NoPendingAsk,
 }
+
+/// The checks every optimiser's `tell` makes first: each evaluation has `m` objectives.
+pub(crate) fn check_objectives(
+    evaluations: &[crate::optim::problem::Evaluation],
+    m: usize,
+) -> Result<(), OptimError> {
+    match evaluations.iter().find(|e| e.objectives.len() != m) {
+        Some(e) => Err(OptimError::ObjectiveLength {
+            expected: m,
+            got: e.objectives.len(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A running-phase `tell` answers a pending `ask` of `pending` points with as many evaluations.
+pub(crate) fn check_batch(pending: usize, got: usize) -> Result<(), OptimError> {
+    if pending == 0 {
+        return Err(OptimError::NoPendingAsk);
+    }
+    if got != pending {
+        return Err(OptimError::BatchMismatch {
+            expected: pending,
+            got,
+        });
+    }
+    Ok(())
+}

@@ -267,14 +267,7 @@ impl Optimiser for Nsga2 {
     }
 
     fn tell(&mut self, evaluations: Vec<Evaluation>) -> Result<(), OptimError> {
-        for e in &evaluations {
-            if e.objectives.len() != self.m {
-                return Err(OptimError::ObjectiveLength {
-                    expected: self.m,
-                    got: e.objectives.len(),
-                });
-            }
-        }
+        crate::optim::error::check_objectives(&evaluations, self.m)?;
         if let Phase::Init(init) = &mut self.phase {
             let k = evaluations.len();
             let done = init.tell(evaluations)?;
@@ -301,15 +294,7 @@ impl Optimiser for Nsga2 {
             }
             return Ok(());
         }
-        if self.pending.is_empty() {
-            return Err(OptimError::NoPendingAsk);
-        }
-        if evaluations.len() != self.pending.len() {
-            return Err(OptimError::BatchMismatch {
-                expected: self.pending.len(),
-                got: evaluations.len(),
-            });
-        }
+        crate::optim::error::check_batch(self.pending.len(), evaluations.len())?;
         self.evaluations += evaluations.len();
         let alpha = self.params.constraints.alpha;
         let mut q = std::mem::take(&mut self.pop);

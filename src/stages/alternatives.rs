@@ -10,11 +10,11 @@
 //! `objective`, `generations`, `evaluations`, `stop`) and `comparison` (the CMA-ES U- and
 //! COT-extremes against Π(m)'s U-optimal and COT-optimal organisms).
 
-use super::common::{bools, f64s, fail, population_frame, FrameBuilder};
+use super::common::{bools, f64s, fail, population_frame, FrameBuilder, GenerationReporter};
 use crate::config::schema::AlternativesStage;
 use crate::config::ResolvedConfig;
 use crate::optim::cmaes::{CmaEs, CmaEsParams};
-use crate::optim::driver::{self, Budget, Control, GenerationRecord};
+use crate::optim::driver::{self, Budget, GenerationRecord};
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::pipeline::study::{per_mass, per_mass_id};
 use crate::swimmer_problem::SwimmerObjective;
@@ -84,31 +84,16 @@ impl Stage for Alternatives {
                 m,
             ));
             let mut es = CmaEs::new(&problem, p, rng).map_err(fail)?;
-            let mut counted = 0usize;
-            let mut cancelled = false;
+            let mut reporter = GenerationReporter::new(ctx);
             let mut observer = |r: &GenerationRecord| {
-                if r.evaluations > counted {
-                    ctx.add_evaluations((r.evaluations - counted) as u64);
-                    counted = r.evaluations;
-                }
-                ctx.progress(
-                    (k * s.generations + r.generation) as u64,
-                    total,
-                    "generation",
-                );
-                if ctx.is_cancelled() {
-                    cancelled = true;
-                    Control::Stop
-                } else {
-                    Control::Continue
-                }
+                reporter.report(r, (k * s.generations + r.generation) as u64, total)
             };
             let budget = Budget {
                 max_evaluations: usize::MAX,
                 max_generations: Some(s.generations),
             };
             let outcome = driver::run(&mut es, &problem, budget, &mut observer).map_err(fail)?;
-            if cancelled {
+            if reporter.cancelled {
                 return Err(StageError::Cancelled);
             }
             let best = es

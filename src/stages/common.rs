@@ -255,3 +255,43 @@ pub(crate) fn generations_frame(
         .f64("max_sigma", log.iter().map(|r| r.max_sigma).collect())
         .build()
 }
+
+/// What an optimiser observer reports to the engine after each generation: the new evaluations
+/// (for the manifest and the evals/s display), progress, and cancellation.
+pub(crate) struct GenerationReporter<'a, 'c> {
+    ctx: &'a Ctx<'c>,
+    counted: usize,
+    /// Set when the run was stopped because the engine asked to cancel.
+    pub cancelled: bool,
+}
+
+impl<'a, 'c> GenerationReporter<'a, 'c> {
+    pub(crate) fn new(ctx: &'a Ctx<'c>) -> Self {
+        Self {
+            ctx,
+            counted: 0,
+            cancelled: false,
+        }
+    }
+
+    /// Report one generation record as progress `step` of `total`.
+    pub(crate) fn report(
+        &mut self,
+        r: &crate::optim::driver::GenerationRecord,
+        step: u64,
+        total: u64,
+    ) -> crate::optim::driver::Control {
+        if r.evaluations > self.counted {
+            self.ctx
+                .add_evaluations((r.evaluations - self.counted) as u64);
+            self.counted = r.evaluations;
+        }
+        self.ctx.progress(step, total, "generation");
+        if self.ctx.is_cancelled() {
+            self.cancelled = true;
+            crate::optim::driver::Control::Stop
+        } else {
+            crate::optim::driver::Control::Continue
+        }
+    }
+}

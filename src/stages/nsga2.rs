@@ -14,11 +14,14 @@
 //! point; `nadir_margin` → the nadir of the two fronts together plus `margin` times their joint
 //! extent.
 
-use super::common::{f64s, fail, generations_frame, log_reference, population_frame, FrameBuilder};
+use super::common::{
+    f64s, fail, generations_frame, log_reference, population_frame, FrameBuilder,
+    GenerationReporter,
+};
 use super::front::{pareto_front, reference_point};
 use crate::config::schema::{Nsga2Stage, Optimiser, ReferencePoint};
 use crate::config::ResolvedConfig;
-use crate::optim::driver::{self, Budget, Control, GenerationRecord, Optimiser as _};
+use crate::optim::driver::{self, Budget, GenerationRecord, Optimiser as _};
 use crate::optim::nsga2::{Nsga2, Nsga2Params};
 use crate::optim::pareto;
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
@@ -91,22 +94,11 @@ impl Stage for Nsga2Run {
         let rng = ChaCha12Rng::from_seed(derived_seed("nsga2", ctx.seed(), m));
         let mut es = Nsga2::new(&problem, p, rng).map_err(fail)?;
         let mut log: Vec<GenerationRecord> = Vec::new();
-        let mut counted = 0usize;
-        let mut cancelled = false;
+        let mut reporter = GenerationReporter::new(ctx);
         let total = s.generations as u64;
         let mut observer = |r: &GenerationRecord| {
-            if r.evaluations > counted {
-                ctx.add_evaluations((r.evaluations - counted) as u64);
-                counted = r.evaluations;
-            }
             log.push(r.clone());
-            ctx.progress(r.generation as u64, total, "generation");
-            if ctx.is_cancelled() {
-                cancelled = true;
-                Control::Stop
-            } else {
-                Control::Continue
-            }
+            reporter.report(r, r.generation as u64, total)
         };
         let budget = Budget {
             max_evaluations: if mo_evaluations > 0 {
@@ -117,7 +109,7 @@ impl Stage for Nsga2Run {
             max_generations: Some(s.generations),
         };
         driver::run(&mut es, &problem, budget, &mut observer).map_err(fail)?;
-        if cancelled {
+        if reporter.cancelled {
             return Err(StageError::Cancelled);
         }
         let pop = population_frame(&problem, &es.population(), ctx.seed())?;

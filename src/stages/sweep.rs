@@ -8,10 +8,12 @@
 //! `generations` (the per-generation log) and `samples` (the population's objectives at
 //! `stages.sweep.sample_generations`, for Fig. S8).
 
-use super::common::{fail, generations_frame, mocmaes_params, population_frame, FrameBuilder};
+use super::common::{
+    fail, generations_frame, mocmaes_params, population_frame, FrameBuilder, GenerationReporter,
+};
 use crate::config::schema::{Optimiser, SweepStage};
 use crate::config::{mass_label, ResolvedConfig};
-use crate::optim::driver::{self, Budget, Control, GenerationRecord, Optimiser as _};
+use crate::optim::driver::{self, Budget, GenerationRecord, Optimiser as _};
 use crate::optim::mocmaes::MoCmaEs;
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::swimmer_problem::SwimmerObjective;
@@ -74,8 +76,7 @@ impl Stage for Sweep {
         let total = opt.generations as u64;
         let log_every = settings.log_every.max(1);
         let mut log: Vec<GenerationRecord> = Vec::new();
-        let mut counted = 0usize;
-        let mut cancelled = false;
+        let mut reporter = GenerationReporter::new(ctx);
         let mut samples = Samples::default();
         // Run the driver up to each sample generation in turn, sampling in between.
         let mut stops: Vec<usize> = settings
@@ -89,30 +90,20 @@ impl Stage for Sweep {
         stops.dedup();
         for stop in stops {
             let mut observer = |r: &GenerationRecord| {
-                if r.evaluations > counted {
-                    ctx.add_evaluations((r.evaluations - counted) as u64);
-                    counted = r.evaluations;
-                }
                 let logged = log.last().map(|l| l.generation);
                 if logged != Some(r.generation)
                     && (r.generation % log_every == 0 || r.generation == opt.generations)
                 {
                     log.push(r.clone());
                 }
-                ctx.progress(r.generation as u64, total, "generation");
-                if ctx.is_cancelled() {
-                    cancelled = true;
-                    Control::Stop
-                } else {
-                    Control::Continue
-                }
+                reporter.report(r, r.generation as u64, total)
             };
             let budget = Budget {
                 max_evaluations: usize::MAX,
                 max_generations: Some(stop),
             };
             driver::run(&mut es, &problem, budget, &mut observer).map_err(fail)?;
-            if cancelled {
+            if reporter.cancelled {
                 return Err(StageError::Cancelled);
             }
             if settings.sample_generations.contains(&es.generation()) {

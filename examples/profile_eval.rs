@@ -1,4 +1,6 @@
-//! Evaluate a fixed set of random swimmers repeatedly (for profilers).
+//! Evaluate a fixed set of random feasible swimmers repeatedly (for profilers):
+//! `profile_eval [REPS=20] [SET=200]`. Under callgrind, `--toggle-collect='*run_loop*'` counts
+//! the evaluations only.
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use swimopt::model::Model;
@@ -7,8 +9,12 @@ use swimopt::swimmer_problem::SwimmerBounds;
 fn main() {
     let model = Model::paper();
     let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let size: usize = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200);
     let mut set = Vec::new();
-    while set.len() < 200 {
+    while set.len() < size {
         let m = 10f64.powf(rng.random_range(-3.0..6.0));
         let xi = SwimmerBounds::default().sample_variables(&mut rng);
         if matches!(model.evaluate(m, &xi), Ok(o) if o.feasible) {

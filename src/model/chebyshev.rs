@@ -237,20 +237,47 @@ pub fn barycentric_pair(
     b: &[Complex<f64>],
     y: f64,
 ) -> [Complex<f64>; 2] {
-    let mut na = Complex::default();
-    let mut nb = Complex::default();
-    let mut den = 0.0;
-    for j in 0..nodes.len() {
-        let d = y - nodes[j];
-        if d == 0.0 {
-            return [a[j], b[j]];
-        }
-        let t = weights[j] / d;
-        na += a[j] * t;
-        nb += b[j] * t;
-        den += t;
+    if let Some(j) = nodes.iter().position(|&x| x == y) {
+        return [a[j], b[j]];
     }
-    [na / den, nb / den]
+    // Four interleaved partial sums, fixed in the source (not left to the vectoriser): the
+    // divisions of neighbouring nodes are independent and the result does not depend on the
+    // CPU's vector width.
+    const L: usize = 4;
+    let n = nodes.len();
+    let (a, b, weights) = (&a[..n], &b[..n], &weights[..n]);
+    let (mut ar, mut ai, mut br, mut bi, mut den) =
+        ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
+    let mut add = |l: usize, t: f64, a: Complex<f64>, b: Complex<f64>| {
+        ar[l] += a.re * t;
+        ai[l] += a.im * t;
+        br[l] += b.re * t;
+        bi[l] += b.im * t;
+        den[l] += t;
+    };
+    let chunks = nodes
+        .chunks_exact(L)
+        .zip(weights.chunks_exact(L))
+        .zip(a.chunks_exact(L).zip(b.chunks_exact(L)));
+    for ((x, w), (ca, cb)) in chunks {
+        let mut t = [0.0; L];
+        for l in 0..L {
+            t[l] = w[l] / (y - x[l]);
+        }
+        for l in 0..L {
+            add(l, t[l], ca[l], cb[l]);
+        }
+    }
+    let full = n - n % L;
+    for j in full..n {
+        add(j - full, weights[j] / (y - nodes[j]), a[j], b[j]);
+    }
+    let total = |v: [f64; L]| (v[0] + v[1]) + (v[2] + v[3]);
+    let den = total(den);
+    [
+        Complex::new(total(ar), total(ai)) / den,
+        Complex::new(total(br), total(bi)) / den,
+    ]
 }
 
 /// Chebyshev polynomial `T_n(u)` by the three-term recurrence.
@@ -398,18 +425,23 @@ impl ChebyshevTransform {
     /// Cosine sum `F_j = Σ_{n=0}^{K} e_n cos(nπj/K)` for `j = 0..=K` (`e` has K+1 entries).
     fn cosine_sum(&self, e: &[Complex<f64>], buf: &mut Vec<Complex<f64>>) -> Vec<Complex<f64>> {
         let k = self.k;
-        buf.clear();
-        buf.resize(2 * k, Complex::default());
-        buf[0] = e[0];
-        buf[k] = e[k];
+        // `buf` holds the 2K-point even extension and the FFT's scratch; it only grows, so a
+        // reused buffer is not zeroed again (every entry of the extension is written below,
+        // and the scratch needs no initial value).
+        let needed = 2 * k + self.fft.get_inplace_scratch_len();
+        if buf.len() < needed {
+            buf.resize(needed, Complex::default());
+        }
+        let (data, scratch) = buf.split_at_mut(2 * k);
+        data[0] = e[0];
+        data[k] = e[k];
         for n in 1..k {
             let half = e[n] * 0.5;
-            buf[n] = half;
-            buf[2 * k - n] = half;
+            data[n] = half;
+            data[2 * k - n] = half;
         }
-        let mut scratch = vec![Complex::default(); self.fft.get_inplace_scratch_len()];
-        self.fft.process_with_scratch(buf, &mut scratch);
-        buf[..=k].to_vec()
+        self.fft.process_with_scratch(data, scratch);
+        data[..=k].to_vec()
     }
 
     /// Chebyshev coefficients (in u = 2y − 1) of the degree-K interpolant of node values.

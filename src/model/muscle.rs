@@ -230,7 +230,11 @@ fn kernel(m: f64, rate: f64, kv: f64, g: f64) -> (f64, f64) {
     } else {
         1e12
     };
-    let e = exp_nonpositive(if shortening { -8.0 * v } else { 23.0 * v });
+    // One exp for both branches: e^{−8 v} when shortening, e^{23 v} = e^{−23 |v|} when
+    // lengthening. The rate is 15.5 ∓ 7.5 by the sign bit (at v = ±0 both give e^0): a
+    // select of the two arguments lets the compiler evaluate both exponentials and pick one.
+    let decay = 15.5 - 7.5f64.copysign(v);
+    let e = exp_nonpositive(-decay * v.abs());
     let power = if shortening {
         0.23 - 0.16 * e
     } else {
@@ -240,47 +244,131 @@ fn kernel(m: f64, rate: f64, kv: f64, g: f64) -> (f64, f64) {
     (am * inv_f, am * power * inv_f)
 }
 
+/// `|M|/F_fib·F0` alone: the first half of [`kernel`] (no exp), with the same operations so that
+/// both give the same bits.
+#[inline(always)]
+fn kernel_mu(m: f64, rate: f64, kv: f64, g: f64) -> f64 {
+    let v = if m >= 0.0 { kv * rate } else { -kv * rate };
+    let shortening = v >= 0.0;
+    let p = if shortening { g } else { -7.56 * g };
+    let q = if shortening {
+        -1.0
+    } else {
+        -(13.608 * g + 0.8)
+    };
+    let den = 1.0 + q * v;
+    let inv_f = if den > 0.0 {
+        ((1.0 + p * v) / den).min(1e12)
+    } else {
+        1e12
+    };
+    m.abs() * inv_f
+}
+
+/// Number of independent partial sums/maxima: fixed in the source (not left to the vectoriser),
+/// so the scalar and AVX2 builds add in the same order and give the same bits.
+const LANES: usize = 4;
+
+/// `Σ v` as [`LANES`] interleaved partial sums, combined pairwise.
+#[inline(always)]
+fn lane_sum(v: &[f64]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let chunks = v.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for l in 0..LANES {
+            acc[l] += c[l];
+        }
+    }
+    for (l, &x) in rest.iter().enumerate() {
+        acc[l] += x;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// `max v` (≥ 0) by [`LANES`] partial maxima.
+#[inline(always)]
+fn lane_max(v: &[f64]) -> f64 {
+    let mut acc = [0.0f64; LANES];
+    let chunks = v.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for l in 0..LANES {
+            acc[l] = acc[l].max(c[l]);
+        }
+    }
+    for (l, &x) in rest.iter().enumerate() {
+        acc[l] = acc[l].max(x);
+    }
+    acc[0].max(acc[1]).max(acc[2].max(acc[3]))
+}
+
+/// The per-phase kernel over a table: `mu[i]`, `power[i]` ([`kernel`]), `(Σ power, max mu)`.
 #[inline(always)]
 fn phase_loop_kernel(
     cos: &[f64],
     sin: &[f64],
     k: [f64; 6],
     mu: &mut [f64],
-    rate: &mut [f64],
     power: &mut [f64],
-) {
+) -> (f64, f64) {
     let [mr, mi, vr, vi, kv, g] = k;
     let n = mu.len();
+    let (cos, sin, power) = (&cos[..n], &sin[..n], &mut power[..n]);
     for i in 0..n {
         let (c, s) = (cos[i], sin[i]);
         let m = mr * c - mi * s;
         let r = vr * c - vi * s;
         let (a, p) = kernel(m, r, kv, g);
         mu[i] = a;
-        rate[i] = r;
         power[i] = p;
+    }
+    (lane_sum(power), lane_max(mu))
+}
+
+/// `max_i |μ|` over a table ([`kernel_mu`]), `mu` as scratch.
+#[inline(always)]
+fn mu_loop_kernel(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 {
+    let [mr, mi, vr, vi, kv, g] = k;
+    let n = mu.len();
+    let (cos, sin) = (&cos[..n], &sin[..n]);
+    for i in 0..n {
+        let (c, s) = (cos[i], sin[i]);
+        mu[i] = kernel_mu(mr * c - mi * s, vr * c - vi * s, kv, g);
+    }
+    lane_max(mu)
+}
+
+/// Whether the AVX2 builds of the loops may be used (checked once per call; the check is a
+/// cached load).
+#[inline(always)]
+fn use_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 
 /// The per-phase loop of [`sample_station`]; an AVX2 build of the same code is used where the
-/// CPU has it. No fused multiply–adds are formed, so both paths give identical bits.
+/// CPU has it. No fused multiply–adds are formed and the sums are in source order, so both
+/// paths give identical bits.
 fn phase_loop(
     cos: &[f64],
     sin: &[f64],
     k: [f64; 6],
     mu: &mut [f64],
-    rate: &mut [f64],
     power: &mut [f64],
-) {
+) -> (f64, f64) {
     #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            unsafe { phase_loop_avx2(cos, sin, k, mu, rate, power) };
-            return;
-        }
+    if use_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        return unsafe { phase_loop_avx2(cos, sin, k, mu, power) };
     }
-    phase_loop_kernel(cos, sin, k, mu, rate, power)
+    phase_loop_kernel(cos, sin, k, mu, power)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -290,10 +378,25 @@ unsafe fn phase_loop_avx2(
     sin: &[f64],
     k: [f64; 6],
     mu: &mut [f64],
-    rate: &mut [f64],
     power: &mut [f64],
-) {
-    phase_loop_kernel(cos, sin, k, mu, rate, power)
+) -> (f64, f64) {
+    phase_loop_kernel(cos, sin, k, mu, power)
+}
+
+/// The loop of [`station_mu_max_dense`], dispatched like [`phase_loop`].
+fn mu_loop(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if use_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        return unsafe { mu_loop_avx2(cos, sin, k, mu) };
+    }
+    mu_loop_kernel(cos, sin, k, mu)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn mu_loop_avx2(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 {
+    mu_loop_kernel(cos, sin, k, mu)
 }
 
 /// `|M|/F_fib·F0` and `|M| P_fib/(F_fib v_max)` at one phase (reference form, for tests).
@@ -320,7 +423,7 @@ fn kink_moment(st: &Station) -> f64 {
 
 /// Sample one station (C15): max |μ| (samples, the exact kink, and a parabola through the
 /// three samples around the sampled maximum when no kink lies between them) and the mean
-/// powers. `scratch` holds at least `3 × phases` values.
+/// powers. `scratch` holds at least `2 × phases` values.
 pub fn sample_station(
     st: &Station,
     hc: &HillConstants,
@@ -329,7 +432,7 @@ pub fn sample_station(
 ) -> StationMuscle {
     let n = phases.len();
     let (mu, rest) = scratch.split_at_mut(n);
-    let (rate_buf, rest) = rest.split_at_mut(n);
+    let power_buf = &mut rest[..n];
     let kv = st.half_width / hc.v_max;
     let (mr, mi, vr, vi) = (
         st.moment.re,
@@ -337,33 +440,27 @@ pub fn sample_station(
         st.curvature_rate.re,
         st.curvature_rate.im,
     );
-    // Two passes: the per-phase kernel (independent across phases, so it vectorises), then
-    // the ordered sum (kept sequential so results do not depend on vector width).
-    let power_buf = &mut rest[..n];
     let coeffs = [mr, mi, vr, vi, kv, hc.g];
-    phase_loop(&phases.cos, &phases.sin, coeffs, mu, rate_buf, power_buf);
-    let power_sum: f64 = power_buf.iter().sum();
-    let mut best_k = 0;
-    for k in 1..n {
-        if mu[k] > mu[best_k] {
-            best_k = k;
-        }
-    }
+    let (power_sum, sampled_max) = phase_loop(&phases.cos, &phases.sin, coeffs, mu, power_buf);
+    // The first sample holding the maximum.
+    let best_k = mu.iter().position(|&v| v == sampled_max).unwrap_or(0);
     let mut mu_max = mu[best_k].max(kink_moment(st));
     if n >= 3 {
         // Neighbours across the wrap: the samples repeat after half a period with the rate
-        // negated (the moment too), so |μ| repeats and the rate changes sign.
+        // negated (the moment too), so |μ| repeats and the rate changes sign. The rate is
+        // recomputed with the kernel's expression (same bits) for the three samples only.
         let (km, kp) = ((best_k + n - 1) % n, (best_k + 1) % n);
         let wrap = phases.is_half();
         let rate_at = |k: usize, across: bool| {
+            let r = vr * phases.cos[k] - vi * phases.sin[k];
             if across && wrap {
-                -rate_buf[k]
+                -r
             } else {
-                rate_buf[k]
+                r
             }
         };
         let r_m = rate_at(km, best_k == 0);
-        let r_0 = rate_buf[best_k];
+        let r_0 = rate_at(best_k, false);
         let r_p = rate_at(kp, best_k + 1 == n);
         let kink_between = (r_m <= 0.0) != (r_0 <= 0.0) || (r_0 <= 0.0) != (r_p <= 0.0);
         if !kink_between {
@@ -387,22 +484,24 @@ pub fn sample_station(
 }
 
 /// max_t |μ| at a station from the phases of `table` plus the exact kink (the refinement of
-/// C15, without parabola).
-pub fn station_mu_max_dense(st: &Station, hc: &HillConstants, table: &PhaseTable) -> f64 {
+/// C15, without parabola). `scratch` holds at least `table.len()` values.
+pub fn station_mu_max_dense(
+    st: &Station,
+    hc: &HillConstants,
+    table: &PhaseTable,
+    scratch: &mut [f64],
+) -> f64 {
     let kv = st.half_width / hc.v_max;
-    let (mr, mi, vr, vi) = (
+    let coeffs = [
         st.moment.re,
         st.moment.im,
         st.curvature_rate.re,
         st.curvature_rate.im,
-    );
-    let mut best = kink_moment(st);
-    for k in 0..table.len() {
-        let (c, s) = (table.cos[k], table.sin[k]);
-        let (a, _) = kernel(mr * c - mi * s, vr * c - vi * s, kv, hc.g);
-        best = best.max(a);
-    }
-    best / (st.half_width * hc.f0 * st.muscle_area)
+        kv,
+        hc.g,
+    ];
+    let sampled = mu_loop(&table.cos, &table.sin, coeffs, &mut scratch[..table.len()]);
+    sampled.max(kink_moment(st)) / (st.half_width * hc.f0 * st.muscle_area)
 }
 
 #[cfg(test)]
@@ -435,6 +534,38 @@ mod tests {
     }
 
     #[test]
+    fn avx2_and_baseline_loops_give_identical_bits() {
+        // The dispatched loops (AVX2 where available) against the same code compiled for the
+        // baseline target: sums and maxima are in source order, so the bits must agree.
+        let table = PhaseTable::new(64);
+        let n = table.len();
+        let mut state = 0x2012u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        };
+        for _ in 0..500 {
+            let k = [next(), next(), next(), next(), 0.3 * next().abs(), 4.0];
+            let (mut mu_a, mut p_a) = (vec![0.0; n], vec![0.0; n]);
+            let (mut mu_b, mut p_b) = (vec![0.0; n], vec![0.0; n]);
+            let a = phase_loop(&table.cos, &table.sin, k, &mut mu_a, &mut p_a);
+            let b = phase_loop_kernel(&table.cos, &table.sin, k, &mut mu_b, &mut p_b);
+            assert_eq!(a.0.to_bits(), b.0.to_bits());
+            assert_eq!(a.1.to_bits(), b.1.to_bits());
+            assert!(mu_a
+                .iter()
+                .zip(&mu_b)
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
+            let c = mu_loop(&table.cos, &table.sin, k, &mut mu_a);
+            let d = mu_loop_kernel(&table.cos, &table.sin, k, &mut mu_b);
+            assert_eq!(c.to_bits(), d.to_bits());
+            assert_eq!(c.to_bits(), a.1.to_bits(), "mu-only kernel = full kernel");
+        }
+    }
+
+    #[test]
     fn half_period_sampling_equals_full_period() {
         let st = Station {
             moment: C64::new(0.3, -1.1),
@@ -447,7 +578,7 @@ mod tests {
             v_max: 5.0,
             g: 4.0,
         };
-        let mut scratch = vec![0.0; 3 * 32];
+        let mut scratch = vec![0.0; 2 * 32];
         let half = sample_station(&st, &hc, &PhaseTable::new(64), &mut scratch);
         // Full period by brute force.
         let mut p = 0.0;
@@ -472,7 +603,8 @@ mod tests {
                 "x = {x}"
             );
         }
-        let dense = station_mu_max_dense(&st, &hc, &PhaseTable::new(400_000));
+        let dense =
+            station_mu_max_dense(&st, &hc, &PhaseTable::new(400_000), &mut vec![0.0; 200_000]);
         assert!(
             (half.mu_max - dense).abs() < 2e-4 * dense,
             "{} vs {}",

@@ -425,7 +425,7 @@ impl Model {
         let mut p_musc_node = vec![0.0; n];
         let mut p_mech_node = vec![0.0; n];
         let mut eta_local_max = 0.0f64;
-        let mut scratch = vec![0.0; 3 * self.phases.len()];
+        let mut scratch = vec![0.0; 2 * self.phases.len()];
         for j in 1..last {
             let st = station(moment[j], hss[j], &sections[j]);
             // P_mech and max|v_r| are exact in t and cheap: every node.
@@ -567,6 +567,7 @@ impl Model {
         let last = grid.k;
         let best = mu_node[1..last].iter().fold(0.0f64, |m, &v| m.max(v));
         let mut result = best;
+        let mut scratch = vec![0.0; self.refine_phases.len()];
         for j in 1..last {
             let v = mu_node[j];
             let is_local_max = v >= mu_node[j - 1] && v >= mu_node[j + 1];
@@ -591,7 +592,12 @@ impl Model {
                     half_width: 0.5 * sec.b * length,
                     muscle_area: 0.5 * self.constants.mu0 * sec.area * length * length,
                 };
-                result = result.max(station_mu_max_dense(&st, hill, &self.refine_phases));
+                result = result.max(station_mu_max_dense(
+                    &st,
+                    hill,
+                    &self.refine_phases,
+                    &mut scratch,
+                ));
             }
         }
         result

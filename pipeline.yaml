@@ -112,7 +112,11 @@ figures:
   figs9: {re_range: [1.0e2, 1.0e9]}
 
 executor:
+  kind: local              # local | slurm (README, "Running on a cluster")
   jobs: 0                  # 0 = the number of cores
+  partition: ""            # slurm: sbatch --partition; "" = the cluster's default
+  array_limit: 0           # slurm: most array tasks running at once; 0 = no limit
+  time: ""                 # slurm: wall time per job, HH:MM:SS; "" = the partition's default
 
 profiles:
   # The paper's settings: the base config above, unchanged.

@@ -11,6 +11,7 @@ mod gc;
 pub mod optimise;
 mod run;
 mod run_instance;
+mod slurm;
 mod status;
 
 /// Optimal shape and motion of undulatory swimmers (Tokić & Yue 2012), end to end.

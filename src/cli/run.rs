@@ -22,6 +22,8 @@ pub struct RunArgs {
     /// No progress output.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+    #[command(flatten)]
+    pub slurm: super::slurm::SlurmArgs,
 }
 
 /// Ctrl-C sets the flag: no new instance starts, running ones stop at their next check,
@@ -44,6 +46,9 @@ pub fn run(g: &GlobalArgs, a: RunArgs) -> anyhow::Result<i32> {
         Ok(s) => s,
         Err(e) => return Ok(common::fail(&e)),
     };
+    if let Some(code) = super::slurm::dispatch(g, &a, &session)? {
+        return Ok(code);
+    }
     let opts = RunOptions {
         jobs: a.jobs,
         only: a.only,

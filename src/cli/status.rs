@@ -49,6 +49,7 @@ pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<i32> {
         let line = format!("{:<8} {:<width$}{why}", l.state.name(), l.id);
         println!("{}", line.trim_end());
     }
+    super::slurm::print_status(&session, &lines);
     let fresh = lines.iter().filter(|l| l.state == State::Fresh).count();
     eprintln!("swimopt: {fresh} of {} instances fresh", lines.len());
     Ok(0)

@@ -292,6 +292,57 @@ fn masses_in(path: &str, list: &[f64], cfg: &ResolvedConfig) -> Result<(), Issue
     Ok(())
 }
 
+/// A Slurm partition name: empty (the default partition) or letters, digits, `_`, `-`, `.`
+/// (one name or a comma-separated list, as `sbatch --partition` takes).
+pub fn slurm_partition(p: &str) -> Result<(), String> {
+    let ok = p.split(',').all(|n| {
+        !n.is_empty()
+            && n.chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+    });
+    if p.is_empty() || ok {
+        Ok(())
+    } else {
+        Err("must be a partition name (letters, digits, `_`, `-`, `.`; several separated by commas)".into())
+    }
+}
+
+/// A Slurm wall-time limit: empty (the partition's default) or `[D-]HH:MM:SS` with minutes and
+/// seconds below 60 and a non-zero total.
+pub fn slurm_time(t: &str) -> Result<(), String> {
+    if t.is_empty() {
+        return Ok(());
+    }
+    let bad =
+        || "must be a wall time `HH:MM:SS` or `D-HH:MM:SS` (e.g. 02:00:00), not zero".to_string();
+    let (days, hms) = match t.split_once('-') {
+        Some((d, rest)) => (Some(d), rest),
+        None => (None, t),
+    };
+    let num = |s: &str| -> Option<u64> {
+        (!s.is_empty() && s.len() <= 6 && s.chars().all(|c| c.is_ascii_digit()))
+            .then(|| s.parse().ok())
+            .flatten()
+    };
+    let d = match days {
+        Some(d) => num(d).ok_or_else(bad)?,
+        None => 0,
+    };
+    let parts: Vec<&str> = hms.split(':').collect();
+    let [h, m, s] = parts.as_slice() else {
+        return Err(bad());
+    };
+    let (h, m, s) = (
+        num(h).ok_or_else(bad)?,
+        num(m).ok_or_else(bad)?,
+        num(s).ok_or_else(bad)?,
+    );
+    if m >= 60 || s >= 60 || (days.is_some() && h >= 24) || d + h + m + s == 0 {
+        return Err(bad());
+    }
+    Ok(())
+}
+
 fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
     // pipeline
     if c.pipeline.is_empty() {
@@ -524,6 +575,14 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
         ));
     }
     positive("figures.toy_fig.scale", f.toy_fig.scale)?;
+    // executor
+    let e = &c.executor;
+    if let Err(m) = slurm_partition(&e.partition) {
+        return Err(issue("executor.partition", &e.partition, m));
+    }
+    if let Err(m) = slurm_time(&e.time) {
+        return Err(issue("executor.time", &e.time, m));
+    }
     // toy
     at_least("toy.rows", c.toy.rows, 1)?;
     at_least("toy.steps", c.toy.steps, 1)?;
@@ -645,6 +704,73 @@ mod tests {
         assert_eq!(mass_label(c.masses[0]), "0.001");
         assert_eq!(mass_label(c.masses[1]), "0.001778");
         assert_eq!(mass_label(c.masses[39]), "5623000");
+    }
+
+    #[test]
+    fn the_executor_section_takes_slurm_settings_and_rejects_bad_ones() {
+        use crate::config::schema::ExecutorKind;
+        let text = "pipeline: [toy_sweep]\nexecutor:\n  kind: slurm\n  partition: short\n  array_limit: 8\n  time: 1-02:30:00\n";
+        let c = load_str(text, "p.yaml", None, KINDS).unwrap();
+        assert_eq!(c.executor.kind, ExecutorKind::Slurm);
+        assert_eq!(
+            (
+                c.executor.partition.as_str(),
+                c.executor.array_limit,
+                c.executor.time.as_str()
+            ),
+            ("short", 8, "1-02:30:00")
+        );
+        let base = load_str("pipeline: [toy_sweep]\n", "p.yaml", None, KINDS).unwrap();
+        assert_eq!(
+            base.executor.kind,
+            ExecutorKind::Local,
+            "local is the default"
+        );
+        for (yaml, path, needle) in [
+            (
+                "executor: {time: '2:61:00'}",
+                "executor.time",
+                "\"2:61:00\"",
+            ),
+            ("executor: {time: '90'}", "executor.time", "\"90\""),
+            (
+                "executor: {time: '00:00:00'}",
+                "executor.time",
+                "\"00:00:00\"",
+            ),
+            (
+                "executor: {partition: 'a b'}",
+                "executor.partition",
+                "\"a b\"",
+            ),
+            (
+                "profiles:\n  c:\n    executor: {time: 'soon'}",
+                "profiles.c.executor.time",
+                "\"soon\"",
+            ),
+        ] {
+            let e = load_str(
+                &format!("pipeline: [toy_sweep]\n{yaml}\n"),
+                "p.yaml",
+                None,
+                KINDS,
+            )
+            .unwrap_err();
+            let s = e.to_string();
+            assert_eq!(e.path(), Some(path), "{s}");
+            assert!(s.contains(needle) && s.starts_with("p.yaml"), "{s}");
+        }
+        let e = load_str(
+            "pipeline: [toy_sweep]\nexecutor: {kind: slurn}\n",
+            "p.yaml",
+            None,
+            KINDS,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("slurm"), "{e}");
+        for ok in ["00:10:00", "48:00:00", "7-00:00:00"] {
+            assert_eq!(slurm_time(ok), Ok(()), "{ok}");
+        }
     }
 
     #[test]

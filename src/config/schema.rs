@@ -410,11 +410,31 @@ section! {
     }
 }
 
+/// Where `swimopt run` executes stage instances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExecutorKind {
+    /// On this machine, `jobs` instances in parallel.
+    Local,
+    /// Submitted to Slurm: one job array of the missing source instances, then a dependent job
+    /// for the rest (`pipeline::slurm`).
+    Slurm,
+}
+
 section! {
-    /// `executor:` where stage instances run (local today; Slurm later).
+    /// `executor:` where stage instances run: locally (the default) or on a Slurm cluster.
     Executor / ExecutorOverride {
-        /// Parallel instances; 0 = the number of cores.
+        /// `local` or `slurm`.
+        kind: ExecutorKind = ExecutorKind::Local,
+        /// Parallel instances of a local run (also the downstream job's); 0 = the number of cores.
         jobs: usize = 0,
+        /// Slurm partition (`sbatch --partition`); empty = the cluster's default.
+        partition: String = String::new(),
+        /// Most array tasks running at once (`--array=…%N`); 0 = no limit.
+        array_limit: usize = 0,
+        /// Wall-time limit of each Slurm job, `[D-]HH:MM:SS` (`sbatch --time`); empty = the
+        /// partition's default.
+        time: String = String::new(),
     }
 }
 

@@ -10,7 +10,8 @@
 //!   fingerprints computed by `build.rs`;
 //! * [`store`]: the artefact store; [`record`]: run records;
 //! * [`exec`]: parallel execution; [`progress`]: the stderr display;
-//! * [`ops`]: the operations behind `run`, `status`, `dag`, `gc`, `run-instance`.
+//! * [`ops`]: the operations behind `run`, `status`, `dag`, `gc`, `run-instance`;
+//! * [`slurm`]: the Slurm executor (job arrays against a shared store).
 
 pub mod code;
 pub mod codehash;
@@ -21,6 +22,7 @@ pub mod ops;
 pub mod progress;
 pub mod record;
 pub mod registry;
+pub mod slurm;
 pub mod stage;
 pub mod store;
 pub mod study;

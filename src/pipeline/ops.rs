@@ -135,7 +135,8 @@ impl RunReport {
     }
 }
 
-fn unknown(session: &Session, name: &str) -> PipelineError {
+/// The error for a selection naming nothing, with the closest id or kind.
+pub fn unknown_selection(session: &Session, name: &str) -> PipelineError {
     let ids: Vec<&str> = session
         .dag
         .nodes
@@ -166,7 +167,7 @@ pub fn run(session: &Session, o: &RunOptions) -> Result<RunReport, PipelineError
     let selected = session
         .dag
         .select(&o.only)
-        .map_err(|name| unknown(session, &name))?;
+        .map_err(|name| unknown_selection(session, &name))?;
     let reuse_only = vec![false; selected.len()];
     run_selection(
         session,
@@ -202,7 +203,7 @@ pub fn run_instance(
                 .collect();
             match hits.as_slice() {
                 [i] => *i,
-                _ => return Err(unknown(session, selector)),
+                _ => return Err(unknown_selection(session, selector)),
             }
         }
     };

@@ -1,7 +1,7 @@
 # swimopt: the two commands a new user types are `make figures` and `make test`.
 CARGO ?= cargo
 
-.PHONY: all build test bench figures quick report clean
+.PHONY: all build test test-slurm bench figures quick report clean
 
 all: build
 
@@ -11,6 +11,11 @@ build:
 ## Run the whole test suite (what CI runs).
 test:
 	$(CARGO) test --release --locked
+
+## The Slurm executor against a real single-node Slurm (root; installs slurm-wlm and munge,
+## starts the daemons in a temporary directory, stops them): tests/slurm/run-real.sh.
+test-slurm: build
+	tests/slurm/run-real.sh
 
 ## Benchmarks (criterion): model evaluation and optimiser overhead.
 bench:

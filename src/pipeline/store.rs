@@ -692,7 +692,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let tmp = dir.join(format!(
+        ".{name}.tmp-{}-{}",
+        temp_host(),
+        std::process::id()
+    ));
     write_synced(&tmp, bytes)?;
     fs::rename(&tmp, path).map_err(io_err(path))?;
     fsync_dir(&dir)?;
@@ -700,16 +704,39 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     Ok(())
 }
 
-/// Remove `.<name>.tmp-<pid>` files of [`write_atomic`] whose process is gone (killed mid-write).
+/// This host's name as it appears in temporary file names (no `/`).
+fn temp_host() -> String {
+    super::record::host_name()
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Remove `.<name>.tmp-<host>-<pid>` files of [`write_atomic`] whose process is gone (killed
+/// mid-write). Only this host's: on a store shared by cluster nodes, another node's process id
+/// says nothing here.
 pub fn remove_dead_temps(dir: &Path) {
     let Ok(rd) = fs::read_dir(dir) else { return };
+    let here = temp_host();
     for e in rd.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
         if !name.starts_with('.') {
             continue;
         }
-        let Some((_, pid)) = name.rsplit_once(".tmp-") else {
+        let Some((_, owner)) = name.rsplit_once(".tmp-") else {
             continue;
+        };
+        // `<host>-<pid>`, or a bare `<pid>` from before hosts were recorded.
+        let pid = match owner.rsplit_once('-') {
+            Some((host, pid)) if host == here => pid,
+            Some(_) => continue,
+            None => owner,
         };
         let Ok(pid) = pid.parse::<i32>() else {
             continue;
@@ -729,6 +756,32 @@ fn process_alive(pid: i32) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dead_temporaries_are_removed_only_for_this_host() {
+        let dir = tempfile::tempdir().unwrap();
+        // Beyond any pid_max: no such process.
+        let dead = 2_000_000_000;
+        let files = [
+            format!(".r.json.tmp-{}-{dead}", temp_host()),
+            format!(".r.json.tmp-{dead}"),
+            format!(".r.json.tmp-other-node-{dead}"),
+            format!(".r.json.tmp-{}-{}", temp_host(), std::process::id()),
+        ];
+        for f in &files {
+            fs::write(dir.path().join(f), b"x").unwrap();
+        }
+        remove_dead_temps(dir.path());
+        let left: Vec<bool> = files.iter().map(|f| dir.path().join(f).exists()).collect();
+        assert_eq!(
+            left,
+            [false, false, true, true],
+            "removed: this host's dead writer and the host-less form; kept: another node's \
+             (its pid means nothing here) and a live writer's"
+        );
+        write_atomic(&dir.path().join("r.json"), b"{}").unwrap();
+        assert_eq!(fs::read(dir.path().join("r.json")).unwrap(), b"{}");
+    }
 
     #[test]
     fn floats_round_trip_bit_for_bit_through_parquet() {

@@ -117,6 +117,7 @@ executor:
   partition: ""            # slurm: sbatch --partition; "" = the cluster's default
   array_limit: 0           # slurm: most array tasks running at once; 0 = no limit
   time: ""                 # slurm: wall time per job, HH:MM:SS; "" = the partition's default
+  cpus_per_task: 0         # slurm: CPUs per job (a sweep evaluates on them); 0 = the cluster's default
 
 profiles:
   # The paper's settings: the base config above, unchanged.

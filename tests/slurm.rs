@@ -254,7 +254,9 @@ fn local_only_options_are_refused_without_the_slurm_executor() {
 /// scripts, run task by task as Slurm would, give the artefacts of a local run bit for bit.
 #[test]
 fn the_submitted_scripts_reproduce_a_local_run() {
-    let yaml = format!("{TOY}executor: {{kind: slurm, partition: batch, array_limit: 3}}\n");
+    let yaml = format!(
+        "{TOY}executor: {{kind: slurm, partition: batch, array_limit: 3, cpus_per_task: 2}}\n"
+    );
     let c = Cluster::new(&yaml);
     let o = c.ok(&["run"]);
     let calls = c.sbatch_calls();
@@ -264,6 +266,7 @@ fn the_submitted_scripts_reproduce_a_local_run() {
     let ds = directives(&array);
     assert_eq!(directive(&ds, "--array"), Some("0-5%3"), "{array}");
     assert_eq!(directive(&ds, "--partition"), Some("batch"));
+    assert_eq!(directive(&ds, "--cpus-per-task"), Some("2"));
     assert!(directive(&ds, "--dependency").is_none());
     let down = c.job(1001);
     let dd = directives(&down);

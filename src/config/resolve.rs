@@ -709,7 +709,7 @@ mod tests {
     #[test]
     fn the_executor_section_takes_slurm_settings_and_rejects_bad_ones() {
         use crate::config::schema::ExecutorKind;
-        let text = "pipeline: [toy_sweep]\nexecutor:\n  kind: slurm\n  partition: short\n  array_limit: 8\n  time: 1-02:30:00\n";
+        let text = "pipeline: [toy_sweep]\nexecutor:\n  kind: slurm\n  partition: short\n  array_limit: 8\n  time: 1-02:30:00\n  cpus_per_task: 4\n";
         let c = load_str(text, "p.yaml", None, KINDS).unwrap();
         assert_eq!(c.executor.kind, ExecutorKind::Slurm);
         assert_eq!(
@@ -720,6 +720,7 @@ mod tests {
             ),
             ("short", 8, "1-02:30:00")
         );
+        assert_eq!(c.executor.cpus_per_task, 4);
         let base = load_str("pipeline: [toy_sweep]\n", "p.yaml", None, KINDS).unwrap();
         assert_eq!(
             base.executor.kind,

@@ -435,6 +435,9 @@ section! {
         /// Wall-time limit of each Slurm job, `[D-]HH:MM:SS` (`sbatch --time`); empty = the
         /// partition's default.
         time: String = String::new(),
+        /// CPUs of each Slurm job (`sbatch --cpus-per-task`: a sweep evaluates its population
+        /// on them); 0 = the cluster's default (usually 1).
+        cpus_per_task: usize = 0,
     }
 }
 

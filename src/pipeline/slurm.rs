@@ -99,6 +99,8 @@ pub struct SlurmSettings {
     pub array_limit: usize,
     /// `--time` of each job; empty = the partition's default.
     pub time: String,
+    /// `--cpus-per-task` of each job; 0 = the cluster's default.
+    pub cpus_per_task: usize,
 }
 
 impl SlurmSettings {
@@ -108,6 +110,7 @@ impl SlurmSettings {
             partition: e.partition.clone(),
             array_limit: e.array_limit,
             time: e.time.clone(),
+            cpus_per_task: e.cpus_per_task,
         }
     }
 }
@@ -293,6 +296,9 @@ fn header(
     }
     if !settings.time.is_empty() {
         directive(format!("--time={}", settings.time));
+    }
+    if settings.cpus_per_task > 0 {
+        directive(format!("--cpus-per-task={}", settings.cpus_per_task));
     }
     // #SBATCH lines are not shell: sbatch takes the rest of the line as the value.
     directive(format!("--chdir={}", inv.workdir.display()));

@@ -38,7 +38,7 @@ fi
 say "packages ready in $(since "$t0") s ($(slurmctld -V))"
 
 # 2. Daemons.
-tmp="$(mktemp -d "${TMPDIR:-/tmp}/swimopt-slurm.XXXXXX")"
+tmp="$(mktemp -d -t swimopt-slurm.XXXXXX)"
 pids=()
 cleanup() {
     local rc=$?
@@ -180,7 +180,25 @@ fi
     die "the manifests' artefact hashes differ"
 say "bit-identical: $n_inst instances, $n_files artefact files (sha256), manifests' artefact hashes equal"
 
-# 5. A resubmission has nothing left to send.
-out="$("$bin" --config "$cfg" --store "$tmp/store-slurm" run --profile test --executor slurm --only "${only[@]}" 2>&1)"
+# 5. A resubmission has nothing left to send; after losing one sweep it sends that one only.
+resubmit() {
+    "$bin" --config "$cfg" --store "$tmp/store-slurm" run --profile test --executor slurm \
+        --only "${only[@]}" 2>&1
+}
+out="$(resubmit)"
 grep -q "nothing to submit" <<<"$out" || die "a resubmission of a complete store submitted: $out"
+lost="$(awk -F '\t' '$3 == "sweep[m=1,seed=1]" { print $2 }' "$sub/instances.tsv")"
+[ -n "$lost" ] && [ -d "$tmp/store-slurm/objects/$lost" ] || die "no stored sweep[m=1,seed=1]"
+rm -rf "$tmp/store-slurm/objects/$lost"
+out="$(resubmit)"
+sub2="$(ls -d "$tmp"/store-slurm/slurm/*/ | tail -n 1)"
+jobs2="$(sed -n 's/.*"\(array_job\|downstream_job\)": "\([0-9]*\)".*/\2/p' "$sub2/submission.json" | paste -sd, -)"
+array2="$(sed -n 's/^#SBATCH --array=//p' "$sub2/array.sbatch")"
+[ "$array2" = "1" ] || die "the resubmission's array is \`$array2\`, not the lost sweep's index 1: $out"
+for _ in $(seq $((wait_s * 2))); do
+    [ -z "$(squeue -h -j "$jobs2" -o %i 2>/dev/null)" ] && break
+    sleep 0.5
+done
+[ "$(digest "$tmp/store-slurm")" = "$b" ] || die "the store after the resubmission differs from the local run's"
+say "resubmission after losing sweep[m=1,seed=1]: jobs $jobs2, --array=$array2; bit-identical again"
 say "PASSED in $(since "$t0") s"

@@ -25,6 +25,7 @@ pub const DEFAULT_PIPELINE: &[&str] = &[
     "figs6",
     "figs8",
     "figs9",
+    "report",
 ];
 
 /// The seeds when `seeds:` is not given (the paper's 4 runs per mass).

@@ -10,6 +10,7 @@ pub mod front;
 pub mod merge;
 pub mod nsga2;
 pub mod outlines;
+pub mod report;
 pub mod similarity;
 pub mod stats;
 pub mod sweep;
@@ -25,4 +26,5 @@ pub fn register(r: &mut Registry) {
     r.register(nsga2::Nsga2Run);
     r.register(allometry::Allometry);
     r.register(similarity::Similarity);
+    r.register(report::Report);
 }

@@ -1,0 +1,1395 @@
+//! The paper's claims (§4, §5, Appendix A, ESM), each a small pure function of the study's
+//! artefacts ([`Study`]) returning a [`Claim`]: the statement quoted with its section, the rule
+//! that decides the verdict, what was measured and the verdict. Verdicts are computed here from
+//! the numbers, never typed.
+//!
+//! Conventions shared by the rules:
+//! * "at every m": over the masses whose Π(m) is not empty; *reproduced* when the condition
+//!   holds at every one, *partly* at ≥ 75 % of them ([`PARTLY_FRACTION`]), else *not
+//!   reproduced*; *not testable* without such masses.
+//! * "O(x)": within half a decade of x, i.e. log10 q ∈ [log10 x − 0.5, log10 x + 0.5].
+//! * A claim about the ends of the paper's mass range 1e-3 … 1e6 kg is *not testable* on a run
+//!   whose masses do not reach both ends ([`covers_paper_range`]).
+//! * A claim with several parts combines them with [`combine`].
+
+use serde::Serialize;
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+
+/// The verdict of one claim.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    Reproduced,
+    Partly,
+    NotReproduced,
+    NotTestable,
+}
+
+impl Verdict {
+    /// The verdict as written in REPORT.md.
+    pub fn label(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "reproduced",
+            Verdict::Partly => "partly",
+            Verdict::NotReproduced => "not reproduced",
+            Verdict::NotTestable => "not testable",
+        }
+    }
+
+    /// Every verdict, in report order.
+    pub const ALL: [Verdict; 4] = [
+        Verdict::Reproduced,
+        Verdict::Partly,
+        Verdict::NotReproduced,
+        Verdict::NotTestable,
+    ];
+}
+
+/// One checked claim.
+#[derive(Debug, Clone, Serialize)]
+pub struct Claim {
+    /// A short stable id (`re_span`, `mu_max` …).
+    pub id: &'static str,
+    /// Where the paper says it (`§4`, `ESM 3.3` …).
+    pub section: &'static str,
+    /// The paper's statement, quoted briefly.
+    pub statement: &'static str,
+    /// The rule that decides the verdict.
+    pub rule: String,
+    /// What our run gives, in words and numbers.
+    pub measured: String,
+    /// The numbers behind `measured` (NaN is written as null).
+    pub numbers: BTreeMap<String, Value>,
+    /// The computed verdict.
+    pub verdict: Verdict,
+}
+
+/// One organism: its nine model variables ξ (order of `model::VARIABLE_NAMES`: Re, hT_over_L,
+/// R0, R1, D_over_L, B_over_L, C0, C1, C2) and the C20 outputs the checks read ([`QUANTITIES`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Organism {
+    pub xi: [f64; 9],
+    pub q: BTreeMap<String, f64>,
+    /// C20 `feasible` and no violation.
+    pub feasible: bool,
+}
+
+impl Organism {
+    /// A C20 output (NaN when absent).
+    pub fn get(&self, name: &str) -> f64 {
+        self.q.get(name).copied().unwrap_or(f64::NAN)
+    }
+}
+
+/// The C20 outputs an [`Organism`] carries.
+pub const QUANTITIES: [&str; 15] = [
+    "U",
+    "COT",
+    "Re",
+    "T",
+    "L",
+    "U_over_L",
+    "hT_total_over_L",
+    "mu_max",
+    "vr_max",
+    "eta_muscle",
+    "eta_local_max",
+    "D_over_L",
+    "B_over_L",
+    "C_P_M",
+    "C_P_T",
+];
+
+/// One MO-CMA-ES run's final population and log (a `sweep[m, seed]` instance).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SweepRun {
+    pub seed: u64,
+    /// The optimiser coordinates (log10 Re, then ξ without Re) of the feasible members of the
+    /// final population.
+    pub feasible_coordinates: Vec<[f64; 9]>,
+    /// Size of the final population.
+    pub population: usize,
+    /// The logged (generation, hypervolume) pairs.
+    pub hypervolume: Vec<(u64, f64)>,
+}
+
+/// Everything about one mass.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MassData {
+    /// Body mass [kg].
+    pub m: f64,
+    /// Π(m), ascending U (COT-optimal end first).
+    pub front: Vec<Organism>,
+    /// Row of the U-optimal organism in `front`.
+    pub u_opt: Option<usize>,
+    /// Row of the COT-optimal organism in `front`.
+    pub cot_opt: Option<usize>,
+    /// The single-objective CMA-ES optimum per objective (`C_P_M`, `C_P_T`, `U`, `COT`).
+    pub alternatives: BTreeMap<String, Organism>,
+    /// The sweep runs of this mass.
+    pub sweeps: Vec<SweepRun>,
+}
+
+impl MassData {
+    /// The U-optimal (`Opt::U`) or COT-optimal organism.
+    pub fn opt(&self, o: Opt) -> Option<&Organism> {
+        let i = match o {
+            Opt::U => self.u_opt,
+            Opt::Cot => self.cot_opt,
+        }?;
+        self.front.get(i)
+    }
+}
+
+/// Which extreme of Π(m).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Opt {
+    U,
+    Cot,
+}
+
+impl Opt {
+    /// The allometry artefacts' name of the optimum.
+    pub fn name(self) -> &'static str {
+        match self {
+            Opt::U => "u_opt",
+            Opt::Cot => "cot_opt",
+        }
+    }
+}
+
+/// One row of the allometry `fits` artefact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fit {
+    pub optimum: String,
+    pub quantity: String,
+    pub segment: String,
+    pub n: u64,
+    pub exponent: f64,
+    pub exponent_lo: f64,
+    pub exponent_hi: f64,
+    pub prefactor: f64,
+    pub r2: f64,
+}
+
+/// One row of the allometry `empirical` artefact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmpiricalFit {
+    pub optimum: String,
+    pub segment: String,
+    pub quantity: String,
+    pub law: String,
+    pub law_exponent: f64,
+    pub exponent: f64,
+    pub exponent_lo: f64,
+    pub exponent_hi: f64,
+    pub mean_log10_ratio: f64,
+}
+
+/// One row of the similarity `matches` artefact, with the size of the matched front.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Match {
+    pub outline: String,
+    pub species: String,
+    pub s: f64,
+    pub m: f64,
+    pub front_row: u64,
+    pub front_size: u64,
+}
+
+/// One NSGA-II comparison (an `nsga2[m]` instance).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Nsga2Comparison {
+    pub m: f64,
+    pub mocmaes_evaluations: u64,
+    pub mocmaes_hypervolume: f64,
+    pub nsga2_evaluations: u64,
+    pub nsga2_hypervolume: f64,
+}
+
+/// The study's artefacts as the checks read them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Study {
+    /// Per mass, ascending m.
+    pub masses: Vec<MassData>,
+    /// (R_T)_U-opt and (R_T)_COT-opt [kg], from the allometry `transitions`.
+    pub rt_u: Option<[f64; 2]>,
+    pub rt_cot: Option<[f64; 2]>,
+    pub fits: Vec<Fit>,
+    pub empirical: Vec<EmpiricalFit>,
+    /// The optimisation box in optimiser coordinates (log10 Re first), [lower, upper].
+    pub bounds: [[f64; 2]; 9],
+    /// The model's maximum local muscle efficiency (`muscle::maximum_local_efficiency`).
+    pub eta_local_bound: f64,
+    pub matches: Vec<Match>,
+    pub nsga2: Vec<Nsga2Comparison>,
+}
+
+impl Study {
+    /// The masses with a non-empty Π.
+    fn nonempty(&self) -> impl Iterator<Item = &MassData> {
+        self.masses
+            .iter()
+            .filter(|d| d.u_opt.is_some() && d.cot_opt.is_some())
+    }
+
+    /// The fit of (optimum, quantity, segment).
+    pub fn fit(&self, optimum: &str, quantity: &str, segment: &str) -> Option<&Fit> {
+        self.fits
+            .iter()
+            .find(|f| f.optimum == optimum && f.quantity == quantity && f.segment == segment)
+    }
+}
+
+/// The share of masses at which an "at every m" condition must hold for *partly*.
+pub const PARTLY_FRACTION: f64 = 0.75;
+
+/// The paper's mass range [kg].
+pub const PAPER_MASS_RANGE: [f64; 2] = [1e-3, 1e6];
+
+/// The verdict of an "at every m" condition from its per-mass outcomes.
+pub fn every_mass(pass: &[bool]) -> Verdict {
+    let n = pass.len();
+    let k = pass.iter().filter(|&&p| p).count();
+    if n == 0 {
+        Verdict::NotTestable
+    } else if k == n {
+        Verdict::Reproduced
+    } else if k as f64 >= PARTLY_FRACTION * n as f64 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    }
+}
+
+/// Several parts of one claim: *reproduced* when every testable part is and none is untestable,
+/// *not reproduced* when no part is reproduced or partly, *not testable* when no part is
+/// testable, else *partly*.
+pub fn combine(parts: &[Verdict]) -> Verdict {
+    let testable: Vec<Verdict> = parts
+        .iter()
+        .copied()
+        .filter(|&v| v != Verdict::NotTestable)
+        .collect();
+    if testable.is_empty() {
+        Verdict::NotTestable
+    } else if testable.len() == parts.len() && testable.iter().all(|&v| v == Verdict::Reproduced) {
+        Verdict::Reproduced
+    } else if testable.iter().all(|&v| v == Verdict::NotReproduced) {
+        Verdict::NotReproduced
+    } else {
+        Verdict::Partly
+    }
+}
+
+/// A boolean part: *reproduced* or *not reproduced*.
+fn holds(b: bool) -> Verdict {
+    if b {
+        Verdict::Reproduced
+    } else {
+        Verdict::NotReproduced
+    }
+}
+
+/// Do the run's masses reach both ends of the paper's range (to 0.1 %)?
+pub fn covers_paper_range(s: &Study) -> bool {
+    let lo = s.masses.iter().map(|d| d.m).fold(f64::INFINITY, f64::min);
+    let hi = s
+        .masses
+        .iter()
+        .map(|d| d.m)
+        .fold(f64::NEG_INFINITY, f64::max);
+    lo <= PAPER_MASS_RANGE[0] * 1.001 && hi >= PAPER_MASS_RANGE[1] * 0.999
+}
+
+fn mass_range_text(s: &Study) -> String {
+    match (s.masses.first(), s.masses.last()) {
+        (Some(a), Some(b)) => format!("{} … {} kg", sig(a.m), sig(b.m)),
+        _ => "no masses".into(),
+    }
+}
+
+/// A number with three significant digits (scientific outside [0.01, 10⁴)).
+pub fn sig(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    let a = x.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if !(0.01..1e4).contains(&a) {
+        format!("{x:.2e}")
+    } else {
+        let decimals = (2 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    }
+}
+
+fn pct(x: f64) -> String {
+    format!("{}%", sig(100.0 * x))
+}
+
+/// A claim's fixed text.
+struct Spec {
+    id: &'static str,
+    section: &'static str,
+    statement: &'static str,
+}
+
+fn claim(
+    spec: Spec,
+    rule: impl Into<String>,
+    measured: impl Into<String>,
+    numbers: Value,
+    verdict: Verdict,
+) -> Claim {
+    let numbers = match numbers {
+        Value::Object(m) => m.into_iter().collect(),
+        _ => BTreeMap::new(),
+    };
+    Claim {
+        id: spec.id,
+        section: spec.section,
+        statement: spec.statement,
+        rule: rule.into(),
+        measured: measured.into(),
+        numbers,
+        verdict,
+    }
+}
+
+/// Per non-empty mass: (m, U-opt value, COT-opt value) of a quantity.
+fn optima_series(s: &Study, q: &str) -> Vec<(f64, f64, f64)> {
+    s.nonempty()
+        .map(|d| {
+            (
+                d.m,
+                d.opt(Opt::U).map_or(f64::NAN, |o| o.get(q)),
+                d.opt(Opt::Cot).map_or(f64::NAN, |o| o.get(q)),
+            )
+        })
+        .collect()
+}
+
+/// Every value of a quantity over every Π(m).
+fn all_front_values(s: &Study, q: &str) -> Vec<f64> {
+    s.masses
+        .iter()
+        .flat_map(|d| d.front.iter().map(move |o| o.get(q)))
+        .filter(|v| v.is_finite())
+        .collect()
+}
+
+fn min_max(v: &[f64]) -> (f64, f64) {
+    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if v.is_empty() {
+        (f64::NAN, f64::NAN)
+    } else {
+        (lo, hi)
+    }
+}
+
+fn count(pass: &[bool]) -> String {
+    format!("{}/{}", pass.iter().filter(|&&p| p).count(), pass.len())
+}
+
+fn failing_masses(ms: &[f64], pass: &[bool]) -> Vec<f64> {
+    ms.iter()
+        .zip(pass)
+        .filter(|(_, &p)| !p)
+        .map(|(&m, _)| m)
+        .collect()
+}
+
+fn list(ms: &[f64]) -> String {
+    if ms.is_empty() {
+        "none".into()
+    } else {
+        ms.iter().map(|&m| sig(m)).collect::<Vec<_>>().join(", ")
+    }
+}
+
+fn rt_text(rt: Option<[f64; 2]>) -> String {
+    rt.map_or("none".into(), |[a, b]| {
+        format!("[{}, {}] kg", sig(a), sig(b))
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// The claims, in the paper's order.
+
+/// §4: Re of Π grows over about four orders of magnitude over 1e-3 … 1e6 kg.
+pub fn re_span(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "re_span",
+        section: "§4, Fig. 2a",
+        statement: "The Reynolds number Re employed by the optimal populations Π grows over four orders of magnitude (m = 0.001 … 1,000,000 kg)",
+    };
+    let rule = "needs masses reaching 1e-3 and 1e6 kg (else not testable); span = log10(max Re of Π over all m) − log10(min Re); reproduced if 3.5 ≤ span < 5.5 decades, partly if 3 ≤ span < 6.5, else not reproduced";
+    let re = all_front_values(s, "Re");
+    let (lo, hi) = min_max(&re);
+    let span = (hi / lo).log10();
+    let verdict = if !covers_paper_range(s) || !span.is_finite() {
+        Verdict::NotTestable
+    } else if (3.5..5.5).contains(&span) {
+        Verdict::Reproduced
+    } else if (3.0..6.5).contains(&span) {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    claim(
+        spec,
+        rule,
+        format!(
+            "Re of Π from {} to {}: {} decades over masses {}",
+            sig(lo),
+            sig(hi),
+            sig(span),
+            mass_range_text(s)
+        ),
+        json!({"re_min": lo, "re_max": hi, "span_decades": span, "covers_paper_range": covers_paper_range(s)}),
+        verdict,
+    )
+}
+
+/// §4: transition regions just below Re_cr; (R_T)_U-opt at smaller m than (R_T)_COT-opt.
+pub fn transition_regions(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "transition_regions",
+        section: "§4, Fig. 2a",
+        statement: "a transition region R_T separating otherwise allometric relationships … the range of m for which U-optimal and COT-optimal organisms swim at speeds just below Re_cr … reflecting the earlier transition to turbulent flow of U-optimal organisms",
+    };
+    let rule = "R_T of each optimum from the allometry stage (masses whose optimum has (1 − rt_margin) Re_cr ≤ Re ≤ Re_cr); reproduced if both exist and (R_T)_U-opt lies at smaller m (lower and upper ends ≤ those of (R_T)_COT-opt, geometric centre strictly smaller); partly if both exist in another order or only one exists; not reproduced if neither exists";
+    let centre = |r: [f64; 2]| (r[0] * r[1]).sqrt();
+    let verdict = match (s.rt_u, s.rt_cot) {
+        (Some(u), Some(c)) => {
+            if u[0] <= c[0] && u[1] <= c[1] && centre(u) < centre(c) {
+                Verdict::Reproduced
+            } else {
+                Verdict::Partly
+            }
+        }
+        (None, None) => Verdict::NotReproduced,
+        _ => Verdict::Partly,
+    };
+    let nan2 = [f64::NAN; 2];
+    claim(
+        spec,
+        rule,
+        format!(
+            "(R_T)_U-opt = {}, (R_T)_COT-opt = {}",
+            rt_text(s.rt_u),
+            rt_text(s.rt_cot)
+        ),
+        json!({"rt_u": s.rt_u.unwrap_or(nan2), "rt_cot": s.rt_cot.unwrap_or(nan2)}),
+        verdict,
+    )
+}
+
+fn order_of(x: f64, decade: f64) -> bool {
+    (x.log10() - decade).abs() <= 0.5
+}
+
+/// §4, Fig. S12a: U from O(0.1) to O(1) m/s; U/L from O(1) to O(0.1) L/s.
+pub fn speed_range(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "speed_range",
+        section: "§4, Figs. 2b, S12a",
+        statement: "The optimised swimming speed U obtains values from O(0.1 − 1) m/s (corresponding to relative swimming speed U/L in body-lengths/s from O(1) to O(0.1))",
+    };
+    let rule = "needs masses reaching 1e-3 and 1e6 kg; for both optima: U at the smallest mass is O(0.1) m/s and at the largest O(1) m/s, U/L at the smallest mass is O(1) L/s and at the largest O(0.1) L/s (O(x): within half a decade of x); reproduced if all 8 hold, partly if ≥ 6, else not reproduced";
+    let u = optima_series(s, "U");
+    let ul = optima_series(s, "U_over_L");
+    let (Some(first), Some(last)) = (u.first(), u.last()) else {
+        return claim(
+            spec,
+            rule,
+            "no non-empty Π",
+            json!({}),
+            Verdict::NotTestable,
+        );
+    };
+    let (ul_first, ul_last) = (ul[0], ul[ul.len() - 1]);
+    let conds = [
+        order_of(first.1, -1.0),
+        order_of(first.2, -1.0),
+        order_of(last.1, 0.0),
+        order_of(last.2, 0.0),
+        order_of(ul_first.1, 0.0),
+        order_of(ul_first.2, 0.0),
+        order_of(ul_last.1, -1.0),
+        order_of(ul_last.2, -1.0),
+    ];
+    let k = conds.iter().filter(|&&c| c).count();
+    let verdict = if !covers_paper_range(s) {
+        Verdict::NotTestable
+    } else if k == 8 {
+        Verdict::Reproduced
+    } else if k >= 6 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    claim(
+        spec,
+        rule,
+        format!(
+            "at m = {} kg: U = {} / {} m/s, U/L = {} / {} L/s (U-opt / COT-opt); at m = {} kg: U = {} / {} m/s, U/L = {} / {} L/s; {k}/8 conditions hold",
+            sig(first.0), sig(first.1), sig(first.2), sig(ul_first.1), sig(ul_first.2),
+            sig(last.0), sig(last.1), sig(last.2), sig(ul_last.1), sig(ul_last.2)
+        ),
+        json!({
+            "m_smallest": first.0, "m_largest": last.0,
+            "U_smallest": [first.1, first.2], "U_largest": [last.1, last.2],
+            "U_over_L_smallest": [ul_first.1, ul_first.2], "U_over_L_largest": [ul_last.1, ul_last.2],
+            "conditions_met": k, "covers_paper_range": covers_paper_range(s),
+        }),
+        verdict,
+    )
+}
+
+/// A per-mass order between the two optima of a quantity, "at every m".
+fn optima_order(
+    s: &Study,
+    q: &str,
+    u_greater: bool,
+) -> (Vec<f64>, Vec<bool>, Vec<(f64, f64, f64)>) {
+    let series = optima_series(s, q);
+    let ms: Vec<f64> = series.iter().map(|x| x.0).collect();
+    let pass: Vec<bool> = series
+        .iter()
+        .map(|&(_, u, c)| if u_greater { u > c } else { u < c })
+        .collect();
+    (ms, pass, series)
+}
+
+/// §4: (Re)_U-opt > (Re)_COT-opt for a given m.
+pub fn re_order(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "re_order",
+        section: "§4, Fig. 2a",
+        statement: "(Re)_U-opt > (Re)_COT-opt for a given m",
+    };
+    let (ms, pass, series) = optima_order(s, "Re", true);
+    let ratio: Vec<f64> = series.iter().map(|x| x.1 / x.2).collect();
+    let (lo, hi) = min_max(&ratio);
+    claim(
+        spec,
+        "(Re)_U-opt > (Re)_COT-opt at every m (partly at ≥ 75 % of the masses)",
+        format!(
+            "holds at {} masses; (Re)_U-opt/(Re)_COT-opt from {} to {}; fails at m = {}",
+            count(&pass),
+            sig(lo),
+            sig(hi),
+            list(&failing_masses(&ms, &pass))
+        ),
+        json!({"masses": ms, "ratio_u_over_cot": ratio}),
+        every_mass(&pass),
+    )
+}
+
+/// §4: (μ_max)_U-opt = 1 at every m; (μ_max)_COT-opt < 1 generally.
+pub fn mu_max(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "mu_max",
+        section: "§4, Fig. 2f",
+        statement: "As expected, (μ_max)_U-opt = 1 for all m, limiting the maximal achievable swimming speed. Generally, (μ_max)_COT-opt < 1",
+    };
+    let rule = "part 1: |(μ_max)_U-opt − 1| ≤ 0.01 at every m (partly at ≥ 75 %); part 2 (\"generally\"): (μ_max)_COT-opt < 0.99 at ≥ 75 % of the masses (reproduced), at ≥ 50 % (partly), else not reproduced; parts combined";
+    let series = optima_series(s, "mu_max");
+    let ms: Vec<f64> = series.iter().map(|x| x.0).collect();
+    let p1: Vec<bool> = series.iter().map(|x| (x.1 - 1.0).abs() <= 0.01).collect();
+    let p2: Vec<bool> = series.iter().map(|x| x.2 < 0.99).collect();
+    let frac2 = p2.iter().filter(|&&p| p).count() as f64 / p2.len().max(1) as f64;
+    let v2 = if p2.is_empty() {
+        Verdict::NotTestable
+    } else if frac2 >= PARTLY_FRACTION {
+        Verdict::Reproduced
+    } else if frac2 >= 0.5 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    let (u_lo, u_hi) = min_max(&series.iter().map(|x| x.1).collect::<Vec<_>>());
+    let (c_lo, c_hi) = min_max(&series.iter().map(|x| x.2).collect::<Vec<_>>());
+    claim(
+        spec,
+        rule,
+        format!(
+            "(μ_max)_U-opt in [{}, {}], = 1 (±0.01) at {} masses (fails at m = {}); (μ_max)_COT-opt in [{}, {}], < 0.99 at {} masses",
+            sig(u_lo), sig(u_hi), count(&p1), list(&failing_masses(&ms, &p1)), sig(c_lo), sig(c_hi), count(&p2)
+        ),
+        json!({"masses": ms, "mu_max_u_opt": series.iter().map(|x| x.1).collect::<Vec<_>>(),
+               "mu_max_cot_opt": series.iter().map(|x| x.2).collect::<Vec<_>>()}),
+        combine(&[every_mass(&p1), v2]),
+    )
+}
+
+/// §4: T > 0.1 s even for the smallest organisms; (T)_COT-opt > (T)_U-opt at every m.
+pub fn period(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "period",
+        section: "§4, Fig. 2d",
+        statement: "Over the entire m-range, (T)_COT-opt > (T)_U-opt consistently … even for the smallest organisms investigated, T > 0.1 sec",
+    };
+    let rule = "part 1: every organism of every Π(m) has T > 0.1 s (reproduced, else not reproduced); part 2: (T)_COT-opt > (T)_U-opt at every m (partly at ≥ 75 %); parts combined";
+    let t = all_front_values(s, "T");
+    let (t_min, _) = min_max(&t);
+    let v1 = if t.is_empty() {
+        Verdict::NotTestable
+    } else {
+        holds(t_min > 0.1)
+    };
+    let (ms, pass, _) = optima_order(s, "T", false);
+    let smallest = s
+        .nonempty()
+        .next()
+        .map(|d| {
+            let v: Vec<f64> = d.front.iter().map(|o| o.get("T")).collect();
+            (d.m, min_max(&v).0)
+        })
+        .unwrap_or((f64::NAN, f64::NAN));
+    claim(
+        spec,
+        rule,
+        format!(
+            "min T over all Π = {} s (smallest mass {} kg: min T = {} s); (T)_COT-opt > (T)_U-opt at {} masses (fails at m = {})",
+            sig(t_min), sig(smallest.0), sig(smallest.1), count(&pass), list(&failing_masses(&ms, &pass))
+        ),
+        json!({"t_min": t_min, "t_min_smallest_mass": smallest.1, "order_holds": pass, "masses": ms}),
+        combine(&[v1, every_mass(&pass)]),
+    )
+}
+
+/// The masses strictly below both R_T and strictly above both.
+fn sub_regions(s: &Study) -> Option<(f64, f64)> {
+    let (u, c) = (s.rt_u?, s.rt_cot?);
+    Some((u[0].min(c[0]), u[1].max(c[1])))
+}
+
+/// §4: h_T/L ≪ 1, decreasing in each sub-region; the optima's order flips across R_T.
+pub fn tail_amplitude(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "tail_amplitude",
+        section: "§4, Fig. 2e",
+        statement: "h_T/L shows a decreasing trend in each of the sub-regions … Generally, h_T/L ≪ 1 … (h_T/L)_U-opt < (h_T/L)_COT-opt below R_T but (h_T/L)_U-opt > (h_T/L)_COT-opt above R_T",
+    };
+    let rule = "part 1: h_T/L (hT_total_over_L) of both optima ≤ 0.2 at every m; part 2: the fitted exponent of h_T/L is < 0 for each optimum on each segment of the allometry fits (all: reproduced, some: partly); part 3: (h_T/L)_U-opt < (h_T/L)_COT-opt at every m below both R_T and > above both (each side at every m, partly at ≥ 75 %; not testable without both R_T); parts combined";
+    let series = optima_series(s, "hT_total_over_L");
+    let p1: Vec<bool> = series.iter().map(|x| x.1 <= 0.2 && x.2 <= 0.2).collect();
+    let (_, max_ht) = min_max(
+        &series
+            .iter()
+            .flat_map(|x| [x.1, x.2])
+            .filter(|v| v.is_finite())
+            .collect::<Vec<_>>(),
+    );
+    let trend: Vec<(String, f64)> = s
+        .fits
+        .iter()
+        .filter(|f| f.quantity == "hT_total_over_L" && f.n >= 2 && f.exponent.is_finite())
+        .map(|f| (format!("{} {}", f.optimum, f.segment), f.exponent))
+        .collect();
+    let neg = trend.iter().filter(|t| t.1 < 0.0).count();
+    let v2 = if trend.is_empty() {
+        Verdict::NotTestable
+    } else if neg == trend.len() {
+        Verdict::Reproduced
+    } else if neg > 0 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    let (v3, text3) = match sub_regions(s) {
+        None => (
+            Verdict::NotTestable,
+            "no R_T for both optima: order flip not testable".to_string(),
+        ),
+        Some((lo, hi)) => {
+            let below: Vec<bool> = series
+                .iter()
+                .filter(|x| x.0 < lo)
+                .map(|x| x.1 < x.2)
+                .collect();
+            let above: Vec<bool> = series
+                .iter()
+                .filter(|x| x.0 > hi)
+                .map(|x| x.1 > x.2)
+                .collect();
+            (
+                combine(&[every_mass(&below), every_mass(&above)]),
+                format!(
+                    "U-opt < COT-opt at {} masses below R_T, U-opt > COT-opt at {} masses above",
+                    count(&below),
+                    count(&above)
+                ),
+            )
+        }
+    };
+    let trend_text: Vec<String> = trend
+        .iter()
+        .map(|(k, e)| format!("{k}: {}", sig(*e)))
+        .collect();
+    claim(
+        spec,
+        rule,
+        format!(
+            "max h_T/L of the optima = {}, ≤ 0.2 at {} masses; exponents {}; {}",
+            sig(max_ht),
+            count(&p1),
+            if trend_text.is_empty() {
+                "none".into()
+            } else {
+                trend_text.join(", ")
+            },
+            text3
+        ),
+        json!({"max_hT_over_L": max_ht, "exponents": trend.iter().map(|t| json!({"fit": t.0, "exponent": t.1})).collect::<Vec<_>>()}),
+        combine(&[every_mass(&p1), v2, v3]),
+    )
+}
+
+/// ESM 3.3: muscle efficiencies of 3 %–20 %.
+pub fn muscle_efficiency(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "muscle_efficiency",
+        section: "ESM 3.3",
+        statement: "Our theoretically predicted organisms obtain muscle efficiencies of 3%-20%, depending on the size and the location on the Pareto front",
+    };
+    let rule = "range [min, max] of eta_muscle = P_mech/P_musc over every Π(m); reproduced if the minimum is within a factor 2 of 3 % (1.5–6 %) and the maximum within a factor 2 of 20 % (10–40 %), partly if one end is, else not reproduced";
+    let e = all_front_values(s, "eta_muscle");
+    let (lo, hi) = min_max(&e);
+    let a = (0.015..=0.06).contains(&lo);
+    let b = (0.10..=0.40).contains(&hi);
+    let verdict = if e.is_empty() {
+        Verdict::NotTestable
+    } else if a && b {
+        Verdict::Reproduced
+    } else if a || b {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    claim(
+        spec,
+        rule,
+        format!(
+            "muscle efficiency of Π from {} to {} ({} organisms)",
+            pct(lo),
+            pct(hi),
+            e.len()
+        ),
+        json!({"eta_min": lo, "eta_max": hi, "n": e.len()}),
+        verdict,
+    )
+}
+
+/// ESM 3.3: the maximum local muscle efficiency η_M' of 44.6 %.
+pub fn max_local_efficiency(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "max_local_efficiency",
+        section: "ESM 3.3",
+        statement: "Based on our model, η_M' can achieve a maximum value of 44.6%",
+    };
+    let rule = "part 1: the model's bound (muscle::maximum_local_efficiency with the run's Hill constant G) equals 44.6 % to the paper's rounding (±0.05 percentage points; partly within ±1 point); part 2: no organism of any Π(m) has eta_local_max above that bound (+0.1 point); parts combined";
+    let eta = s.eta_local_bound;
+    let v1 = if !eta.is_finite() {
+        Verdict::NotTestable
+    } else if (eta - 0.446).abs() <= 0.0005 {
+        Verdict::Reproduced
+    } else if (eta - 0.446).abs() <= 0.01 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    let local = all_front_values(s, "eta_local_max");
+    let (_, hi) = min_max(&local);
+    let v2 = if local.is_empty() || !eta.is_finite() {
+        Verdict::NotTestable
+    } else {
+        holds(hi <= eta + 0.001)
+    };
+    claim(
+        spec,
+        rule,
+        format!(
+            "model bound η_M',max = {}; largest eta_local_max in Π = {}",
+            pct(eta),
+            pct(hi)
+        ),
+        json!({"eta_local_bound": eta, "eta_local_max_front": hi}),
+        combine(&[v1, v2]),
+    )
+}
+
+fn law_u(m: f64) -> f64 {
+    0.50 * m.powf(0.27)
+}
+
+fn law_cot(m: f64) -> f64 {
+    0.33 * m.powf(-0.24)
+}
+
+/// §4: a slight general under-prediction of COT (vs COT = 0.33 m^-0.24).
+pub fn cot_underprediction(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "cot_underprediction",
+        section: "§4, Fig. 2c",
+        statement: "The results we obtain show a slight general under-prediction of the COT range",
+    };
+    let rule = "r = mean over m of log10((COT)_COT-opt / (0.33 m^−0.24)) (the empirical law of ESM 1.3); reproduced if −0.5 ≤ r < 0 (below the law by less than half a decade) and (COT)_COT-opt is below the law at ≥ 75 % of the masses; partly if r < 0 otherwise (under-predicted, but by more than half a decade or not generally); not reproduced if r ≥ 0";
+    let series = optima_series(s, "COT");
+    let logs: Vec<f64> = series
+        .iter()
+        .map(|x| (x.2 / law_cot(x.0)).log10())
+        .filter(|v| v.is_finite())
+        .collect();
+    let r = logs.iter().sum::<f64>() / logs.len() as f64;
+    let below: Vec<bool> = logs.iter().map(|&v| v < 0.0).collect();
+    let frac = below.iter().filter(|&&b| b).count() as f64 / below.len().max(1) as f64;
+    let u_logs: Vec<f64> = series
+        .iter()
+        .map(|x| (x.1 / law_cot(x.0)).log10())
+        .filter(|v| v.is_finite())
+        .collect();
+    let r_u = u_logs.iter().sum::<f64>() / u_logs.len() as f64;
+    let verdict = if logs.is_empty() {
+        Verdict::NotTestable
+    } else if (-0.5..0.0).contains(&r) && frac >= PARTLY_FRACTION {
+        Verdict::Reproduced
+    } else if r < 0.0 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    claim(
+        spec,
+        rule,
+        format!(
+            "mean log10 ratio to the law: {} for (COT)_COT-opt (a factor {}), {} for (COT)_U-opt; (COT)_COT-opt below the law at {} masses",
+            sig(r), sig(10f64.powf(r)), sig(r_u), count(&below)
+        ),
+        json!({"mean_log10_ratio_cot_opt": r, "mean_log10_ratio_u_opt": r_u, "fraction_below": frac}),
+        verdict,
+    )
+}
+
+/// Deviation of an organism from the empirical U and COT laws: max |log10(q/law)|.
+fn law_deviation(m: f64, o: &Organism) -> f64 {
+    let du = (o.get("U") / law_u(m)).log10().abs();
+    let dc = (o.get("COT") / law_cot(m)).log10().abs();
+    du.max(dc)
+}
+
+/// §4: C_P^M deviates by orders of magnitude at large m; C_P^T gives reasonable results.
+pub fn power_coefficients(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "power_coefficients",
+        section: "§4, Fig. 2a–e",
+        statement: "power-output-based power coefficient C_P^M is not an adequate objective function as its predictions deviate from empirical data by several orders of magnitude for larger m … optimising power-consumption-based power coefficient C_P^T gives reasonable results (similar to optimising U or COT)",
+    };
+    let rule = "deviation of a CMA-ES optimum (feasible ones only) from the empirical laws U = 0.50 m^0.27, COT = 0.33 m^−0.24: dev = max(|log10(U/law)|, |log10(COT/law)|) [decades]; part 1: the mean dev of the C_P^M optima over the upper half of the run's log-mass range is ≥ 1 decade (reproduced), ≥ 0.5 (partly), else not reproduced; part 2: the C_P^T optimum has dev ≤ 0.5 at every m (partly at ≥ 75 %); parts combined";
+    let ms: Vec<f64> = s.masses.iter().map(|d| d.m).collect();
+    let (lo, hi) = min_max(&ms);
+    let mid = (lo * hi).sqrt();
+    let dev = |name: &str, keep: &dyn Fn(f64) -> bool| -> Vec<(f64, f64)> {
+        s.masses
+            .iter()
+            .filter(|d| keep(d.m))
+            .filter_map(|d| {
+                let o = d.alternatives.get(name)?;
+                o.feasible.then(|| (d.m, law_deviation(d.m, o)))
+            })
+            .filter(|x| x.1.is_finite())
+            .collect()
+    };
+    let dm = dev("C_P_M", &|m| m >= mid);
+    let mean_m = dm.iter().map(|x| x.1).sum::<f64>() / dm.len() as f64;
+    let v1 = if dm.is_empty() {
+        Verdict::NotTestable
+    } else if mean_m >= 1.0 {
+        Verdict::Reproduced
+    } else if mean_m >= 0.5 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    let dt = dev("C_P_T", &|_| true);
+    let pass_t: Vec<bool> = dt.iter().map(|x| x.1 <= 0.5).collect();
+    let (_, max_t) = min_max(&dt.iter().map(|x| x.1).collect::<Vec<_>>());
+    let pi_dev: Vec<f64> = s
+        .nonempty()
+        .flat_map(|d| {
+            [Opt::U, Opt::Cot]
+                .into_iter()
+                .filter_map(move |o| d.opt(o).map(|x| law_deviation(d.m, x)))
+        })
+        .collect();
+    let (_, max_pi) = min_max(&pi_dev);
+    claim(
+        spec,
+        rule,
+        format!(
+            "C_P^M optima at m ≥ {} kg: mean dev {} decades ({} masses); C_P^T optima: dev ≤ 0.5 at {} masses, max {} decades; for comparison Π's optima deviate by at most {} decades",
+            sig(mid), sig(mean_m), dm.len(), count(&pass_t), sig(max_t), sig(max_pi)
+        ),
+        json!({"m_large_from": mid, "mean_dev_cpm_large": mean_m, "max_dev_cpt": max_t, "max_dev_front_optima": max_pi,
+               "dev_cpm": dm.iter().map(|x| json!([x.0, x.1])).collect::<Vec<_>>(),
+               "dev_cpt": dt.iter().map(|x| json!([x.0, x.1])).collect::<Vec<_>>()}),
+        combine(&[v1, every_mass(&pass_t)]),
+    )
+}
+
+/// `max_{x ≤ L/2} |r(x)| / r(L)` of an organism's envelope (S.2; r(L) = ĥ_T).
+pub fn anterior_envelope(o: &Organism) -> f64 {
+    use crate::model::motion::{envelope, envelope_coefficients};
+    let r = envelope_coefficients(o.xi[2], o.xi[3]);
+    let tail = envelope(r, 1.0).abs();
+    (0..=100)
+        .map(|i| envelope(r, 0.5 * i as f64 / 100.0).abs())
+        .fold(0.0, f64::max)
+        / tail
+}
+
+/// §4, Fig. 3: COT-optimal envelopes confined to the aft body.
+pub fn aft_envelope(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "aft_envelope",
+        section: "§4, Fig. 3",
+        statement: "Considering (r(x))_COT-opt, the motion is largely confined to the aft part of the body which, together with λ'_b = 1, consistently resembles the (sub)carangiform motion",
+    };
+    let rule = "the envelope r(x) of S.2 from R0, R1: (r(x))_COT-opt is aft-confined when max over the anterior half (x ≤ L/2) of |r| ≤ r(L)/3; at every m (partly at ≥ 75 %)";
+    let ms: Vec<f64> = s.nonempty().map(|d| d.m).collect();
+    let a_cot: Vec<f64> = s
+        .nonempty()
+        .map(|d| d.opt(Opt::Cot).map_or(f64::NAN, anterior_envelope))
+        .collect();
+    let a_u: Vec<f64> = s
+        .nonempty()
+        .map(|d| d.opt(Opt::U).map_or(f64::NAN, anterior_envelope))
+        .collect();
+    let pass: Vec<bool> = a_cot.iter().map(|&a| a <= 1.0 / 3.0).collect();
+    let (lo, hi) = min_max(&a_cot);
+    let (ulo, uhi) = min_max(&a_u);
+    claim(
+        spec,
+        rule,
+        format!(
+            "anterior-half max |r|/r(L) of the COT-optimal organisms from {} to {}, ≤ 1/3 at {} masses (fails at m = {}); U-optimal: {} to {}",
+            sig(lo), sig(hi), count(&pass), list(&failing_masses(&ms, &pass)), sig(ulo), sig(uhi)
+        ),
+        json!({"masses": ms, "anterior_cot_opt": a_cot, "anterior_u_opt": a_u}),
+        every_mass(&pass),
+    )
+}
+
+/// The caudal-peduncle depth of an organism's height profile d(x) (eq. 9): with d_min the
+/// smallest height on x ∈ [L/2, L) at x*, `1 − d_min / min(d(L), max_{x < x*} d)`, or 0 when
+/// the minimum is at the tail.
+pub fn peduncle_depth(o: &Organism) -> f64 {
+    use crate::model::shape::ShapeParams;
+    let shape = ShapeParams {
+        tail_height: o.xi[4],
+        width: o.xi[5],
+        coefficients: [o.xi[6], o.xi[7], o.xi[8]],
+    };
+    let n = 400;
+    let d: Vec<f64> = (0..=n)
+        .map(|i| shape.height((i as f64 / n as f64).sqrt()))
+        .collect();
+    let tail = d[n];
+    let (k, d_min) = (n / 2..n)
+        .map(|i| (i, d[i]))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("a non-empty aft half");
+    if d_min >= tail {
+        return 0.0;
+    }
+    let before = d[..k].iter().copied().fold(0.0, f64::max);
+    let reference = tail.min(before);
+    if reference <= 0.0 {
+        0.0
+    } else {
+        (1.0 - d_min / reference).max(0.0)
+    }
+}
+
+/// §4, Fig. 4: a caudal peduncle, more pronounced for COT-optimal organisms at m = 1 … 100 kg.
+pub fn caudal_peduncle(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "caudal_peduncle",
+        section: "§4, Fig. 4",
+        statement: "the emergence of the caudal peduncle that is more pronounced for COT-optimal organisms in the range m = 1 ∼ 100 kg",
+    };
+    let rule = "peduncle depth p of the height profile d(x) of eq. (9) from D/L, C0–C2: d_min = min of d on [L/2, L) at x*, p = 1 − d_min / min(d(L), max_{x<x*} d) (0 if d_min ≥ d(L)); a peduncle when p ≥ 0.2; part 1: the COT-optimal organism has one at every m in [1, 100] kg (partly at ≥ 75 %); part 2: mean p of the COT-optimal organisms > mean p of the U-optimal ones over that range; parts combined; not testable without masses in [1, 100] kg";
+    let in_range: Vec<&MassData> = s
+        .nonempty()
+        .filter(|d| (1.0..=100.0).contains(&d.m))
+        .collect();
+    let ms: Vec<f64> = in_range.iter().map(|d| d.m).collect();
+    let p_cot: Vec<f64> = in_range
+        .iter()
+        .map(|d| d.opt(Opt::Cot).map_or(f64::NAN, peduncle_depth))
+        .collect();
+    let p_u: Vec<f64> = in_range
+        .iter()
+        .map(|d| d.opt(Opt::U).map_or(f64::NAN, peduncle_depth))
+        .collect();
+    let pass: Vec<bool> = p_cot.iter().map(|&p| p >= 0.2).collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let v2 = if in_range.is_empty() {
+        Verdict::NotTestable
+    } else {
+        holds(mean(&p_cot) > mean(&p_u))
+    };
+    claim(
+        spec,
+        rule,
+        format!(
+            "masses in [1, 100] kg: {}; COT-optimal depth p = {}; U-optimal p = {}; peduncle (p ≥ 0.2) at {} COT-optimal organisms",
+            list(&ms),
+            p_cot.iter().map(|&p| sig(p)).collect::<Vec<_>>().join(", "),
+            p_u.iter().map(|&p| sig(p)).collect::<Vec<_>>().join(", "),
+            count(&pass)
+        ),
+        json!({"masses": ms, "depth_cot_opt": p_cot, "depth_u_opt": p_u}),
+        combine(&[every_mass(&pass), v2]),
+    )
+}
+
+/// §4, Figs. S12e,f: D and B reach 0.4 L in some cases.
+pub fn lateral_dimensions(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "lateral_dimensions",
+        section: "§4, Figs. S12e,f",
+        statement: "Although the shapes are mostly slender, lateral dimensions D and B reach 0.4L in some cases",
+    };
+    let rule = "the largest D/L and B/L over every Π(m); each reaches 0.4 L when ≥ 0.38 (5 % tolerance); reproduced if both do, partly if one does, else not reproduced";
+    let (_, d) = min_max(&all_front_values(s, "D_over_L"));
+    let (_, b) = min_max(&all_front_values(s, "B_over_L"));
+    let (a1, a2) = (d >= 0.38, b >= 0.38);
+    let verdict = if !d.is_finite() || !b.is_finite() {
+        Verdict::NotTestable
+    } else if a1 && a2 {
+        Verdict::Reproduced
+    } else if a1 || a2 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    claim(
+        spec,
+        rule,
+        format!("max D/L = {}, max B/L = {} over all Π", sig(d), sig(b)),
+        json!({"max_D_over_L": d, "max_B_over_L": b}),
+        verdict,
+    )
+}
+
+/// ESM 1.3.1: CMA-ES extremes equal to MO-CMA-ES's.
+pub fn cmaes_extremes(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "cmaes_extremes",
+        section: "ESM 1.3.1",
+        statement: "We have compared the results obtained by MO-CMA-ES to the results obtained by single-objective CMA-ES, running it separately for COT and U optimisation … The comparison shows no difference in results between the two methods",
+    };
+    let rule = "per mass, the CMA-ES `U` optimum's U and the `COT` optimum's COT against Π's U-optimal U and COT-optimal COT; the same when both relative differences are ≤ 1 % in magnitude; at every m with both runs (partly at ≥ 75 %)";
+    let mut ms = Vec::new();
+    let mut pass = Vec::new();
+    let (mut du, mut dc) = (Vec::new(), Vec::new());
+    for d in s.nonempty() {
+        let (Some(cu), Some(cc)) = (d.alternatives.get("U"), d.alternatives.get("COT")) else {
+            continue;
+        };
+        let fu = d.opt(Opt::U).map_or(f64::NAN, |o| o.get("U"));
+        let fc = d.opt(Opt::Cot).map_or(f64::NAN, |o| o.get("COT"));
+        let ru = (cu.get("U") - fu) / fu;
+        let rc = (cc.get("COT") - fc) / fc;
+        ms.push(d.m);
+        pass.push(ru.abs() <= 0.01 && rc.abs() <= 0.01);
+        du.push(ru);
+        dc.push(rc);
+    }
+    let better_u = du.iter().filter(|&&r| r > 0.01).count();
+    let better_c = dc.iter().filter(|&&r| r < -0.01).count();
+    let (ulo, uhi) = min_max(&du);
+    let (clo, chi) = min_max(&dc);
+    claim(
+        spec,
+        rule,
+        format!(
+            "equal within 1 % at {} masses (differs at m = {}); (U_CMA − U_Π)/U_Π from {} to {} (CMA-ES faster by > 1 % at {}); (COT_CMA − COT_Π)/COT_Π from {} to {} (CMA-ES cheaper by > 1 % at {})",
+            count(&pass), list(&failing_masses(&ms, &pass)), pct(ulo), pct(uhi), better_u, pct(clo), pct(chi), better_c
+        ),
+        json!({"masses": ms, "relative_difference_U": du, "relative_difference_COT": dc}),
+        every_mass(&pass),
+    )
+}
+
+/// The box edge tolerance of [`bounds_inactive`] in normalised coordinates.
+pub const BOUND_TOLERANCE: f64 = 0.005;
+
+/// Appendix A(b), ESM 1.3 (Fig. S7): the bounds are never active in the final populations.
+pub fn bounds_inactive(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "bounds_inactive",
+        section: "Appendix A(b); ESM 1.3, Fig. S7",
+        statement: "the bounds imposed on the variables are never active in the final population … the final populations were not influenced by the bounds we set, i.e. all the solutions are found within the bounds",
+    };
+    let rule = "normalised variables ξ_n = (ξ − ξ_lb)/(ξ_ub − ξ_lb) (log10 Re for Re) of the feasible members of every sweep's final population; a member is at a bound when some ξ_n < 0.005 or > 0.995; reproduced if no member is, partly if ≤ 5 % of the members are, else not reproduced";
+    let names = [
+        "log10_Re",
+        "hT_over_L",
+        "R0",
+        "R1",
+        "D_over_L",
+        "B_over_L",
+        "C0",
+        "C1",
+        "C2",
+    ];
+    let mut per_var = [0usize; 9];
+    let (mut total, mut at) = (0usize, 0usize);
+    for d in &s.masses {
+        for run in &d.sweeps {
+            for x in &run.feasible_coordinates {
+                total += 1;
+                let mut any = false;
+                for (k, (&v, b)) in x.iter().zip(&s.bounds).enumerate() {
+                    let n = (v - b[0]) / (b[1] - b[0]);
+                    if !(BOUND_TOLERANCE..=1.0 - BOUND_TOLERANCE).contains(&n) {
+                        per_var[k] += 1;
+                        any = true;
+                    }
+                }
+                at += usize::from(any);
+            }
+        }
+    }
+    let share = at as f64 / total as f64;
+    let verdict = if total == 0 {
+        Verdict::NotTestable
+    } else if at == 0 {
+        Verdict::Reproduced
+    } else if share <= 0.05 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    let by_var: Vec<String> = names
+        .iter()
+        .zip(per_var)
+        .filter(|(_, c)| *c > 0)
+        .map(|(n, c)| format!("{n}: {c}"))
+        .collect();
+    claim(
+        spec,
+        rule,
+        format!(
+            "{at} of {total} feasible final members ({}) at a bound{}",
+            pct(share),
+            if by_var.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", by_var.join(", "))
+            }
+        ),
+        json!({"members": total, "at_bound": at, "share": share,
+               "at_bound_by_variable": names.iter().zip(per_var).map(|(n, c)| (n.to_string(), json!(c))).collect::<serde_json::Map<_, _>>()}),
+        verdict,
+    )
+}
+
+/// §4: the slope of U–m decreases over R_T for both optima.
+pub fn u_slope_decrease(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "u_slope_decrease",
+        section: "§4, Fig. 2b",
+        statement: "We find a decrease in slopes of (U)_U-opt − m and (U)_COT-opt − m over R_T, as has been previously suggested",
+    };
+    let rule = "the allometry fits U = a m^b below and above R_T: b_above < b_below for each optimum; reproduced if for both, partly if for one, not reproduced if for neither; not testable without fits on both sides";
+    let mut parts = Vec::new();
+    let mut text = Vec::new();
+    let mut nums = serde_json::Map::new();
+    for o in [Opt::U, Opt::Cot] {
+        let b = s.fit(o.name(), "U", "below");
+        let a = s.fit(o.name(), "U", "above");
+        match (b, a) {
+            (Some(b), Some(a)) if b.exponent.is_finite() && a.exponent.is_finite() => {
+                parts.push(holds(a.exponent < b.exponent));
+                text.push(format!(
+                    "{}: {} below, {} above",
+                    o.name(),
+                    sig(b.exponent),
+                    sig(a.exponent)
+                ));
+                nums.insert(
+                    o.name().to_string(),
+                    json!({"below": b.exponent, "above": a.exponent}),
+                );
+            }
+            _ => {
+                parts.push(Verdict::NotTestable);
+                text.push(format!("{}: no fits on both sides of R_T", o.name()));
+            }
+        }
+    }
+    let verdict = if parts.iter().all(|&v| v == Verdict::NotTestable) {
+        Verdict::NotTestable
+    } else {
+        match parts.iter().filter(|&&v| v == Verdict::Reproduced).count() {
+            2 => Verdict::Reproduced,
+            1 => Verdict::Partly,
+            _ => Verdict::NotReproduced,
+        }
+    };
+    claim(
+        spec,
+        rule,
+        format!("U exponents {}", text.join("; ")),
+        Value::Object(nums),
+        verdict,
+    )
+}
+
+/// §4: a change of slope over R_T is common to almost all quantities.
+pub fn slope_change_common(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "slope_change_common",
+        section: "§4, Figs. 2, S12",
+        statement: "Different behaviour in R_T, accompanied with the change of (·)_U-opt − m and (·)_COT-opt − m slopes over it, is a common feature of almost all quantities describing Π(m)",
+    };
+    let rule = "for each optimum and each quantity of the allometry fits with confidence intervals on both sides of R_T: the slope changes when the two exponent intervals are disjoint; reproduced if ≥ 75 % of the testable pairs change, partly if ≥ 50 %, else not reproduced; not testable without such pairs";
+    let mut changed = Vec::new();
+    let mut unchanged = Vec::new();
+    for b in s.fits.iter().filter(|f| f.segment == "below") {
+        let Some(a) = s.fit(&b.optimum, &b.quantity, "above") else {
+            continue;
+        };
+        let ok = |f: &Fit| f.exponent_lo.is_finite() && f.exponent_hi.is_finite();
+        if !ok(a) || !ok(b) {
+            continue;
+        }
+        let disjoint = a.exponent_hi < b.exponent_lo || b.exponent_hi < a.exponent_lo;
+        let key = format!("{} {}", b.optimum, b.quantity);
+        if disjoint {
+            changed.push(key);
+        } else {
+            unchanged.push(key);
+        }
+    }
+    let n = changed.len() + unchanged.len();
+    let frac = changed.len() as f64 / n as f64;
+    let verdict = if n == 0 {
+        Verdict::NotTestable
+    } else if frac >= 0.75 {
+        Verdict::Reproduced
+    } else if frac >= 0.5 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    claim(
+        spec,
+        rule,
+        format!(
+            "slope changes at {} of {n} (optimum, quantity) pairs; unchanged: {}",
+            changed.len(),
+            if unchanged.is_empty() {
+                "none".into()
+            } else {
+                unchanged.join(", ")
+            }
+        ),
+        json!({"changed": changed, "unchanged": unchanged}),
+        verdict,
+    )
+}
+
+/// Abstract, §4: the optimal organisms' U and COT against the empirical laws.
+pub fn empirical_laws(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "empirical_laws",
+        section: "Abstract; §4, Figs. 2b,c",
+        statement: "Our results are corroborated by empirical data from swimming animals over nine orders of magnitude in size",
+    };
+    let rule = "the allometry `empirical` rows for U (law 0.50 m^0.27) and COT (law 0.33 m^−0.24), per optimum and segment: the optimal organisms lie within half a decade of the law on average (|mean log10 ratio| ≤ 0.5); reproduced if every row does, partly if ≥ 50 % do, else not reproduced; the fitted exponents next to the laws' are listed";
+    let rows: Vec<&EmpiricalFit> = s
+        .empirical
+        .iter()
+        .filter(|e| (e.quantity == "U" || e.quantity == "COT") && e.mean_log10_ratio.is_finite())
+        .collect();
+    let pass: Vec<bool> = rows
+        .iter()
+        .map(|e| e.mean_log10_ratio.abs() <= 0.5)
+        .collect();
+    let k = pass.iter().filter(|&&p| p).count();
+    let verdict = if rows.is_empty() {
+        Verdict::NotTestable
+    } else if k == rows.len() {
+        Verdict::Reproduced
+    } else if 2 * k >= rows.len() {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    let text: Vec<String> = rows
+        .iter()
+        .map(|e| {
+            format!(
+                "{} {} {}: exponent {} [{}, {}] vs {}, mean log10 ratio {}",
+                e.optimum,
+                e.quantity,
+                e.segment,
+                sig(e.exponent),
+                sig(e.exponent_lo),
+                sig(e.exponent_hi),
+                sig(e.law_exponent),
+                sig(e.mean_log10_ratio)
+            )
+        })
+        .collect();
+    claim(
+        spec,
+        rule,
+        format!(
+            "{k}/{} within half a decade; {}",
+            rows.len(),
+            text.join("; ")
+        ),
+        json!({"rows": rows.iter().map(|e| json!({"optimum": e.optimum, "quantity": e.quantity, "segment": e.segment,
+            "exponent": e.exponent, "law_exponent": e.law_exponent, "mean_log10_ratio": e.mean_log10_ratio})).collect::<Vec<_>>()}),
+        verdict,
+    )
+}
+
+/// Every claim, in report order.
+pub fn all(s: &Study) -> Vec<Claim> {
+    CHECKS.iter().map(|f| f(s)).collect()
+}
+
+/// The check functions, in report order.
+pub const CHECKS: &[fn(&Study) -> Claim] = &[
+    re_span,
+    transition_regions,
+    speed_range,
+    re_order,
+    mu_max,
+    period,
+    tail_amplitude,
+    muscle_efficiency,
+    max_local_efficiency,
+    cot_underprediction,
+    power_coefficients,
+    aft_envelope,
+    caudal_peduncle,
+    lateral_dimensions,
+    cmaes_extremes,
+    bounds_inactive,
+    u_slope_decrease,
+    slope_change_common,
+    empirical_laws,
+];

@@ -323,6 +323,42 @@ pub fn load(
     Ok(study)
 }
 
+/// Statements of the paper this run cannot check, with why: they need data or runs the
+/// project does not have. Listed in the report so that its silence on them is explicit; they
+/// carry no verdict.
+pub const NOT_CHECKED: &[(&str, &str, &str)] = &[
+    (
+        "§4, Fig. 2d",
+        "The obtained tail-beat period T in the laminar regime seems to be slightly greater than the measured one (but of the same order)",
+        "needs measured tail-beat periods of fish; data/ holds none",
+    ),
+    (
+        "ESM 6.2, Fig. S12a",
+        "The comparison of our predictions for U/L values closely match those found in nature",
+        "needs the empirical U/L data of Fig. S12a; data/ holds none (only the laws U = 0.50 m^0.27, COT = 0.33 m^-0.24, L = 0.443 m^0.321 are known)",
+    ),
+    (
+        "§5",
+        "the slopes of the predicted [stride length] scaling agree to within ~10%",
+        "needs the results of the more sophisticated hydrodynamic model [7]",
+    ),
+    (
+        "ESM 1.3.1",
+        "Sensitivity analysis was also performed, where only some optimisation variables were included in the optimisation, and the results were shown to be robust",
+        "needs optimisations over subsets of the variables, which the pipeline does not run",
+    ),
+    (
+        "ESM 6.1",
+        "Some of our results (figure 3 in particular) are somewhat different from the findings of a numerical study of the hydrodynamics of mackerel and lamprey swimming",
+        "needs the CFD results of Borazjani & Sotiropoulos (2010)",
+    ),
+    (
+        "§5, Fig. 5",
+        "Despite the relative simplicity of the present model … we obtain a good match",
+        "the paper states no threshold on S; the best S of every outline is in the similarity stage's `matches`",
+    ),
+];
+
 /// Counts of each verdict.
 pub fn summary(claims: &[Claim]) -> BTreeMap<&'static str, usize> {
     Verdict::ALL
@@ -339,6 +375,7 @@ pub fn report_json(study: &Study, claims: &[Claim], fingerprint: &str) -> Value 
         "masses": study.masses.iter().map(|d| d.m).collect::<Vec<_>>(),
         "summary": summary(claims),
         "claims": claims,
+        "not_checked": NOT_CHECKED.iter().map(|(section, statement, why)| json!({"section": section, "statement": statement, "why": why})).collect::<Vec<_>>(),
     })
 }
 
@@ -363,6 +400,16 @@ pub fn claims_frame(claims: &[Claim]) -> Result<DataFrame, StageError> {
             claims.iter().map(|c| c.measured.clone()).collect(),
         )
         .build()
+}
+
+/// At most `n` characters, cut at a character boundary with an ellipsis.
+fn short(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_string()
+    } else {
+        let cut: String = s.chars().take(n).collect();
+        format!("{cut} …")
+    }
 }
 
 fn cell(s: &str) -> String {
@@ -410,7 +457,7 @@ pub fn render_markdown(study: &Study, claims: &[Claim], fingerprint: &str) -> St
             c.id,
             cell(c.section),
             c.verdict.label(),
-            cell(&c.measured)
+            cell(&short(&c.measured, 200))
         ));
     }
     md.push('\n');
@@ -421,6 +468,11 @@ pub fn render_markdown(study: &Study, claims: &[Claim], fingerprint: &str) -> St
         md.push_str(&format!("- **Measured:** {}\n", c.measured));
         md.push_str(&format!("- **Verdict:** {}\n\n", c.verdict.label()));
     }
+    md.push_str("## Statements not checked\n\nThese need data or runs the project does not have; they carry no verdict.\n\n");
+    for (section, statement, why) in NOT_CHECKED {
+        md.push_str(&format!("- ({section}) \"{statement}\": {why}.\n"));
+    }
+    md.push('\n');
     md.push_str("## Appendix: allometric fits q = a m^b\n\n");
     if study.fits.is_empty() {
         md.push_str("No allometry fits in this run.\n");

@@ -303,6 +303,18 @@ pub fn covers_paper_range(s: &Study) -> bool {
     lo <= PAPER_MASS_RANGE[0] * 1.001 && hi >= PAPER_MASS_RANGE[1] * 0.999
 }
 
+/// Why a range-end claim is not testable on this run (empty when it is).
+fn range_note(s: &Study) -> String {
+    if covers_paper_range(s) {
+        String::new()
+    } else {
+        format!(
+            "; not testable: the run's masses ({}) do not reach both ends of the paper's 1e-3 … 1e6 kg",
+            mass_range_text(s)
+        )
+    }
+}
+
 fn mass_range_text(s: &Study) -> String {
     match (s.masses.first(), s.masses.last()) {
         (Some(a), Some(b)) => format!("{} … {} kg", sig(a.m), sig(b.m)),
@@ -444,11 +456,12 @@ pub fn re_span(s: &Study) -> Claim {
         spec,
         rule,
         format!(
-            "Re of Π from {} to {}: {} decades over masses {}",
+            "Re of Π from {} to {}: {} decades over masses {}{}",
             sig(lo),
             sig(hi),
             sig(span),
-            mass_range_text(s)
+            mass_range_text(s),
+            range_note(s)
         ),
         json!({"re_min": lo, "re_max": hi, "span_decades": span, "covers_paper_range": covers_paper_range(s)}),
         verdict,
@@ -537,9 +550,9 @@ pub fn speed_range(s: &Study) -> Claim {
         spec,
         rule,
         format!(
-            "at m = {} kg: U = {} / {} m/s, U/L = {} / {} L/s (U-opt / COT-opt); at m = {} kg: U = {} / {} m/s, U/L = {} / {} L/s; {k}/8 conditions hold",
+            "at m = {} kg: U = {} / {} m/s, U/L = {} / {} L/s (U-opt / COT-opt); at m = {} kg: U = {} / {} m/s, U/L = {} / {} L/s; {k}/8 conditions hold{}",
             sig(first.0), sig(first.1), sig(first.2), sig(ul_first.1), sig(ul_first.2),
-            sig(last.0), sig(last.1), sig(last.2), sig(ul_last.1), sig(ul_last.2)
+            sig(last.0), sig(last.1), sig(last.2), sig(ul_last.1), sig(ul_last.2), range_note(s)
         ),
         json!({
             "m_smallest": first.0, "m_largest": last.0,
@@ -1295,15 +1308,19 @@ pub fn slope_change_common(s: &Study) -> Claim {
     claim(
         spec,
         rule,
-        format!(
-            "slope changes at {} of {n} (optimum, quantity) pairs; unchanged: {}",
-            changed.len(),
-            if unchanged.is_empty() {
-                "none".into()
-            } else {
-                unchanged.join(", ")
-            }
-        ),
+        if n == 0 {
+            "not testable: no (optimum, quantity) pair has exponent intervals on both sides of R_T (needs an R_T and ≥ 3 masses on each side)".to_string()
+        } else {
+            format!(
+                "slope changes at {} of {n} (optimum, quantity) pairs; unchanged: {}",
+                changed.len(),
+                if unchanged.is_empty() {
+                    "none".into()
+                } else {
+                    unchanged.join(", ")
+                }
+            )
+        },
         json!({"changed": changed, "unchanged": unchanged}),
         verdict,
     )
@@ -1366,6 +1383,243 @@ pub fn empirical_laws(s: &Study) -> Claim {
     )
 }
 
+/// Appendix A(b), ESM 1.3.1 (Fig. S8): every run converges.
+pub fn convergence(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "convergence",
+        section: "Appendix A(b); ESM 1.3.1, Fig. S8",
+        statement: "The optimisation converges in all cases",
+    };
+    let rule = "per sweep run, the logged hypervolume (fixed reference per run) at the last generation G against the last logged generation ≤ 0.9 G: converged when it grew by ≤ 1 % of its final value; at every run (partly at ≥ 75 % of the runs)";
+    let mut pass = Vec::new();
+    let mut worst = (f64::NAN, 0.0f64, 0u64);
+    for d in &s.masses {
+        for run in &d.sweeps {
+            let Some(&(g_last, hv_last)) = run.hypervolume.last() else {
+                continue;
+            };
+            let cut = (0.9 * g_last as f64).floor() as u64;
+            let Some(&(_, hv_cut)) = run.hypervolume.iter().rev().find(|(g, _)| *g <= cut) else {
+                continue;
+            };
+            let growth = (hv_last - hv_cut) / hv_last.abs();
+            let ok = growth.is_finite() && growth <= 0.01;
+            if growth.is_finite() && !(growth <= worst.1) {
+                worst = (d.m, growth, run.seed);
+            }
+            pass.push(ok);
+        }
+    }
+    claim(
+        spec,
+        rule,
+        format!(
+            "converged at {} runs; largest growth over the last 10 % of generations {} (m = {} kg, seed {})",
+            count(&pass),
+            pct(worst.1),
+            sig(worst.0),
+            worst.2
+        ),
+        json!({"runs": pass.len(), "converged": pass.iter().filter(|&&p| p).count(), "largest_growth": worst.1}),
+        every_mass(&pass),
+    )
+}
+
+/// ESM 1.3.1: NSGA-II matches MO-CMA-ES only with far more evaluations.
+pub fn nsga2_comparison(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "nsga2_comparison",
+        section: "ESM 1.3.1",
+        statement: "The results obtained by this method [NSGA-II] mostly match those obtained by MO-CMA-ES, but the method suffers from being stuck on local Pareto fronts … It also requires large number of generations and large population sizes for convergence",
+    };
+    let rule = "per NSGA-II mass, both fronts' hypervolumes in (−Ũ, COT~) with one common reference, NSGA-II run with at most MO-CMA-ES's evaluations: MO-CMA-ES's hypervolume ≥ NSGA-II's (NSGA-II needs more evaluations to match); at every NSGA-II mass (partly at ≥ 75 %)";
+    let pass: Vec<bool> = s
+        .nsga2
+        .iter()
+        .map(|c| c.mocmaes_hypervolume >= c.nsga2_hypervolume)
+        .collect();
+    let text: Vec<String> = s
+        .nsga2
+        .iter()
+        .map(|c| {
+            format!(
+                "m = {} kg: HV {} (MO-CMA-ES, {} evaluations) vs {} (NSGA-II, {})",
+                sig(c.m),
+                sig(c.mocmaes_hypervolume),
+                c.mocmaes_evaluations,
+                sig(c.nsga2_hypervolume),
+                c.nsga2_evaluations
+            )
+        })
+        .collect();
+    claim(
+        spec,
+        rule,
+        if text.is_empty() {
+            "no NSGA-II runs in this study".to_string()
+        } else {
+            format!("MO-CMA-ES ahead at {}; {}", count(&pass), text.join("; "))
+        },
+        json!({"masses": s.nsga2.iter().map(|c| c.m).collect::<Vec<_>>(),
+               "hypervolume_mocmaes": s.nsga2.iter().map(|c| c.mocmaes_hypervolume).collect::<Vec<_>>(),
+               "hypervolume_nsga2": s.nsga2.iter().map(|c| c.nsga2_hypervolume).collect::<Vec<_>>()}),
+        every_mass(&pass),
+    )
+}
+
+/// §5: the tuna-similar organism is close to COT-optimal.
+pub fn tuna_cot_optimal(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "tuna_cot_optimal",
+        section: "§5, Fig. 5",
+        statement: "the tuna-similar organism being close to COT-optimal — a feat for which tuna is often noted",
+    };
+    let rule = "for each outline whose species names a tuna, the best shape match's position on its front t = row/(|Π| − 1) (0 = COT-optimal end, 1 = U-optimal end; Π sorted by U); close to COT-optimal when t ≤ 0.25; reproduced if for every tuna outline, partly if for some, else not reproduced; not testable without a tuna outline";
+    let tuna: Vec<&Match> = s
+        .matches
+        .iter()
+        .filter(|m| m.species.to_lowercase().contains("tuna") && m.front_size > 0)
+        .collect();
+    let pos: Vec<f64> = tuna
+        .iter()
+        .map(|m| {
+            if m.front_size > 1 {
+                m.front_row as f64 / (m.front_size - 1) as f64
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let pass: Vec<bool> = pos.iter().map(|&t| t <= 0.25).collect();
+    let k = pass.iter().filter(|&&p| p).count();
+    let verdict = if pass.is_empty() {
+        Verdict::NotTestable
+    } else if k == pass.len() {
+        Verdict::Reproduced
+    } else if k > 0 {
+        Verdict::Partly
+    } else {
+        Verdict::NotReproduced
+    };
+    let text: Vec<String> = tuna
+        .iter()
+        .zip(&pos)
+        .map(|(m, t)| {
+            format!(
+                "{}: S = {}, m = {} kg, row {} of {}, t = {}",
+                m.outline,
+                sig(m.s),
+                sig(m.m),
+                m.front_row,
+                m.front_size,
+                sig(*t)
+            )
+        })
+        .collect();
+    claim(
+        spec,
+        rule,
+        if text.is_empty() {
+            "no tuna outline among the similarity matches".to_string()
+        } else {
+            text.join("; ")
+        },
+        json!({"outlines": tuna.iter().map(|m| m.outline.clone()).collect::<Vec<_>>(), "position": pos}),
+        verdict,
+    )
+}
+
+/// Ranks (1-based, ties averaged).
+fn ranks(v: &[f64]) -> Vec<f64> {
+    let mut idx: Vec<usize> = (0..v.len()).collect();
+    idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    let mut r = vec![0.0; v.len()];
+    let mut i = 0;
+    while i < idx.len() {
+        let mut j = i;
+        while j + 1 < idx.len() && v[idx[j + 1]] == v[idx[i]] {
+            j += 1;
+        }
+        let avg = (i + j) as f64 / 2.0 + 1.0;
+        for &k in &idx[i..=j] {
+            r[k] = avg;
+        }
+        i = j + 1;
+    }
+    r
+}
+
+/// Spearman's rank correlation (NaN for fewer than 3 pairs or a constant series).
+pub fn spearman(x: &[f64], y: &[f64]) -> f64 {
+    let pairs: Vec<(f64, f64)> = x
+        .iter()
+        .zip(y)
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(&a, &b)| (a, b))
+        .collect();
+    if pairs.len() < 3 {
+        return f64::NAN;
+    }
+    let rx = ranks(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
+    let ry = ranks(&pairs.iter().map(|p| p.1).collect::<Vec<_>>());
+    let n = rx.len() as f64;
+    let (mx, my) = (rx.iter().sum::<f64>() / n, ry.iter().sum::<f64>() / n);
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in rx.iter().zip(&ry) {
+        sxy += (a - mx) * (b - my);
+        sxx += (a - mx) * (a - mx);
+        syy += (b - my) * (b - my);
+    }
+    sxy / (sxx * syy).sqrt()
+}
+
+/// §4, ESM 6.2 (Fig. S12c): T grows with m while max v_r falls.
+pub fn period_vs_contraction(s: &Study) -> Claim {
+    let spec = Spec {
+        id: "period_vs_contraction",
+        section: "§4; ESM 6.2, Fig. S12c",
+        statement: "We find that the increase in T with m is correlated with the decrease in maximum max v_r",
+    };
+    let rule = "per optimum over the masses: Spearman's ρ(m, T) ≥ 0.5 (T increases with m) and ρ(T, max v_r) ≤ −0.5; reproduced if for both optima, partly if for one, else not reproduced; not testable with fewer than 3 masses";
+    let mut parts = Vec::new();
+    let mut text = Vec::new();
+    let mut nums = serde_json::Map::new();
+    for (k, o) in [Opt::U, Opt::Cot].into_iter().enumerate() {
+        let t = optima_series(s, "T");
+        let v = optima_series(s, "vr_max");
+        let pick = |x: &(f64, f64, f64)| if k == 0 { x.1 } else { x.2 };
+        let ms: Vec<f64> = t.iter().map(|x| x.0).collect();
+        let tv: Vec<f64> = t.iter().map(pick).collect();
+        let vv: Vec<f64> = v.iter().map(pick).collect();
+        let (r_mt, r_tv) = (spearman(&ms, &tv), spearman(&tv, &vv));
+        parts.push(if r_mt.is_nan() || r_tv.is_nan() {
+            Verdict::NotTestable
+        } else {
+            holds(r_mt >= 0.5 && r_tv <= -0.5)
+        });
+        text.push(format!(
+            "{}: ρ(m, T) = {}, ρ(T, max v_r) = {}",
+            o.name(),
+            sig(r_mt),
+            sig(r_tv)
+        ));
+        nums.insert(
+            o.name().to_string(),
+            json!({"rho_m_T": r_mt, "rho_T_vr_max": r_tv}),
+        );
+    }
+    let verdict = if parts.contains(&Verdict::NotTestable) {
+        Verdict::NotTestable
+    } else {
+        match parts.iter().filter(|&&v| v == Verdict::Reproduced).count() {
+            2 => Verdict::Reproduced,
+            1 => Verdict::Partly,
+            _ => Verdict::NotReproduced,
+        }
+    };
+    claim(spec, rule, text.join("; "), Value::Object(nums), verdict)
+}
+
 /// Every claim, in report order.
 pub fn all(s: &Study) -> Vec<Claim> {
     CHECKS.iter().map(|f| f(s)).collect()
@@ -1392,4 +1646,8 @@ pub const CHECKS: &[fn(&Study) -> Claim] = &[
     u_slope_decrease,
     slope_change_common,
     empirical_laws,
+    period_vs_contraction,
+    convergence,
+    nsga2_comparison,
+    tuna_cot_optimal,
 ];

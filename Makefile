@@ -24,9 +24,14 @@ figures:
 	@exit 1
 
 ## The `quick` profile, restricted to the stages implemented so far (sweep, merge, front,
-## allometry, similarity, alternatives, nsga2); becomes `swimopt run --profile quick` once every stage and figure exists.
+## allometry, similarity, alternatives, nsga2, report); becomes `swimopt run --profile quick` once every stage and figure exists.
 quick:
-	$(CARGO) run --release --locked -- run --profile quick --only allometry similarity alternatives nsga2
+	$(CARGO) run --release --locked -- run --profile quick --only allometry similarity alternatives nsga2 report
+
+## The reproduction report for the `paper` profile: runs the study up to the `report` stage and
+## writes figures/REPORT.md and figures/report.json (every claim of the paper, verdicts computed).
+report:
+	$(CARGO) run --release --locked -- run --profile paper --only report
 
 clean:
 	$(CARGO) clean

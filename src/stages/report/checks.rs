@@ -1651,3 +1651,475 @@ pub const CHECKS: &[fn(&Study) -> Claim] = &[
     nsga2_comparison,
     tuna_cot_optimal,
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn org(q: &[(&str, f64)], xi: [f64; 9]) -> Organism {
+        Organism {
+            xi,
+            q: q.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+            feasible: true,
+        }
+    }
+
+    /// ξ of a carangiform envelope (r/ĥ_T = 0.2 at the head, 0.1 mid-body, 1 at the tail) and
+    /// a body with a caudal peduncle (C = 0.1, −0.2, 0.1).
+    const CARANGIFORM_PEDUNCLE: [f64; 9] = [1e5, 0.1, 0.35, 0.4, 0.1, 0.1, 0.1, -0.2, 0.1];
+    /// ξ of a linear (anguilliform-like) envelope and a body without peduncle (C = 0).
+    const ANGUILLIFORM_PLAIN: [f64; 9] = [1e5, 0.1, 0.5, 0.5, 0.1, 0.1, 0.0, 0.0, 0.0];
+
+    fn fit(optimum: &str, quantity: &str, segment: &str, b: f64, half: f64) -> Fit {
+        Fit {
+            optimum: optimum.into(),
+            quantity: quantity.into(),
+            segment: segment.into(),
+            n: 10,
+            exponent: b,
+            exponent_lo: b - half,
+            exponent_hi: b + half,
+            prefactor: 1.0,
+            r2: 0.99,
+        }
+    }
+
+    /// A synthetic study built to satisfy every claim as the paper states it.
+    fn paper_like() -> Study {
+        let mut masses = Vec::new();
+        for i in 0..=36 {
+            let m = 10f64.powf(-3.0 + 0.25 * i as f64);
+            let flip = if m < 1.0 { 0.8 } else { 1.25 };
+            let ht_cot = 0.1 * m.powf(-0.02);
+            let u_u = 0.15 * m.powf(0.15);
+            let t_u = 0.5 * m.powf(0.1);
+            let quantities = |u: f64, cot: f64, re: f64, t: f64, ht: f64, mu: f64, eta: f64| {
+                vec![
+                    ("U", u),
+                    ("COT", cot),
+                    ("Re", re),
+                    ("T", t),
+                    ("U_over_L", 0.8 * m.powf(-0.1) * u / u_u),
+                    ("hT_total_over_L", ht),
+                    ("mu_max", mu),
+                    ("vr_max", 0.5 * m.powf(-0.05)),
+                    ("eta_muscle", eta),
+                    ("eta_local_max", 0.4),
+                    ("D_over_L", if i == 20 { 0.4 } else { 0.1 }),
+                    ("B_over_L", if i == 20 { 0.4 } else { 0.1 }),
+                ]
+            };
+            let cot_opt = org(
+                &quantities(
+                    0.8 * u_u,
+                    0.7 * law_cot(m),
+                    1.4e4 * m.sqrt(),
+                    1.5 * t_u,
+                    ht_cot,
+                    0.8,
+                    0.2,
+                ),
+                CARANGIFORM_PEDUNCLE,
+            );
+            let mid = org(
+                &quantities(
+                    0.9 * u_u,
+                    law_cot(m),
+                    1.7e4 * m.sqrt(),
+                    1.2 * t_u,
+                    ht_cot,
+                    0.9,
+                    0.1,
+                ),
+                CARANGIFORM_PEDUNCLE,
+            );
+            let u_opt = org(
+                &quantities(
+                    u_u,
+                    1.5 * law_cot(m),
+                    2e4 * m.sqrt(),
+                    t_u,
+                    flip * ht_cot,
+                    1.0,
+                    0.03,
+                ),
+                ANGUILLIFORM_PLAIN,
+            );
+            let mut alternatives = BTreeMap::new();
+            alternatives.insert("U".to_string(), u_opt.clone());
+            alternatives.insert("COT".to_string(), cot_opt.clone());
+            alternatives.insert(
+                "C_P_M".to_string(),
+                org(
+                    &[("U", 0.01 * law_u(m)), ("COT", law_cot(m))],
+                    ANGUILLIFORM_PLAIN,
+                ),
+            );
+            alternatives.insert(
+                "C_P_T".to_string(),
+                org(&[("U", law_u(m)), ("COT", law_cot(m))], ANGUILLIFORM_PLAIN),
+            );
+            masses.push(MassData {
+                m,
+                front: vec![cot_opt, mid, u_opt],
+                u_opt: Some(2),
+                cot_opt: Some(0),
+                alternatives,
+                sweeps: vec![SweepRun {
+                    seed: 1,
+                    feasible_coordinates: vec![[0.5; 9]; 4],
+                    population: 5,
+                    hypervolume: vec![(0, 0.5), (9, 0.995), (10, 1.0)],
+                }],
+            });
+        }
+        let mut fits = Vec::new();
+        for (o, below, above) in [("u_opt", 0.3, 0.1), ("cot_opt", 0.2, 0.05)] {
+            fits.push(fit(o, "U", "below", below, 0.02));
+            fits.push(fit(o, "U", "above", above, 0.02));
+            fits.push(fit(o, "hT_total_over_L", "below", -0.1, 0.02));
+            fits.push(fit(o, "hT_total_over_L", "above", -0.3, 0.05));
+        }
+        let empirical = ["u_opt", "cot_opt"]
+            .iter()
+            .flat_map(|o| {
+                ["U", "COT"].map(|q| EmpiricalFit {
+                    optimum: o.to_string(),
+                    segment: "below".into(),
+                    quantity: q.into(),
+                    law: "law".into(),
+                    law_exponent: 0.27,
+                    exponent: 0.25,
+                    exponent_lo: 0.2,
+                    exponent_hi: 0.3,
+                    mean_log10_ratio: 0.1,
+                })
+            })
+            .collect();
+        Study {
+            masses,
+            rt_u: Some([1.0, 10.0]),
+            rt_cot: Some([10.0, 100.0]),
+            fits,
+            empirical,
+            bounds: [[0.0, 1.0]; 9],
+            eta_local_bound: 0.446,
+            matches: vec![Match {
+                outline: "krm_skipjack_tuna".into(),
+                species: "Skipjack tuna".into(),
+                s: 0.9,
+                m: 1.0,
+                front_row: 0,
+                front_size: 3,
+            }],
+            nsga2: vec![Nsga2Comparison {
+                m: 1.0,
+                mocmaes_evaluations: 1000,
+                mocmaes_hypervolume: 1.0,
+                nsga2_evaluations: 990,
+                nsga2_hypervolume: 0.8,
+            }],
+        }
+    }
+
+    fn verdict(f: fn(&Study) -> Claim, s: &Study) -> Verdict {
+        f(s).verdict
+    }
+
+    /// Apply `f` to the quantity `q` of the U-optimal (`u`) or COT-optimal organism at every mass.
+    fn set(s: &mut Study, o: Opt, q: &str, f: impl Fn(f64, f64) -> f64) {
+        for d in &mut s.masses {
+            let i = match o {
+                Opt::U => d.u_opt.unwrap(),
+                Opt::Cot => d.cot_opt.unwrap(),
+            };
+            let m = d.m;
+            let v = d.front[i].q.get_mut(q).unwrap();
+            *v = f(m, *v);
+        }
+    }
+
+    #[test]
+    fn the_shared_rules() {
+        assert_eq!(every_mass(&[]), Verdict::NotTestable);
+        assert_eq!(every_mass(&[true; 4]), Verdict::Reproduced);
+        assert_eq!(every_mass(&[true, true, true, false]), Verdict::Partly);
+        assert_eq!(
+            every_mass(&[true, true, false, false]),
+            Verdict::NotReproduced
+        );
+        use Verdict::*;
+        assert_eq!(combine(&[Reproduced, Reproduced]), Reproduced);
+        assert_eq!(combine(&[Reproduced, NotTestable]), Partly);
+        assert_eq!(combine(&[NotReproduced, NotTestable]), NotReproduced);
+        assert_eq!(combine(&[NotTestable, NotTestable]), NotTestable);
+        assert_eq!(combine(&[Reproduced, NotReproduced]), Partly);
+        assert_eq!(sig(0.1234), "0.123");
+        assert_eq!(sig(12.345), "12.3");
+        assert_eq!(sig(1.5e6), "1.50e6");
+        assert!((spearman(&[1.0, 2.0, 3.0, 4.0], &[4.0, 3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
+        assert!(spearman(&[1.0, 2.0], &[1.0, 2.0]).is_nan());
+    }
+
+    #[test]
+    fn shape_and_envelope_measures() {
+        let o = |xi| org(&[], xi);
+        assert!(peduncle_depth(&o(CARANGIFORM_PEDUNCLE)) > 0.25);
+        assert_eq!(peduncle_depth(&o(ANGUILLIFORM_PLAIN)), 0.0);
+        assert!((anterior_envelope(&o(CARANGIFORM_PEDUNCLE)) - 0.2).abs() < 1e-12);
+        assert!((anterior_envelope(&o(ANGUILLIFORM_PLAIN)) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_study_as_the_paper_describes_it_reproduces_every_claim() {
+        let s = paper_like();
+        for c in all(&s) {
+            assert_eq!(c.verdict, Verdict::Reproduced, "{}: {}", c.id, c.measured);
+        }
+        assert_eq!(all(&s).len(), CHECKS.len());
+    }
+
+    #[test]
+    fn claims_about_the_ends_of_the_mass_range_need_the_whole_range() {
+        let mut s = paper_like();
+        s.masses.retain(|d| d.m <= 1e4);
+        assert_eq!(verdict(re_span, &s), Verdict::NotTestable);
+        assert_eq!(verdict(speed_range, &s), Verdict::NotTestable);
+        assert!(re_span(&s).measured.contains("not testable"));
+    }
+
+    #[test]
+    fn re_span_fails_for_a_narrow_range() {
+        let mut s = paper_like();
+        for d in &mut s.masses {
+            for o in &mut d.front {
+                o.q.insert("Re".into(), 1e5);
+            }
+        }
+        assert_eq!(verdict(re_span, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn transition_regions_in_the_wrong_order_or_absent() {
+        let mut s = paper_like();
+        std::mem::swap(&mut s.rt_u, &mut s.rt_cot);
+        assert_eq!(verdict(transition_regions, &s), Verdict::Partly);
+        s.rt_u = None;
+        s.rt_cot = None;
+        assert_eq!(verdict(transition_regions, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn speeds_a_hundred_times_too_large() {
+        let mut s = paper_like();
+        set(&mut s, Opt::U, "U", |_, v| 100.0 * v);
+        set(&mut s, Opt::Cot, "U", |_, v| 100.0 * v);
+        assert_eq!(verdict(speed_range, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn re_order_reversed() {
+        let mut s = paper_like();
+        set(&mut s, Opt::U, "Re", |_, v| 0.1 * v);
+        assert_eq!(verdict(re_order, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn mu_max_below_one_for_the_fastest_and_one_for_the_cheapest() {
+        let mut s = paper_like();
+        set(&mut s, Opt::U, "mu_max", |_, _| 0.9);
+        set(&mut s, Opt::Cot, "mu_max", |_, _| 1.0);
+        assert_eq!(verdict(mu_max, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn short_periods_in_the_wrong_order() {
+        let mut s = paper_like();
+        for d in &mut s.masses {
+            for (i, o) in d.front.iter_mut().enumerate() {
+                o.q.insert("T".into(), 0.05 * (1.0 + i as f64));
+            }
+        }
+        assert_eq!(verdict(period, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn large_growing_amplitudes_without_the_flip() {
+        let mut s = paper_like();
+        set(&mut s, Opt::U, "hT_total_over_L", |m, _| {
+            if m < 1.0 {
+                0.6
+            } else {
+                0.4
+            }
+        });
+        set(&mut s, Opt::Cot, "hT_total_over_L", |_, _| 0.5);
+        for f in &mut s.fits {
+            if f.quantity == "hT_total_over_L" {
+                f.exponent = 0.2;
+            }
+        }
+        assert_eq!(verdict(tail_amplitude, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn muscle_efficiency_out_of_range() {
+        let mut s = paper_like();
+        for d in &mut s.masses {
+            for o in &mut d.front {
+                o.q.insert("eta_muscle".into(), 0.6);
+            }
+        }
+        assert_eq!(verdict(muscle_efficiency, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn a_wrong_local_efficiency_bound_exceeded_by_organisms() {
+        let mut s = paper_like();
+        s.eta_local_bound = 0.30;
+        assert_eq!(verdict(max_local_efficiency, &s), Verdict::NotReproduced);
+        // The model's own bound with the paper's G is checked for real.
+        s.eta_local_bound = crate::model::muscle::maximum_local_efficiency(4.0).0;
+        assert_ne!(verdict(max_local_efficiency, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn cot_over_predicted_or_far_too_low() {
+        let mut s = paper_like();
+        set(&mut s, Opt::Cot, "COT", |m, _| 3.0 * law_cot(m));
+        assert_eq!(verdict(cot_underprediction, &s), Verdict::NotReproduced);
+        set(&mut s, Opt::Cot, "COT", |m, _| 0.01 * law_cot(m));
+        assert_eq!(verdict(cot_underprediction, &s), Verdict::Partly);
+    }
+
+    #[test]
+    fn power_coefficients_the_other_way_round() {
+        let mut s = paper_like();
+        for d in &mut s.masses {
+            let m = d.m;
+            d.alternatives.get_mut("C_P_M").unwrap().q =
+                [("U".to_string(), law_u(m)), ("COT".to_string(), law_cot(m))].into();
+            d.alternatives.get_mut("C_P_T").unwrap().q = [
+                ("U".to_string(), 0.01 * law_u(m)),
+                ("COT".to_string(), law_cot(m)),
+            ]
+            .into();
+        }
+        assert_eq!(verdict(power_coefficients, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn anguilliform_cheapest_organisms() {
+        let mut s = paper_like();
+        for d in &mut s.masses {
+            d.front[0].xi = ANGUILLIFORM_PLAIN;
+        }
+        assert_eq!(verdict(aft_envelope, &s), Verdict::NotReproduced);
+        assert_eq!(verdict(caudal_peduncle, &s), Verdict::NotReproduced);
+        s.masses.retain(|d| d.m < 1.0);
+        assert_eq!(verdict(caudal_peduncle, &s), Verdict::NotTestable);
+    }
+
+    #[test]
+    fn slender_bodies_only() {
+        let mut s = paper_like();
+        for d in &mut s.masses {
+            for o in &mut d.front {
+                o.q.insert("D_over_L".into(), 0.1);
+                o.q.insert("B_over_L".into(), 0.1);
+            }
+        }
+        assert_eq!(verdict(lateral_dimensions, &s), Verdict::NotReproduced);
+        s.masses[3].front[1].q.insert("D_over_L".into(), 0.45);
+        assert_eq!(verdict(lateral_dimensions, &s), Verdict::Partly);
+    }
+
+    #[test]
+    fn cmaes_finds_faster_organisms() {
+        let mut s = paper_like();
+        for d in &mut s.masses {
+            let o = d.alternatives.get_mut("U").unwrap();
+            let u = o.get("U");
+            o.q.insert("U".into(), 1.1 * u);
+        }
+        assert_eq!(verdict(cmaes_extremes, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn final_members_on_the_box() {
+        let mut s = paper_like();
+        s.masses[0].sweeps[0].feasible_coordinates[0][4] = 1.0;
+        assert_eq!(verdict(bounds_inactive, &s), Verdict::Partly);
+        for d in &mut s.masses {
+            for x in &mut d.sweeps[0].feasible_coordinates {
+                x[1] = 0.0;
+            }
+        }
+        assert_eq!(verdict(bounds_inactive, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn u_slopes_increasing_and_unchanged_slopes() {
+        let mut s = paper_like();
+        for f in &mut s.fits {
+            if f.quantity == "U" && f.segment == "above" {
+                f.exponent = 0.5;
+            }
+        }
+        assert_eq!(verdict(u_slope_decrease, &s), Verdict::NotReproduced);
+        for f in &mut s.fits {
+            f.exponent = 0.1;
+            f.exponent_lo = 0.0;
+            f.exponent_hi = 0.2;
+        }
+        assert_eq!(verdict(slope_change_common, &s), Verdict::NotReproduced);
+        s.fits.clear();
+        assert_eq!(verdict(slope_change_common, &s), Verdict::NotTestable);
+        assert_eq!(verdict(u_slope_decrease, &s), Verdict::NotTestable);
+    }
+
+    #[test]
+    fn far_from_the_empirical_laws() {
+        let mut s = paper_like();
+        for e in &mut s.empirical {
+            e.mean_log10_ratio = 1.2;
+        }
+        assert_eq!(verdict(empirical_laws, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn contraction_rate_growing_with_the_period() {
+        let mut s = paper_like();
+        for o in [Opt::U, Opt::Cot] {
+            set(&mut s, o, "vr_max", |m, _| 0.1 * m.powf(0.05));
+        }
+        assert_eq!(verdict(period_vs_contraction, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn runs_still_improving() {
+        let mut s = paper_like();
+        for d in &mut s.masses {
+            d.sweeps[0].hypervolume = vec![(0, 0.1), (9, 0.5), (10, 1.0)];
+        }
+        assert_eq!(verdict(convergence, &s), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn nsga2_ahead_of_mocmaes() {
+        let mut s = paper_like();
+        s.nsga2[0].nsga2_hypervolume = 2.0;
+        assert_eq!(verdict(nsga2_comparison, &s), Verdict::NotReproduced);
+        s.nsga2.clear();
+        assert_eq!(verdict(nsga2_comparison, &s), Verdict::NotTestable);
+    }
+
+    #[test]
+    fn a_fast_tuna() {
+        let mut s = paper_like();
+        s.matches[0].front_row = 2;
+        assert_eq!(verdict(tuna_cot_optimal, &s), Verdict::NotReproduced);
+        s.matches.clear();
+        assert_eq!(verdict(tuna_cot_optimal, &s), Verdict::NotTestable);
+    }
+}

@@ -359,11 +359,11 @@ pub const NOT_CHECKED: &[(&str, &str, &str)] = &[
     ),
 ];
 
-/// Counts of each verdict.
+/// Counts of each verdict, by its report.json key.
 pub fn summary(claims: &[Claim]) -> BTreeMap<&'static str, usize> {
     Verdict::ALL
         .iter()
-        .map(|v| (v.label(), claims.iter().filter(|c| c.verdict == *v).count()))
+        .map(|v| (v.key(), claims.iter().filter(|c| c.verdict == *v).count()))
         .collect()
 }
 
@@ -446,8 +446,8 @@ pub fn render_markdown(study: &Study, claims: &[Claim], fingerprint: &str) -> St
         claims.len(),
         s["reproduced"],
         s["partly"],
-        s["not reproduced"],
-        s["not testable"]
+        s["not_reproduced"],
+        s["not_testable"]
     ));
     md.push_str("| # | claim | section | verdict | measured |\n|---|---|---|---|---|\n");
     for (i, c) in claims.iter().enumerate() {

@@ -37,6 +37,16 @@ impl Verdict {
         }
     }
 
+    /// The verdict as written in report.json (its serde name).
+    pub fn key(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "reproduced",
+            Verdict::Partly => "partly",
+            Verdict::NotReproduced => "not_reproduced",
+            Verdict::NotTestable => "not_testable",
+        }
+    }
+
     /// Every verdict, in report order.
     pub const ALL: [Verdict; 4] = [
         Verdict::Reproduced,
@@ -371,8 +381,11 @@ fn claim(
     }
 }
 
+/// (m, value of the U-optimal organism, value of the COT-optimal organism).
+type OptimaPoint = (f64, f64, f64);
+
 /// Per non-empty mass: (m, U-opt value, COT-opt value) of a quantity.
-fn optima_series(s: &Study, q: &str) -> Vec<(f64, f64, f64)> {
+fn optima_series(s: &Study, q: &str) -> Vec<OptimaPoint> {
     s.nonempty()
         .map(|d| {
             (
@@ -565,11 +578,7 @@ pub fn speed_range(s: &Study) -> Claim {
 }
 
 /// A per-mass order between the two optima of a quantity, "at every m".
-fn optima_order(
-    s: &Study,
-    q: &str,
-    u_greater: bool,
-) -> (Vec<f64>, Vec<bool>, Vec<(f64, f64, f64)>) {
+fn optima_order(s: &Study, q: &str, u_greater: bool) -> (Vec<f64>, Vec<bool>, Vec<OptimaPoint>) {
     let series = optima_series(s, q);
     let ms: Vec<f64> = series.iter().map(|x| x.0).collect();
     let pass: Vec<bool> = series
@@ -1392,7 +1401,7 @@ pub fn convergence(s: &Study) -> Claim {
     };
     let rule = "per sweep run, the logged hypervolume (fixed reference per run) at the last generation G against the last logged generation ≤ 0.9 G: converged when it grew by ≤ 1 % of its final value; at every run (partly at ≥ 75 % of the runs)";
     let mut pass = Vec::new();
-    let mut worst = (f64::NAN, 0.0f64, 0u64);
+    let mut worst = (f64::NAN, f64::NEG_INFINITY, 0u64);
     for d in &s.masses {
         for run in &d.sweeps {
             let Some(&(g_last, hv_last)) = run.hypervolume.last() else {
@@ -1404,7 +1413,7 @@ pub fn convergence(s: &Study) -> Claim {
             };
             let growth = (hv_last - hv_cut) / hv_last.abs();
             let ok = growth.is_finite() && growth <= 0.01;
-            if growth.is_finite() && !(growth <= worst.1) {
+            if growth.is_finite() && growth > worst.1 {
                 worst = (d.m, growth, run.seed);
             }
             pass.push(ok);
@@ -1420,7 +1429,8 @@ pub fn convergence(s: &Study) -> Claim {
             sig(worst.0),
             worst.2
         ),
-        json!({"runs": pass.len(), "converged": pass.iter().filter(|&&p| p).count(), "largest_growth": worst.1}),
+        json!({"runs": pass.len(), "converged": pass.iter().filter(|&&p| p).count(),
+               "largest_growth": if worst.1.is_finite() { worst.1 } else { f64::NAN }}),
         every_mass(&pass),
     )
 }

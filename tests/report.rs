@@ -1,0 +1,126 @@
+//! The `report` stage through the built binary on the `test` profile of the real
+//! `pipeline.yaml`: it runs after the study's stages, publishes `figures/REPORT.md` and
+//! `figures/report.json`, both parse and list every claim of `stages::report::checks` with a
+//! computed verdict.
+
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::fs;
+use std::path::Path;
+use std::process::Command;
+use swimopt::stages::report::checks::{self, Study};
+
+const BIN: &str = env!("CARGO_BIN_EXE_swimopt");
+const PIPELINE: &str = include_str!("../pipeline.yaml");
+
+/// A temporary project: the repository's pipeline.yaml and a copy of its data/outlines/.
+fn project() -> tempfile::TempDir {
+    let d = tempfile::tempdir().unwrap();
+    fs::write(d.path().join("pipeline.yaml"), PIPELINE).unwrap();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/outlines");
+    let dst = d.path().join("data/outlines");
+    fs::create_dir_all(&dst).unwrap();
+    for e in fs::read_dir(src).unwrap().flatten() {
+        fs::copy(e.path(), dst.join(e.file_name())).unwrap();
+    }
+    d
+}
+
+fn claim_ids() -> Vec<&'static str> {
+    checks::all(&Study::default())
+        .iter()
+        .map(|c| c.id)
+        .collect()
+}
+
+#[test]
+fn the_report_lists_every_claim_with_a_computed_verdict() {
+    let dir = project();
+    let o = Command::new(BIN)
+        .current_dir(dir.path())
+        .args(["run", "--profile", "test", "--only", "report", "-q"])
+        .env_remove("SWIMOPT_TEST_CODE_SALT")
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "swimopt run: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let ids = claim_ids();
+    assert_eq!(
+        ids.iter().collect::<BTreeSet<_>>().len(),
+        ids.len(),
+        "claim ids must be unique: {ids:?}"
+    );
+    assert!(ids.len() >= 19);
+
+    let doc: Value =
+        serde_json::from_str(&fs::read_to_string(dir.path().join("figures/report.json")).unwrap())
+            .unwrap();
+    let claims = doc["claims"].as_array().unwrap();
+    let listed: Vec<&str> = claims.iter().map(|c| c["id"].as_str().unwrap()).collect();
+    assert_eq!(listed, ids);
+    let labels = ["reproduced", "partly", "not_reproduced", "not_testable"];
+    for c in claims {
+        let v = c["verdict"].as_str().unwrap();
+        assert!(labels.contains(&v), "{}: verdict {v}", c["id"]);
+        for key in ["section", "statement", "rule", "measured"] {
+            assert!(
+                !c[key].as_str().unwrap().is_empty(),
+                "{}: empty {key}",
+                c["id"]
+            );
+        }
+        assert!(c["numbers"].is_object());
+    }
+    let summary = doc["summary"].as_object().unwrap();
+    let total: u64 = summary.values().map(|v| v.as_u64().unwrap()).sum();
+    assert_eq!(total as usize, ids.len());
+    assert_eq!(doc["masses"].as_array().unwrap().len(), 2);
+
+    let md = fs::read_to_string(dir.path().join("figures/REPORT.md")).unwrap();
+    assert!(md.starts_with("# Reproduction report"));
+    let table_rows = md
+        .lines()
+        .filter(|l| l.starts_with("| ") && l.contains("| **"))
+        .count();
+    assert_eq!(table_rows, ids.len());
+    for (c, id) in claims.iter().zip(&ids) {
+        let heading = md
+            .lines()
+            .find(|l| l.starts_with("## ") && l.contains(&format!("`{id}`")))
+            .unwrap_or_else(|| panic!("no section for {id}"));
+        assert!(heading.len() > id.len());
+        let label = c["verdict"].as_str().unwrap().replace('_', " ");
+        let row = md
+            .lines()
+            .find(|l| l.starts_with("| ") && l.contains(&format!("`{id}`")))
+            .unwrap();
+        assert!(row.contains(&format!("**{label}**")), "{row}");
+    }
+    for (label, key) in [
+        ("reproduced", "reproduced"),
+        ("partly", "partly"),
+        ("not reproduced", "not_reproduced"),
+        ("not testable", "not_testable"),
+    ] {
+        let n = summary[key].as_u64().unwrap();
+        assert!(md.contains(&format!("{n} {label}")), "summary of {label}");
+    }
+
+    // A second run is fresh and republishes nothing different.
+    let before = fs::read(dir.path().join("figures/REPORT.md")).unwrap();
+    let o = Command::new(BIN)
+        .current_dir(dir.path())
+        .args(["run", "--profile", "test", "--only", "report", "-q"])
+        .env_remove("SWIMOPT_TEST_CODE_SALT")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(
+        fs::read(dir.path().join("figures/REPORT.md")).unwrap(),
+        before
+    );
+}

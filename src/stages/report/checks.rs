@@ -1118,10 +1118,11 @@ pub fn cmaes_extremes(s: &Study) -> Claim {
         section: "ESM 1.3.1",
         statement: "We have compared the results obtained by MO-CMA-ES to the results obtained by single-objective CMA-ES, running it separately for COT and U optimisation … The comparison shows no difference in results between the two methods",
     };
-    let rule = "per mass, the CMA-ES `U` optimum's U and the `COT` optimum's COT against Π's U-optimal U and COT-optimal COT; the same when both relative differences are ≤ 1 % in magnitude; at every m with both runs (partly at ≥ 75 %)";
+    let rule = "per mass, the CMA-ES `U` optimum's U and the `COT` optimum's COT against Π's U-optimal U and COT-optimal COT; the same when both optima are feasible and both relative differences are ≤ 1 % in magnitude; at every m with both runs (partly at ≥ 75 %)";
     let mut ms = Vec::new();
     let mut pass = Vec::new();
     let (mut du, mut dc) = (Vec::new(), Vec::new());
+    let mut infeasible = 0usize;
     for d in s.nonempty() {
         let (Some(cu), Some(cc)) = (d.alternatives.get("U"), d.alternatives.get("COT")) else {
             continue;
@@ -1131,7 +1132,8 @@ pub fn cmaes_extremes(s: &Study) -> Claim {
         let ru = (cu.get("U") - fu) / fu;
         let rc = (cc.get("COT") - fc) / fc;
         ms.push(d.m);
-        pass.push(ru.abs() <= 0.01 && rc.abs() <= 0.01);
+        infeasible += usize::from(!(cu.feasible && cc.feasible));
+        pass.push(cu.feasible && cc.feasible && ru.abs() <= 0.01 && rc.abs() <= 0.01);
         du.push(ru);
         dc.push(rc);
     }
@@ -1143,10 +1145,10 @@ pub fn cmaes_extremes(s: &Study) -> Claim {
         spec,
         rule,
         format!(
-            "equal within 1 % at {} masses (differs at m = {}); (U_CMA − U_Π)/U_Π from {} to {} (CMA-ES faster by > 1 % at {}); (COT_CMA − COT_Π)/COT_Π from {} to {} (CMA-ES cheaper by > 1 % at {})",
+            "equal within 1 % at {} masses (differs at m = {}); (U_CMA − U_Π)/U_Π from {} to {} (CMA-ES faster by > 1 % at {}); (COT_CMA − COT_Π)/COT_Π from {} to {} (CMA-ES cheaper by > 1 % at {}); infeasible CMA-ES optima at {infeasible} masses",
             count(&pass), list(&failing_masses(&ms, &pass)), pct(ulo), pct(uhi), better_u, pct(clo), pct(chi), better_c
         ),
-        json!({"masses": ms, "relative_difference_U": du, "relative_difference_COT": dc}),
+        json!({"masses": ms, "relative_difference_U": du, "relative_difference_COT": dc, "infeasible": infeasible}),
         every_mass(&pass),
     )
 }
@@ -1174,20 +1176,22 @@ pub fn bounds_inactive(s: &Study) -> Claim {
         "C2",
     ];
     let mut per_var = [0usize; 9];
-    let (mut total, mut at) = (0usize, 0usize);
+    let (mut total, mut at, mut on) = (0usize, 0usize, 0usize);
     for d in &s.masses {
         for run in &d.sweeps {
             for x in &run.feasible_coordinates {
                 total += 1;
-                let mut any = false;
+                let (mut near, mut exact) = (false, false);
                 for (k, (&v, b)) in x.iter().zip(&s.bounds).enumerate() {
                     let n = (v - b[0]) / (b[1] - b[0]);
                     if !(BOUND_TOLERANCE..=1.0 - BOUND_TOLERANCE).contains(&n) {
                         per_var[k] += 1;
-                        any = true;
+                        near = true;
                     }
+                    exact |= v <= b[0] || v >= b[1];
                 }
-                at += usize::from(any);
+                at += usize::from(near);
+                on += usize::from(exact);
             }
         }
     }
@@ -1211,7 +1215,7 @@ pub fn bounds_inactive(s: &Study) -> Claim {
         spec,
         rule,
         format!(
-            "{at} of {total} feasible final members ({}) at a bound{}",
+            "{at} of {total} feasible final members ({}) at a bound, {on} of them exactly on it (a searched point outside the box, evaluated clipped: C19){}",
             pct(share),
             if by_var.is_empty() {
                 String::new()
@@ -1219,7 +1223,7 @@ pub fn bounds_inactive(s: &Study) -> Claim {
                 format!(" ({})", by_var.join(", "))
             }
         ),
-        json!({"members": total, "at_bound": at, "share": share,
+        json!({"members": total, "at_bound": at, "on_bound": on, "share": share,
                "at_bound_by_variable": names.iter().zip(per_var).map(|(n, c)| (n.to_string(), json!(c))).collect::<serde_json::Map<_, _>>()}),
         verdict,
     )
@@ -2051,6 +2055,11 @@ mod tests {
             let o = d.alternatives.get_mut("U").unwrap();
             let u = o.get("U");
             o.q.insert("U".into(), 1.1 * u);
+        }
+        assert_eq!(verdict(cmaes_extremes, &s), Verdict::NotReproduced);
+        let mut s = paper_like();
+        for d in s.masses.iter_mut().take(20) {
+            d.alternatives.get_mut("COT").unwrap().feasible = false;
         }
         assert_eq!(verdict(cmaes_extremes, &s), Verdict::NotReproduced);
     }

@@ -30,4 +30,17 @@ fn main() {
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
         .unwrap_or_default();
     println!("cargo:rustc-env=SWIMOPT_BUILD_GIT_COMMIT={commit}");
+
+    // The Cargo.lock the binary is built with (reported by `swimopt provenance`).
+    println!("cargo:rerun-if-changed=Cargo.lock");
+    let lock = std::fs::read("Cargo.lock")
+        .map(|b| {
+            use sha2::Digest;
+            sha2::Sha256::digest(&b)
+                .iter()
+                .map(|x| format!("{x:02x}"))
+                .collect::<String>()
+        })
+        .unwrap_or_default();
+    println!("cargo:rustc-env=SWIMOPT_CARGO_LOCK_SHA256={lock}");
 }

@@ -7,6 +7,7 @@
 //! content-addressed artefact store. The CLI in `src/cli/` sits on
 //! top and only parses arguments, reads and writes files, and calls one library function.
 
+pub mod audit;
 pub mod config;
 pub mod figures;
 pub mod model;

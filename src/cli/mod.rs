@@ -4,6 +4,7 @@
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
+mod audit;
 mod common;
 mod dag;
 mod eval;
@@ -57,6 +58,10 @@ pub enum Command {
     /// executors).
     #[command(name = "run-instance")]
     RunInstance(run_instance::RunInstanceArgs),
+    /// The lineage of a figure (file or name): every upstream instance, data file and seed.
+    Provenance(audit::ProvenanceArgs),
+    /// Re-hash a figure's lineage against the manifests (and optionally recompute some of it).
+    Verify(audit::VerifyArgs),
 }
 
 pub fn main() -> i32 {
@@ -77,6 +82,8 @@ pub fn main() -> i32 {
         Command::Dag(args) => dag::run(&g, args),
         Command::Gc(args) => gc::run(&g, args),
         Command::RunInstance(args) => run_instance::run(&g, args),
+        Command::Provenance(args) => audit::provenance_cmd(&g, args),
+        Command::Verify(args) => audit::verify_cmd(&g, args),
     };
     match result {
         Ok(code) => code,

@@ -195,7 +195,7 @@ impl Stage for ToySummary {
 }
 
 /// `toy_fig`: a tiny SVG "figure" of the summary, published to `<figures.out_dir>/toy_fig.svg`
-/// with its fingerprint in a `<metadata>` element.
+/// with the provenance contract's `<metadata><swimopt:provenance fingerprint=…>` element.
 pub struct ToyFig;
 
 impl Stage for ToyFig {
@@ -228,12 +228,29 @@ impl Stage for ToyFig {
         let df = inputs.get("toy_summary")?.frame("summary")?;
         let ms = f64s(df, "m")?;
         let ys = f64s(df, "mean_y")?;
+        // The figure provenance contract (docs/audit.md): instance id, fingerprint and the
+        // lineage (no run id or timings, so the bytes stay deterministic).
+        let provenance = json!({
+            "instance": ctx.spec().id,
+            "fingerprint": ctx.fingerprint(),
+            "swimopt_version": env!("CARGO_PKG_VERSION"),
+            "lineage": ctx.lineage(),
+        });
+        let esc = |s: &str| {
+            s.replace('&', "&amp;")
+                .replace('<', "&lt;")
+                .replace('>', "&gt;")
+                .replace('"', "&quot;")
+        };
         let mut svg = format!(
             "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"200\" height=\"100\">\
-             <metadata>{{\"fingerprint\":\"{}\"}}</metadata><title>{}</title>\
-             <desc>overlay: {overlay_lines} lines</desc>",
+             <metadata><swimopt:provenance xmlns:swimopt=\"urn:swimopt:provenance\" \
+             instance=\"{}\" fingerprint=\"{}\">{}</swimopt:provenance></metadata>\
+             <title>{}</title><desc>overlay: {overlay_lines} lines</desc>",
+            esc(&ctx.spec().id),
             ctx.fingerprint(),
-            title.replace('&', "&amp;").replace('<', "&lt;")
+            esc(&provenance.to_string()),
+            esc(&title)
         );
         let ys_scaled: Vec<f64> = ys.iter().map(|y| y * scale).collect();
         for (k, y) in ys_scaled.iter().enumerate() {

@@ -1,0 +1,183 @@
+//! `swimopt provenance`, `swimopt verify`, `swimopt diff`: audits over the store
+//! (`swimopt::audit`). Exit statuses: 0 ok / nothing changed, 1 a mismatch / a change, 2 an
+//! error (the question could not be answered).
+
+use super::GlobalArgs;
+use clap::Args;
+use std::path::PathBuf;
+use swimopt::audit::provenance::{provenance, resolve_figure};
+use swimopt::audit::runs::Runs;
+use swimopt::audit::verify::{self, RecomputeSetup};
+use swimopt::audit::AuditError;
+use swimopt::pipeline::code::CodeFingerprints;
+use swimopt::pipeline::store::Store;
+
+/// The project root (the config file's directory) and the store.
+fn locate(g: &GlobalArgs) -> (PathBuf, Store) {
+    let root = match g.config.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let store = g.store.clone().unwrap_or_else(|| root.join(".swimopt"));
+    (root, Store::at(&store))
+}
+
+fn fail(e: &AuditError) -> i32 {
+    eprintln!("swimopt: error: {e}");
+    2
+}
+
+fn read_runs(store: &Store) -> Runs {
+    let runs = Runs::read(store);
+    for w in &runs.warnings {
+        eprintln!("swimopt: warning: unreadable run record skipped: {w}");
+    }
+    runs
+}
+
+#[derive(Args, Debug)]
+pub struct ProvenanceArgs {
+    /// A figure file (PNG or SVG written by a figure stage) or a figure name (instance id,
+    /// stage kind or published file name of the latest run).
+    #[arg(required_unless_present = "export")]
+    pub figure: Option<String>,
+    /// Print one JSON object instead of the tree.
+    #[arg(long)]
+    pub json: bool,
+    /// Export a whole run instead: `--export ro-crate DIR` writes a Workflow Run RO-Crate.
+    #[arg(long, num_args = 2, value_names = ["FORMAT", "DIR"])]
+    pub export: Vec<String>,
+    /// The run to export (latest, latest~N, an id or a git revision).
+    #[arg(long, value_name = "RUN", default_value = "latest")]
+    pub run: String,
+}
+
+pub fn provenance_cmd(g: &GlobalArgs, a: ProvenanceArgs) -> anyhow::Result<i32> {
+    let (_root, store) = locate(g);
+    let runs = read_runs(&store);
+    if !a.export.is_empty() {
+        return Ok(fail(&AuditError::Other(
+            "--export is not available yet".into(),
+        )));
+    }
+    let figure = a.figure.expect("clap requires FIGURE without --export");
+    let p = match resolve_figure(&store, &runs, &figure).and_then(|t| provenance(&store, &runs, t))
+    {
+        Ok(p) => p,
+        Err(e) => return Ok(fail(&e)),
+    };
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&p.to_json())?);
+    } else {
+        print!("{}", p.to_text());
+    }
+    Ok(0)
+}
+
+#[derive(Args, Debug)]
+pub struct VerifyArgs {
+    /// Figure files or names; none = every instance of the latest run.
+    pub figures: Vec<String>,
+    /// Also re-run K randomly chosen upstream instances in a temporary store and check that
+    /// they reproduce bit for bit.
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    pub recompute: usize,
+    /// Seed of the choice of instances to recompute.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Profile to recompute with [default: the run record's].
+    #[arg(long, value_name = "P")]
+    pub profile: Option<String>,
+}
+
+pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
+    let (root, store) = locate(g);
+    let runs = read_runs(&store);
+    let resolver = swimopt::audit::lineage::Resolver::new(&store, &runs);
+    let mut given = Vec::new();
+    let (lin, record) = if a.figures.is_empty() {
+        let latest = match runs.latest(&store) {
+            Ok(r) => r,
+            Err(e) => return Ok(fail(&e)),
+        };
+        let fps: Vec<String> = latest
+            .instances
+            .iter()
+            .filter(|e| swimopt::audit::runs::is_done(e))
+            .filter_map(|e| e.fingerprint.clone())
+            .collect();
+        match resolver.lineage(&fps, Some(latest)) {
+            Ok(l) => (l, Some(latest)),
+            Err(e) => return Ok(fail(&e)),
+        }
+    } else {
+        let mut fps = Vec::new();
+        for f in &a.figures {
+            match resolve_figure(&store, &runs, f) {
+                Ok(t) => {
+                    if let Some(file) = t.file {
+                        given.push(file);
+                    }
+                    fps.push(t.fingerprint);
+                }
+                Err(e) => return Ok(fail(&e)),
+            }
+        }
+        let record = runs.latest_with(&fps[0]);
+        match resolver.lineage(&fps, record) {
+            Ok(l) => (l, record),
+            Err(e) => return Ok(fail(&e)),
+        }
+    };
+    let report = verify::check(&store, &root, &lin, &given);
+    for p in &report.problems {
+        println!("MISMATCH {}: {}", p.file, p.message);
+    }
+    let mut bad = !report.problems.is_empty();
+    println!(
+        "{} {} instances, {} files checked, {} mismatches",
+        if bad { "FAILED" } else { "ok" },
+        report.instances,
+        report.files,
+        report.problems.len()
+    );
+    if a.recompute > 0 {
+        let mut code = CodeFingerprints::builtin();
+        if let Ok(spec) = std::env::var("SWIMOPT_TEST_CODE_SALT") {
+            code = code.with_salt(&spec);
+        }
+        let profile = a
+            .profile
+            .clone()
+            .or_else(|| record.and_then(|r| r.profile.clone()));
+        let setup = RecomputeSetup {
+            config: &g.config,
+            profile: profile.as_deref(),
+            code,
+            project_root: &root,
+        };
+        for i in verify::choose(&lin, a.recompute, a.seed) {
+            let r = match verify::recompute(&store, &lin, i, &setup) {
+                Ok(r) => r,
+                Err(e) => return Ok(fail(&e)),
+            };
+            match &r.outcome {
+                Ok(()) => println!(
+                    "recomputed {} ({}): {} artefacts bit-identical",
+                    r.id,
+                    short(&r.fingerprint),
+                    r.artefacts
+                ),
+                Err(why) => {
+                    bad = true;
+                    println!("NOT REPRODUCED {} ({}): {why}", r.id, short(&r.fingerprint));
+                }
+            }
+        }
+    }
+    Ok(if bad { 1 } else { 0 })
+}
+
+fn short(h: &str) -> &str {
+    &h[..h.len().min(12)]
+}

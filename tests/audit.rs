@@ -1,0 +1,271 @@
+//! The audits end to end (issue 7): `provenance`, `verify`, `diff` and the RO-Crate export,
+//! with the built binary on temporary projects (the engine's toy stages, and the study's
+//! sweep → merge → front → allometry, similarity stages under the `test` profile).
+
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use swimopt::pipeline::fingerprint::sha256_hex;
+
+const BIN: &str = env!("CARGO_BIN_EXE_swimopt");
+const PIPELINE: &str = include_str!("../pipeline.yaml");
+
+const TOY: &str = "\
+pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]
+masses: {list: [0.1, 1.0, 10.0]}
+seeds: [1, 2]
+toy: {rows: 50}
+figures: {toy_fig: {overlay: data/overlay.csv}}
+";
+
+/// A temporary project: a directory with a pipeline.yaml, data files and the default store.
+struct Project {
+    dir: tempfile::TempDir,
+}
+
+impl Project {
+    fn new(yaml: &str) -> Project {
+        let p = Project {
+            dir: tempfile::tempdir().unwrap(),
+        };
+        p.write(yaml);
+        fs::create_dir_all(p.path().join("data")).unwrap();
+        fs::write(p.path().join("data/overlay.csv"), "m,y\n1,2\n3,4\n").unwrap();
+        p
+    }
+
+    /// The study's pipeline.yaml with the given stage kinds and the outlines.
+    fn study(kinds: &str) -> Project {
+        let yaml = PIPELINE.replacen(
+            &PIPELINE[PIPELINE.find("pipeline: [").unwrap()..][..PIPELINE
+                [PIPELINE.find("pipeline: [").unwrap()..]
+                .find(']')
+                .unwrap()
+                + 1],
+            &format!("pipeline: [{kinds}]"),
+            1,
+        );
+        let p = Project::new(&yaml);
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/outlines");
+        let dst = p.path().join("data/outlines");
+        fs::create_dir_all(&dst).unwrap();
+        for e in fs::read_dir(src).unwrap().flatten() {
+            fs::copy(e.path(), dst.join(e.file_name())).unwrap();
+        }
+        p
+    }
+
+    fn path(&self) -> &Path {
+        self.dir.path()
+    }
+
+    fn write(&self, yaml: &str) {
+        fs::write(self.path().join("pipeline.yaml"), yaml).unwrap();
+    }
+
+    fn yaml(&self) -> String {
+        fs::read_to_string(self.path().join("pipeline.yaml")).unwrap()
+    }
+
+    fn run(&self, args: &[&str]) -> Output {
+        Command::new(BIN)
+            .current_dir(self.path())
+            .args(args)
+            .env_remove("SWIMOPT_TEST_CODE_SALT")
+            .output()
+            .unwrap()
+    }
+
+    /// Run and expect exit status `code`; returns stdout.
+    fn expect(&self, args: &[&str], code: i32) -> String {
+        let o = self.run(args);
+        assert_eq!(
+            o.status.code(),
+            Some(code),
+            "swimopt {args:?}:\nstdout:\n{}\nstderr:\n{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        String::from_utf8(o.stdout).unwrap()
+    }
+
+    fn store(&self) -> PathBuf {
+        self.path().join(".swimopt")
+    }
+}
+
+fn ids(v: &Value) -> BTreeSet<String> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n["id"].as_str().unwrap().to_string())
+        .collect()
+}
+
+fn toy_ids() -> BTreeSet<String> {
+    let mut s: BTreeSet<String> = ["toy_summary", "toy_fig"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    for m in ["0.1", "1", "10"] {
+        s.insert(format!("toy_merge[m={m}]"));
+        for seed in [1, 2] {
+            s.insert(format!("toy_sweep[m={m},seed={seed}]"));
+        }
+    }
+    s
+}
+
+#[test]
+fn provenance_of_a_figure_lists_every_upstream_instance_and_data_file() {
+    let p = Project::new(TOY);
+    p.expect(&["run"], 0);
+    let out = p.expect(&["provenance", "figures/toy_fig.svg", "--json"], 0);
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["instance"], "toy_fig");
+    assert_eq!(ids(&v["lineage"]), toy_ids());
+    let overlay = sha256_hex(&fs::read(p.path().join("data/overlay.csv")).unwrap());
+    assert_eq!(v["data_files"]["data/overlay.csv"], overlay.as_str());
+    // Every hash in the JSON is the hash of the stored file.
+    let mut n_files = 0;
+    for n in v["lineage"].as_array().unwrap() {
+        let dir = p
+            .store()
+            .join("objects")
+            .join(n["fingerprint"].as_str().unwrap());
+        let manifest: Value =
+            serde_json::from_str(&fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+        assert_eq!(manifest["spec"]["id"], n["id"]);
+        for (name, a) in n["artefacts"].as_object().unwrap() {
+            assert_eq!(
+                a["sha256"],
+                sha256_hex(&fs::read(dir.join(name)).unwrap()).as_str()
+            );
+            n_files += 1;
+        }
+        if n["id"].as_str().unwrap().starts_with("toy_sweep") {
+            assert!(n["seed"].is_u64(), "{n}");
+            assert!(n["params"]["model.F0"].is_number(), "{n}");
+        }
+    }
+    assert_eq!(n_files, 6 + 3 + 1 + 3);
+    assert_eq!(
+        v["file_sha256"],
+        sha256_hex(&fs::read(p.path().join("figures/toy_fig.svg")).unwrap()).as_str()
+    );
+    // By name, the same instance; the text tree names every instance and the data file.
+    let by_name: Value =
+        serde_json::from_str(&p.expect(&["provenance", "toy_fig", "--json"], 0)).unwrap();
+    assert_eq!(by_name["fingerprint"], v["fingerprint"]);
+    let text = p.expect(&["provenance", "toy_fig"], 0);
+    for id in toy_ids() {
+        assert!(text.contains(&id), "{id} missing from\n{text}");
+    }
+    assert!(text.contains("data  data/overlay.csv"), "{text}");
+    let o = p.run(&["provenance", "toy_fgi"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("did you mean `toy_fig`"));
+}
+
+#[test]
+fn verify_names_a_flipped_byte_and_an_edited_figure() {
+    let p = Project::new(TOY);
+    p.expect(&["run"], 0);
+    let ok = p.expect(&["verify", "figures/toy_fig.svg"], 0);
+    assert!(ok.starts_with("ok 11 instances"), "{ok}");
+    p.expect(&["verify"], 0);
+    // Flip one byte of a sweep's population.
+    let v: Value =
+        serde_json::from_str(&p.expect(&["provenance", "toy_fig", "--json"], 0)).unwrap();
+    let sweep = v["lineage"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|n| n["id"] == "toy_sweep[m=1,seed=2]")
+        .unwrap();
+    let file = p
+        .store()
+        .join("objects")
+        .join(sweep["fingerprint"].as_str().unwrap())
+        .join("population.parquet");
+    let mut bytes = fs::read(&file).unwrap();
+    bytes[100] ^= 0x01;
+    fs::write(&file, &bytes).unwrap();
+    let out = p.expect(&["verify", "figures/toy_fig.svg"], 1);
+    let mism: Vec<&str> = out.lines().filter(|l| l.starts_with("MISMATCH")).collect();
+    assert_eq!(mism.len(), 1, "{out}");
+    let rel = file.strip_prefix(p.path()).unwrap().display().to_string();
+    assert!(mism[0].contains(&rel), "{out}");
+    assert!(mism[0].contains("toy_sweep[m=1,seed=2]"), "{out}");
+    bytes[100] ^= 0x01;
+    fs::write(&file, &bytes).unwrap();
+    p.expect(&["verify", "toy_fig"], 0);
+    // An edited figure file and a changed data file are mismatches too.
+    let svg = p.path().join("figures/toy_fig.svg");
+    let text = fs::read_to_string(&svg)
+        .unwrap()
+        .replace("<title>toy", "<title>TOY");
+    fs::write(&svg, text).unwrap();
+    fs::write(p.path().join("data/overlay.csv"), "m,y\n").unwrap();
+    let out = p.expect(&["verify", "figures/toy_fig.svg"], 1);
+    assert!(
+        out.contains("MISMATCH figures/toy_fig.svg: published file of toy_fig"),
+        "{out}"
+    );
+    assert!(out.contains("overlay.csv: data file"), "{out}");
+}
+
+#[test]
+fn verify_recompute_reproduces_upstream_instances_bit_for_bit() {
+    let p = Project::new(TOY);
+    p.expect(&["run"], 0);
+    let out = p.expect(&["verify", "toy_fig", "--recompute", "1", "--seed", "7"], 0);
+    let lines: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with("recomputed"))
+        .collect();
+    assert_eq!(lines.len(), 1, "{out}");
+    assert!(lines[0].ends_with("bit-identical"), "{out}");
+    // Every upstream instance (10) reproduces; the store and the figure are untouched.
+    let before = fs::read(p.path().join("figures/toy_fig.svg")).unwrap();
+    let out = p.expect(&["verify", "toy_fig", "--recompute", "20"], 0);
+    assert_eq!(
+        out.lines().filter(|l| l.starts_with("recomputed")).count(),
+        10,
+        "{out}"
+    );
+    assert_eq!(
+        fs::read(p.path().join("figures/toy_fig.svg")).unwrap(),
+        before
+    );
+    assert_eq!(fs::read_dir(p.store().join("runs")).unwrap().count(), 1);
+    // A changed config gives other fingerprints: reported, exit 1.
+    p.write(&p.yaml().replace("rows: 50", "rows: 51"));
+    let out = p.expect(&["verify", "toy_fig", "--recompute", "1"], 1);
+    assert!(out.contains("NOT REPRODUCED"), "{out}");
+    assert!(
+        out.contains("param toy.rows: 50 → 51") || out.contains("another fingerprint"),
+        "{out}"
+    );
+}
+
+#[test]
+fn the_study_stages_have_a_lineage_that_verifies_and_recomputes() {
+    let p = Project::study("sweep, merge, front, allometry");
+    p.expect(&["run", "--profile", "test"], 0);
+    let v: Value =
+        serde_json::from_str(&p.expect(&["provenance", "allometry", "--json"], 0)).unwrap();
+    assert_eq!(v["lineage"].as_array().unwrap().len(), 7);
+    assert_eq!(v["run"]["profile"], "test");
+    let out = p.expect(
+        &["verify", "allometry", "--recompute", "2", "--seed", "1"],
+        0,
+    );
+    assert_eq!(
+        out.lines().filter(|l| l.ends_with("bit-identical")).count(),
+        2,
+        "{out}"
+    );
+}

@@ -269,3 +269,196 @@ fn the_study_stages_have_a_lineage_that_verifies_and_recomputes() {
         "{out}"
     );
 }
+
+fn diff_json(p: &Project, args: &[&str], code: i32) -> Value {
+    let mut a = vec!["diff", "--format", "json"];
+    a.extend_from_slice(args);
+    serde_json::from_str(&p.expect(&a, code)).unwrap()
+}
+
+fn changed_ids(d: &Value) -> BTreeSet<String> {
+    ids(&d["instances"])
+}
+
+#[test]
+fn diff_reports_exactly_the_changed_constant_its_instances_and_the_metric_deltas() {
+    let p = Project::study("sweep, merge, front, allometry, similarity");
+    p.expect(&["run", "--profile", "test"], 0);
+    let yaml = p.yaml();
+    assert!(yaml.contains("  F0: 150000.0 "));
+    p.write(&yaml.replacen("  F0: 150000.0 ", "  F0: 120000.0 ", 1));
+    p.expect(&["run", "--profile", "test"], 0);
+    let d = diff_json(&p, &[], 1);
+    // Exactly the one constant, read by the two sweeps.
+    let params = d["params"].as_array().unwrap();
+    assert_eq!(params.len(), 1, "{d:#}");
+    assert_eq!(params[0]["path"], "model.F0");
+    assert_eq!(params[0]["old"], 150000.0);
+    assert_eq!(params[0]["new"], 120000.0);
+    let sweeps: BTreeSet<String> = ["sweep[m=0.01,seed=1]", "sweep[m=1,seed=1]"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let readers: BTreeSet<String> = params[0]["instances"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(readers, sweeps);
+    // Every instance downstream of the sweeps changed; the sweeps only by that parameter, the
+    // others only through their inputs.
+    let mut all = sweeps.clone();
+    for m in ["0.01", "1"] {
+        all.insert(format!("merge[m={m}]"));
+        all.insert(format!("front[m={m}]"));
+    }
+    all.insert("allometry".into());
+    all.insert("similarity".into());
+    assert_eq!(changed_ids(&d), all);
+    for i in d["instances"].as_array().unwrap() {
+        let reasons: Vec<&str> = i["reasons"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r.as_str().unwrap())
+            .collect();
+        if i["kind"] == "sweep" {
+            assert_eq!(reasons, vec!["param model.F0: 150000.0 → 120000.0"], "{i}");
+            assert_eq!(i["content_changed"], true);
+        } else {
+            assert!(
+                !reasons.is_empty() && reasons.iter().all(|r| r.starts_with("input ")),
+                "{i}"
+            );
+        }
+    }
+    // Metric deltas: the ones that changed are non-zero, and μ_max (stress over F0) moved.
+    let metrics = d["metrics"].as_array().unwrap();
+    let moved: Vec<&Value> = metrics.iter().filter(|m| m["changed"] == true).collect();
+    assert!(!moved.is_empty(), "{d:#}");
+    for m in &moved {
+        assert!(
+            m["abs"].as_f64().is_some_and(|x| x != 0.0) || m["abs"].is_null(),
+            "{m}"
+        );
+    }
+    assert!(
+        moved
+            .iter()
+            .any(|m| m["name"] == "U-optimal mu_max" && m["scope"] == "m=1"),
+        "{d:#}"
+    );
+    // Sorted by significance: changed rows first, larger relative changes first.
+    let first_unchanged = metrics
+        .iter()
+        .position(|m| m["changed"] == false)
+        .unwrap_or(metrics.len());
+    assert!(metrics[first_unchanged..]
+        .iter()
+        .all(|m| m["changed"] == false));
+    let rels: Vec<f64> = metrics[..first_unchanged]
+        .iter()
+        .filter_map(|m| m["rel"].as_f64())
+        .map(f64::abs)
+        .collect();
+    assert!(rels.windows(2).all(|w| w[0] >= w[1]), "{rels:?}");
+    // Every kind's metrics are there.
+    for name in [
+        "front hypervolume",
+        "COT-optimal Re",
+        "U-optimal hT_total_over_L",
+        "exponent U (u_opt, all)",
+    ] {
+        assert!(metrics.iter().any(|m| m["name"] == name), "{name}");
+    }
+    assert!(metrics
+        .iter()
+        .any(|m| m["name"].as_str().unwrap().starts_with("S Atlantic cod")));
+    // Overlay figures.
+    for f in ["fig2_diff.png", "fig2_diff.svg"] {
+        assert!(p.path().join("figures/diff").join(f).is_file(), "{f}");
+    }
+    // A tolerance larger than the change: exit 0. Table and Markdown name the constant.
+    diff_json(&p, &["--tolerance", "10"], 0);
+    let table = p.expect(&["diff", "latest~1", "latest"], 1);
+    assert!(
+        table.contains("model.F0: 150000.0 → 120000.0  (2 instances)"),
+        "{table}"
+    );
+    let md = p.expect(&["diff", "--format", "markdown", "--only-changed"], 1);
+    assert!(
+        md.contains("| `model.F0` | `150000.0` | `120000.0` | 2 |"),
+        "{md}"
+    );
+    assert!(!md.contains("front hypervolume"), "{md}");
+    // An unchanged rerun diffs as identical.
+    p.expect(&["run", "--profile", "test"], 0);
+    let d = diff_json(&p, &[], 0);
+    assert!(d["instances"].as_array().unwrap().is_empty(), "{d:#}");
+    assert!(d["params"].as_array().unwrap().is_empty());
+    assert_eq!(d["unchanged"], 8);
+    assert!(d["metrics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|m| m["changed"] == false && m["abs"] == 0.0));
+    // The first run against the last, by id prefix.
+    let runs: Vec<String> = {
+        let mut v: Vec<String> = fs::read_dir(p.store().join("runs"))
+            .unwrap()
+            .flatten()
+            .map(|e| {
+                e.file_name()
+                    .to_string_lossy()
+                    .trim_end_matches(".json")
+                    .to_string()
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let d = diff_json(&p, &[&runs[0][..22], "latest"], 1);
+    assert_eq!(d["params"].as_array().unwrap().len(), 1);
+    let o = p.run(&["diff", "latest~5"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("only 3 run(s)"));
+}
+
+#[test]
+fn diff_without_metrics_counts_changed_artefacts_and_runs_are_named_by_git_revision() {
+    let p = Project::new(TOY);
+    let git = |args: &[&str]| {
+        let o = Command::new("git")
+            .current_dir(p.path())
+            .args(["-c", "user.name=t", "-c", "user.email=t@example.org"])
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "git {args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    git(&["init", "-q"]);
+    git(&["add", "pipeline.yaml"]);
+    git(&["commit", "-qm", "one"]);
+    p.expect(&["run"], 0);
+    p.write(&format!("{TOY}model: {{F0: 120000.0}}\n"));
+    git(&["commit", "-qam", "two"]);
+    p.expect(&["run"], 0);
+    let d = diff_json(&p, &["HEAD~1", "HEAD"], 1);
+    assert_eq!(d["params"][0]["path"], "model.F0");
+    assert!(d["metrics"].as_array().unwrap().is_empty());
+    assert!(d["instances"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|i| i["id"] == "toy_fig"));
+    assert!(!p.path().join("figures/diff").exists());
+    p.expect(&["run"], 0);
+    diff_json(&p, &[], 0);
+    let o = p.run(&["diff", "no-such-rev"]);
+    assert_eq!(o.status.code(), Some(2));
+}

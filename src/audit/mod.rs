@@ -16,8 +16,10 @@
 //! * [`lineage`]: the upstream tree of an instance;
 //! * [`verify`], [`diff`], [`metrics`], [`rocrate`]: the audits.
 
+pub mod diff;
 pub mod figure;
 pub mod lineage;
+pub mod metrics;
 pub mod provenance;
 pub mod runs;
 pub mod verify;

@@ -181,3 +181,97 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
 fn short(h: &str) -> &str {
     &h[..h.len().min(12)]
 }
+
+/// Output formats of `diff`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DiffFormat {
+    Table,
+    Json,
+    Markdown,
+}
+
+#[derive(Args, Debug)]
+pub struct DiffArgs {
+    /// The old run: `latest~1` (default), `latest`, a run id (or unique prefix), or a git
+    /// revision whose commit a run record holds.
+    pub run_a: Option<String>,
+    /// The new run [default: latest].
+    pub run_b: Option<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = DiffFormat::Table)]
+    pub format: DiffFormat,
+    /// Relative change below which a metric counts as unchanged.
+    #[arg(long, value_name = "REL", default_value_t = 0.0)]
+    pub tolerance: f64,
+    /// Where the overlay figures go [default: figures/diff beside the config].
+    #[arg(long, value_name = "DIR")]
+    pub figures_dir: Option<PathBuf>,
+    /// Do not draw the overlay figures.
+    #[arg(long)]
+    pub no_figures: bool,
+    /// List only the metrics that changed beyond the tolerance.
+    #[arg(long)]
+    pub only_changed: bool,
+}
+
+pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
+    let (root, store) = locate(g);
+    if !(a.tolerance >= 0.0 && a.tolerance.is_finite()) {
+        eprintln!(
+            "swimopt: error: --tolerance {} must be finite and ≥ 0",
+            a.tolerance
+        );
+        return Ok(2);
+    }
+    let runs = read_runs(&store);
+    let (name_a, name_b) = match (&a.run_a, &a.run_b) {
+        (None, _) => ("latest~1".to_string(), "latest".to_string()),
+        (Some(x), None) => (x.clone(), "latest".to_string()),
+        (Some(x), Some(y)) => (x.clone(), y.clone()),
+    };
+    let resolved = runs
+        .resolve(&store, &name_a, &root)
+        .and_then(|ra| Ok((ra, runs.resolve(&store, &name_b, &root)?)));
+    let (ra, rb) = match resolved {
+        Ok(x) => x,
+        Err(e) => return Ok(fail(&e)),
+    };
+    let mut d = match swimopt::audit::diff::diff(&store, ra, rb, a.tolerance) {
+        Ok(d) => d,
+        Err(e) => return Ok(fail(&e)),
+    };
+    d.only_changed = a.only_changed;
+    match a.format {
+        DiffFormat::Table => print!("{}", d.to_table()),
+        DiffFormat::Markdown => print!("{}", d.to_markdown()),
+        DiffFormat::Json => println!("{}", serde_json::to_string_pretty(&d.to_json())?),
+    }
+    if !a.no_figures {
+        if let Some(fig) = d.overlay() {
+            let dir = a
+                .figures_dir
+                .clone()
+                .unwrap_or_else(|| root.join("figures/diff"));
+            // Not a store instance: the stamp names the two runs.
+            let stamp = serde_json::json!({
+                "run_id": format!("{}..{}", ra.id, rb.id),
+                "instance": "diff",
+                "fingerprint": swimopt::pipeline::fingerprint::sha256_hex(
+                    format!("{}\0{}", ra.id, rb.id).as_bytes()),
+                "runs": {"a": d.run_a, "b": d.run_b},
+            });
+            match swimopt::figures::FigureOutput::new(&dir).write(&fig, &stamp) {
+                Ok(w) => eprintln!(
+                    "swimopt: overlay {} and {}",
+                    w.png.display(),
+                    w.svg.display()
+                ),
+                Err(e) => {
+                    eprintln!("swimopt: error: overlay figure: {e}");
+                    return Ok(2);
+                }
+            }
+        }
+    }
+    Ok(if d.changed { 1 } else { 0 })
+}

@@ -62,6 +62,8 @@ pub enum Command {
     Provenance(audit::ProvenanceArgs),
     /// Re-hash a figure's lineage against the manifests (and optionally recompute some of it).
     Verify(audit::VerifyArgs),
+    /// What changed between two runs: instances and why, parameters, metrics (exit 1 if any).
+    Diff(audit::DiffArgs),
 }
 
 pub fn main() -> i32 {
@@ -84,6 +86,7 @@ pub fn main() -> i32 {
         Command::RunInstance(args) => run_instance::run(&g, args),
         Command::Provenance(args) => audit::provenance_cmd(&g, args),
         Command::Verify(args) => audit::verify_cmd(&g, args),
+        Command::Diff(args) => audit::diff_cmd(&g, args),
     };
     match result {
         Ok(code) => code,

@@ -18,6 +18,7 @@
 //! `docs/figures.md` records the decisions (provenance keys, markup for subscripts, sizes,
 //! legend policy) and what a new figure module has to follow.
 
+pub mod diff;
 pub mod figs4;
 pub mod figs9;
 pub mod output;

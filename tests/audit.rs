@@ -3,7 +3,7 @@
 //! sweep → merge → front → allometry, similarity stages under the `test` profile).
 
 use serde_json::Value;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -461,4 +461,165 @@ fn diff_without_metrics_counts_changed_artefacts_and_runs_are_named_by_git_revis
     diff_json(&p, &[], 0);
     let o = p.run(&["diff", "no-such-rev"]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// Parse a crate and check it: the context, the root, every File present in the crate with its
+/// sha256; returns the graph by @id.
+fn check_crate(dir: &Path) -> BTreeMap<String, Value> {
+    let v: Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("ro-crate-metadata.json")).unwrap())
+            .unwrap();
+    assert_eq!(v["@context"], "https://w3id.org/ro/crate/1.1/context");
+    let graph: BTreeMap<String, Value> = v["@graph"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| (e["@id"].as_str().unwrap().to_string(), e.clone()))
+        .collect();
+    assert_eq!(graph["ro-crate-metadata.json"]["about"]["@id"], "./");
+    let root = &graph["./"];
+    let profiles: Vec<&str> = root["conformsTo"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["@id"].as_str().unwrap())
+        .collect();
+    assert!(profiles.contains(&"https://w3id.org/ro/wfrun/workflow/0.5"));
+    let parts: BTreeSet<&str> = root["hasPart"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["@id"].as_str().unwrap())
+        .collect();
+    for (k, e) in &graph {
+        let is_file = e["@type"] == "File"
+            || e["@type"]
+                .as_array()
+                .is_some_and(|t| t.iter().any(|x| x == "File"));
+        if is_file {
+            assert!(parts.contains(k.as_str()), "{k} not in hasPart");
+            let bytes = fs::read(dir.join(k)).unwrap();
+            assert_eq!(e["sha256"], sha256_hex(&bytes).as_str(), "{k}");
+            assert_eq!(e["contentSize"], bytes.len().to_string().as_str());
+        }
+    }
+    // Every reference resolves inside the graph (or is an absolute IRI).
+    fn refs(v: &Value, out: &mut Vec<String>) {
+        match v {
+            Value::Object(m) => {
+                if m.len() == 1 {
+                    if let Some(Value::String(s)) = m.get("@id") {
+                        out.push(s.clone());
+                    }
+                }
+                m.values().for_each(|x| refs(x, out));
+            }
+            Value::Array(a) => a.iter().for_each(|x| refs(x, out)),
+            _ => {}
+        }
+    }
+    let mut all = Vec::new();
+    refs(&v["@graph"], &mut all);
+    for r in all {
+        assert!(
+            graph.contains_key(&r) || r.starts_with("http"),
+            "dangling {r}"
+        );
+    }
+    graph
+}
+
+#[test]
+fn the_ro_crate_references_every_figure_data_file_artefact_and_instance() {
+    let p = Project::new(TOY);
+    p.expect(&["run"], 0);
+    p.expect(&["provenance", "--export", "ro-crate", "crate"], 0);
+    let dir = p.path().join("crate");
+    let graph = check_crate(&dir);
+    // The figure and the data file, with the project's bytes.
+    for rel in ["figures/toy_fig.svg", "data/overlay.csv"] {
+        let e = &graph[rel];
+        assert_eq!(
+            e["sha256"],
+            sha256_hex(&fs::read(p.path().join(rel)).unwrap()).as_str(),
+            "{rel}"
+        );
+    }
+    assert_eq!(graph["./"]["mainEntity"]["@id"], "pipeline.yaml");
+    // One CreateAction per instance with instrument, object and result; the results are
+    // exactly the stored artefacts.
+    let v: Value =
+        serde_json::from_str(&p.expect(&["provenance", "toy_fig", "--json"], 0)).unwrap();
+    for n in v["lineage"].as_array().unwrap() {
+        let fp = n["fingerprint"].as_str().unwrap();
+        let a = &graph[&format!("#instance-{fp}")];
+        assert_eq!(a["@type"], "CreateAction");
+        assert_eq!(a["name"], n["id"]);
+        assert!(graph.contains_key(a["instrument"]["@id"].as_str().unwrap()));
+        assert!(!a["object"].as_array().unwrap().is_empty(), "{a}");
+        let results: BTreeSet<&str> = a["result"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["@id"].as_str().unwrap())
+            .collect();
+        assert_eq!(results.len(), n["artefacts"].as_object().unwrap().len());
+        for (name, h) in n["artefacts"].as_object().unwrap() {
+            let rel = match h["publish_to"].as_str() {
+                Some(p) => p.to_string(),
+                None => format!("artefacts/{fp}/{name}"),
+            };
+            assert!(
+                results.contains(rel.as_str()),
+                "{rel} not a result of {}",
+                n["id"]
+            );
+            assert_eq!(graph[&rel]["sha256"], h["sha256"]);
+        }
+    }
+    let actions = graph
+        .values()
+        .filter(|e| e["@type"] == "CreateAction")
+        .count();
+    assert_eq!(actions, 11 + 1);
+    // Parameters are PropertyValues: the sweeps' F0 among them.
+    assert!(graph.values().any(|e| e["@type"] == "PropertyValue"
+        && e["name"] == "model.F0"
+        && e["value"] == "150000.0"));
+    // An unknown format is a usage error; a tampered artefact is refused, not exported.
+    let o = p.run(&["provenance", "--export", "zip", "x"]);
+    assert_eq!(o.status.code(), Some(2));
+    let svg = p.path().join("figures/toy_fig.svg");
+    let fig_fp = v["fingerprint"].as_str().unwrap();
+    let stored = p
+        .store()
+        .join("objects")
+        .join(fig_fp)
+        .join("publish/figures/toy_fig.svg");
+    let mut bytes = fs::read(&stored).unwrap();
+    bytes[10] ^= 1;
+    fs::write(&stored, bytes).unwrap();
+    let o = p.run(&["provenance", "--export", "ro-crate", "crate2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("swimopt verify"));
+    assert!(svg.is_file());
+}
+
+#[test]
+fn the_study_run_exports_with_every_outline() {
+    let p = Project::study("sweep, merge, front, allometry, similarity");
+    p.expect(&["run", "--profile", "test"], 0);
+    p.expect(&["provenance", "--export", "ro-crate", "out/crate"], 0);
+    let graph = check_crate(&p.path().join("out/crate"));
+    let outlines = fs::read_dir(p.path().join("data/outlines"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == "csv"))
+        .count();
+    let in_crate = graph
+        .keys()
+        .filter(|k| k.starts_with("data/outlines/"))
+        .count();
+    assert!(outlines >= 16);
+    assert_eq!(in_crate, outlines);
 }

@@ -21,6 +21,7 @@ pub mod figure;
 pub mod lineage;
 pub mod metrics;
 pub mod provenance;
+pub mod rocrate;
 pub mod runs;
 pub mod verify;
 

@@ -55,10 +55,28 @@ pub struct ProvenanceArgs {
 pub fn provenance_cmd(g: &GlobalArgs, a: ProvenanceArgs) -> anyhow::Result<i32> {
     let (_root, store) = locate(g);
     let runs = read_runs(&store);
-    if !a.export.is_empty() {
-        return Ok(fail(&AuditError::Other(
-            "--export is not available yet".into(),
-        )));
+    if let [format, dir] = a.export.as_slice() {
+        if format != "ro-crate" {
+            eprintln!("swimopt: error: --export {format}: the only format is `ro-crate`");
+            return Ok(2);
+        }
+        let (root, _) = locate(g);
+        let done = runs.resolve(&store, &a.run, &root).and_then(|record| {
+            swimopt::audit::rocrate::export(&store, &runs, record, &root, &g.config, dir.as_ref())
+                .map(|s| (record.id.clone(), s))
+        });
+        return Ok(match done {
+            Ok((run, s)) => {
+                eprintln!(
+                    "swimopt: run {run} exported as a Workflow Run RO-Crate: {} ({} files, {} actions)",
+                    s.metadata.display(),
+                    s.files,
+                    s.actions
+                );
+                0
+            }
+            Err(e) => fail(&e),
+        });
     }
     let figure = a.figure.expect("clap requires FIGURE without --export");
     let p = match resolve_figure(&store, &runs, &figure).and_then(|t| provenance(&store, &runs, t))

@@ -122,6 +122,12 @@ pub fn new_run_id() -> (String, String) {
     (id, iso)
 }
 
+/// A Unix time as ISO 8601 UTC (`2026-12-13T04:35:50Z`).
+pub fn iso8601_utc(secs: u64) -> String {
+    let (y, mo, d, h, mi, s) = civil(secs);
+    format!("{y:04}-{mo:02}-{d:02}T{h:02}:{mi:02}:{s:02}Z")
+}
+
 /// UTC calendar date and time of a Unix time.
 fn civil(secs: u64) -> (i64, u32, u32, u32, u32, u32) {
     let days = (secs / 86400) as i64;

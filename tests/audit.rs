@@ -458,7 +458,11 @@ fn diff_without_metrics_counts_changed_artefacts_and_runs_are_named_by_git_revis
         .any(|i| i["id"] == "toy_fig"));
     assert!(!p.path().join("figures/diff").exists());
     p.expect(&["run"], 0);
-    diff_json(&p, &[], 0);
+    let d = diff_json(&p, &[], 0);
+    // A run-instance record is not a run: `latest` still names the last `swimopt run`.
+    p.expect(&["run-instance", "toy_merge[m=1]"], 0);
+    let again = diff_json(&p, &[], 0);
+    assert_eq!(again["run_b"]["id"], d["run_b"]["id"]);
     let o = p.run(&["diff", "no-such-rev"]);
     assert_eq!(o.status.code(), Some(2));
 }

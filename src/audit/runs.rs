@@ -1,6 +1,8 @@
 //! Naming runs: `latest`, `latest~N` (N runs before the latest), a run id or a unique prefix
 //! of one, or a git revision (anything `git rev-parse` resolves) whose commit a run record holds
-//! (the latest such run).
+//! (the latest such run). `latest`, `latest~N` and git revisions count only the records of
+//! `swimopt run` (not the one-instance records of `run-instance`, which a cluster executor
+//! writes by the hundred); an id names any record.
 
 use super::AuditError;
 use crate::pipeline::record::{read_records, RunRecord};
@@ -8,8 +10,7 @@ use crate::pipeline::store::Store;
 use std::path::Path;
 use std::process::Command;
 
-/// The run records of a store, oldest first (only `run` and `run-instance` records that
-/// finished with some instance).
+/// The run records of a store, oldest first.
 pub struct Runs {
     /// The records, oldest first.
     pub records: Vec<RunRecord>,
@@ -24,10 +25,16 @@ impl Runs {
         Runs { records, warnings }
     }
 
-    /// The latest record, or an error naming the store.
+    /// The records of `swimopt run`, oldest first.
+    fn runs(&self) -> Vec<&RunRecord> {
+        self.records.iter().filter(|r| r.command == "run").collect()
+    }
+
+    /// The latest record of `swimopt run`, or an error naming the store.
     pub fn latest(&self, store: &Store) -> Result<&RunRecord, AuditError> {
-        self.records
+        self.runs()
             .last()
+            .copied()
             .ok_or_else(|| AuditError::NoRuns(store.root().display().to_string()))
     }
 
@@ -38,8 +45,9 @@ impl Runs {
         name: &str,
         git_dir: &Path,
     ) -> Result<&RunRecord, AuditError> {
-        let n = self.records.len();
-        if n == 0 {
+        let runs = self.runs();
+        let n = runs.len();
+        if self.records.is_empty() {
             return Err(AuditError::NoRuns(store.root().display().to_string()));
         }
         let unknown = |hint: String| AuditError::UnknownRun {
@@ -57,9 +65,9 @@ impl Runs {
             };
             if back != usize::MAX {
                 return if back < n {
-                    Ok(&self.records[n - 1 - back])
+                    Ok(runs[n - 1 - back])
                 } else {
-                    Err(unknown(format!("the store holds only {n} run(s)")))
+                    Err(unknown(format!("the store holds only {n} run(s) of `swimopt run`")))
                 };
             }
         }
@@ -81,16 +89,16 @@ impl Runs {
             )));
         }
         if let Some(commit) = rev_parse(git_dir, name) {
-            return self
-                .records
+            return runs
                 .iter()
                 .rev()
                 .find(|r| r.git_commit.as_deref() == Some(commit.as_str()))
+                .copied()
                 .ok_or_else(|| unknown(format!("no run record holds its commit {commit}")));
         }
         Err(unknown(format!(
             "not `latest`, `latest~N`, a run id (latest: {}) or a git revision",
-            self.records[n - 1].id
+            self.records[self.records.len() - 1].id
         )))
     }
 

@@ -428,7 +428,7 @@ impl Diff {
             self.metrics.len(),
             self.tolerance
         );
-        let header = ["scope", "metric", "old", "new", "abs", "rel"].map(String::from);
+        let header = ["scope", "  metric", "old", "new", "abs", "rel"].map(String::from);
         let rows = self.rows();
         let mut w = [0usize; 6];
         for r in std::iter::once(&header).chain(&rows) {

@@ -67,7 +67,9 @@ impl Runs {
                 return if back < n {
                     Ok(runs[n - 1 - back])
                 } else {
-                    Err(unknown(format!("the store holds only {n} run(s) of `swimopt run`")))
+                    Err(unknown(format!(
+                        "the store holds only {n} run(s) of `swimopt run`"
+                    )))
                 };
             }
         }

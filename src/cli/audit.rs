@@ -4,7 +4,7 @@
 
 use super::GlobalArgs;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use swimopt::audit::provenance::{provenance, resolve_figure};
 use swimopt::audit::runs::Runs;
 use swimopt::audit::verify::{self, RecomputeSetup};
@@ -12,12 +12,10 @@ use swimopt::audit::AuditError;
 use swimopt::pipeline::code::CodeFingerprints;
 use swimopt::pipeline::store::Store;
 
-/// The project root (the config file's directory) and the store.
+/// The project root (the config file's directory; empty for the current directory, so that
+/// reported paths read `figures/fig2.png`) and the store.
 fn locate(g: &GlobalArgs) -> (PathBuf, Store) {
-    let root = match g.config.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    let root = g.config.parent().map(Path::to_path_buf).unwrap_or_default();
     let store = g.store.clone().unwrap_or_else(|| root.join(".swimopt"));
     (root, Store::at(&store))
 }

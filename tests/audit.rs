@@ -627,3 +627,40 @@ fn the_study_run_exports_with_every_outline() {
     assert!(outlines >= 16);
     assert_eq!(in_crate, outlines);
 }
+
+#[test]
+fn provenance_and_verify_read_the_fingerprint_of_a_png_figure() {
+    let p = Project::new(TOY);
+    p.expect(&["run"], 0);
+    let v: Value =
+        serde_json::from_str(&p.expect(&["provenance", "toy_fig", "--json"], 0)).unwrap();
+    let fp = v["fingerprint"].as_str().unwrap();
+    // A PNG as a figure stage writes it (the provenance contract's text chunks).
+    let mut png = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut png, 2, 2);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.add_text_chunk("swimopt:fingerprint".into(), fp.into())
+            .unwrap();
+        enc.add_text_chunk("swimopt:instance".into(), "toy_fig".into())
+            .unwrap();
+        let mut w = enc.write_header().unwrap();
+        w.write_image_data(&[0; 12]).unwrap();
+    }
+    let file = p.path().join("elsewhere/toy_fig.png");
+    fs::create_dir_all(file.parent().unwrap()).unwrap();
+    fs::write(&file, &png).unwrap();
+    let from_png: Value =
+        serde_json::from_str(&p.expect(&["provenance", "elsewhere/toy_fig.png", "--json"], 0))
+            .unwrap();
+    assert_eq!(from_png["fingerprint"], fp);
+    assert_eq!(ids(&from_png["lineage"]), toy_ids());
+    // The lineage verifies; the PNG is not the published SVG, so the SVG is checked in place.
+    p.expect(&["verify", "elsewhere/toy_fig.png"], 0);
+    // A PNG without the chunk is an error naming the file.
+    fs::write(&file, &png[..33]).unwrap();
+    let o = p.run(&["provenance", "elsewhere/toy_fig.png"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("elsewhere/toy_fig.png"));
+}

@@ -3,7 +3,7 @@
 
 use super::runs::{is_done, Runs};
 use super::AuditError;
-use crate::pipeline::record::RunRecord;
+use crate::pipeline::record::{RecordEntry, RunRecord};
 use crate::pipeline::store::{Manifest, Store};
 use std::cell::OnceCell;
 use std::collections::BTreeMap;
@@ -77,6 +77,8 @@ pub struct Resolver<'a> {
     runs: &'a Runs,
     /// Every stored manifest, read on first need: (id → [(content hashes, fingerprint)]).
     all: OnceCell<ById>,
+    /// The same from the run records, newest first.
+    recorded: OnceCell<ById>,
 }
 
 impl<'a> Resolver<'a> {
@@ -86,6 +88,7 @@ impl<'a> Resolver<'a> {
             store,
             runs,
             all: OnceCell::new(),
+            recorded: OnceCell::new(),
         }
     }
 
@@ -98,21 +101,38 @@ impl<'a> Resolver<'a> {
         hashes: &BTreeMap<String, String>,
         prefer: Option<&RunRecord>,
     ) -> Result<Option<String>, AuditError> {
-        let records = prefer.into_iter().chain(self.runs.records.iter().rev());
-        for r in records {
+        let stored = |fp: &String| self.store.object_dir(fp).join("manifest.json").exists();
+        let hashes_of = |e: &RecordEntry| -> BTreeMap<String, String> {
+            e.artefacts
+                .iter()
+                .map(|(k, a)| (k.clone(), a.content_hash.clone()))
+                .collect()
+        };
+        if let Some(r) = prefer {
             for e in r.instances.iter().filter(|e| e.id == id && is_done(e)) {
-                let h: BTreeMap<String, String> = e
-                    .artefacts
-                    .iter()
-                    .map(|(k, a)| (k.clone(), a.content_hash.clone()))
-                    .collect();
-                if &h == hashes {
-                    if let Some(fp) = &e.fingerprint {
-                        if self.store.object_dir(fp).join("manifest.json").exists() {
-                            return Ok(Some(fp.clone()));
-                        }
+                if let Some(fp) = e.fingerprint.as_ref().filter(|fp| stored(fp)) {
+                    if &hashes_of(e) == hashes {
+                        return Ok(Some(fp.clone()));
                     }
                 }
+            }
+        }
+        let recorded = self.recorded.get_or_init(|| {
+            let mut m = ById::new();
+            for r in self.runs.records.iter().rev() {
+                for e in r.instances.iter().filter(|e| is_done(e)) {
+                    if let Some(fp) = &e.fingerprint {
+                        m.entry(e.id.clone())
+                            .or_default()
+                            .push((hashes_of(e), fp.clone()));
+                    }
+                }
+            }
+            m
+        });
+        if let Some(v) = recorded.get(id) {
+            if let Some((_, fp)) = v.iter().find(|(h, fp)| h == hashes && stored(fp)) {
+                return Ok(Some(fp.clone()));
             }
         }
         let all = match self.all.get() {

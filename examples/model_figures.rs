@@ -6,7 +6,7 @@ use std::path::PathBuf;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "figures".into()));
     let provenance = serde_json::json!({
-        "run_id": "example",
+        "instance": "example",
         "fingerprint": "none",
         "note": "rendered by examples/model_figures.rs, not by the pipeline",
         "swimopt_version": env!("CARGO_PKG_VERSION"),

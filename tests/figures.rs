@@ -6,7 +6,7 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use swimopt::figures::figs4::{s4_data, FigS4, S4Params};
 use swimopt::figures::figs9::{s9_data, FigS9, Optimum, OrganismPoint, S9Params};
-use swimopt::figures::output::{KEY_FINGERPRINT, KEY_PROVENANCE, KEY_RUN_ID, SVG_NAMESPACE};
+use swimopt::figures::output::{KEY_FINGERPRINT, KEY_INSTANCE, KEY_PROVENANCE, SVG_NAMESPACE};
 use swimopt::figures::style::SINGLE_PANEL;
 use swimopt::figures::{
     render_model_figures, render_png, render_svg, Figure, FigureError, FigureOutput,
@@ -21,6 +21,7 @@ fn temp_dir(tag: &str) -> PathBuf {
 
 fn provenance() -> Value {
     json!({
+        "instance": "figs4",
         "run_id": "run-20260101-abc",
         "fingerprint": "0123456789abcdef",
         "upstream": [{"stage": "sweep", "fingerprint": "feed"}],
@@ -64,14 +65,14 @@ fn check_written(dir: &Path, name: &str, size: (u32, u32)) {
         &std::fs::read_to_string(dir.join(format!("{name}.provenance.json"))).unwrap(),
     )
     .unwrap();
-    let run_id = sidecar["run_id"].as_str().unwrap();
+    let instance = sidecar["instance"].as_str().unwrap();
     let fingerprint = sidecar["fingerprint"].as_str().unwrap();
 
     let png_bytes = std::fs::read(dir.join(format!("{name}.png"))).unwrap();
     let (dims, text, itxt) = decode_png(&png_bytes);
     assert_eq!(dims, size, "{name}.png size");
     assert!(size.0 >= 2000, "print quality");
-    assert_eq!(lookup(&text, KEY_RUN_ID), Some(run_id));
+    assert_eq!(lookup(&text, KEY_INSTANCE), Some(instance));
     assert_eq!(lookup(&text, KEY_FINGERPRINT), Some(fingerprint));
     let embedded: Value = serde_json::from_str(lookup(&itxt, KEY_PROVENANCE).unwrap()).unwrap();
     assert_eq!(embedded, sidecar);
@@ -86,7 +87,7 @@ fn check_written(dir: &Path, name: &str, size: (u32, u32)) {
     let prov = first.first_element_child().unwrap();
     assert_eq!(prov.tag_name().name(), "provenance");
     assert_eq!(prov.tag_name().namespace(), Some(SVG_NAMESPACE));
-    assert_eq!(prov.attribute("run_id"), Some(run_id));
+    assert_eq!(prov.attribute("instance"), Some(instance));
     assert_eq!(prov.attribute("fingerprint"), Some(fingerprint));
     let embedded: Value = serde_json::from_str(prov.text().unwrap()).unwrap();
     assert_eq!(embedded, sidecar);
@@ -254,7 +255,7 @@ fn s9_with_organisms_renders_in_memory_and_bad_provenance_writes_nothing() {
     let png_bytes = render_png(&fig, &stamp).unwrap();
     let (dims, text, _) = decode_png(&png_bytes);
     assert_eq!(dims, SINGLE_PANEL);
-    assert_eq!(lookup(&text, KEY_RUN_ID), Some("run-20260101-abc"));
+    assert_eq!(lookup(&text, KEY_INSTANCE), Some("figs4"));
     let svg = render_svg(&fig, &stamp).unwrap();
     roxmltree::Document::parse(&svg).unwrap();
     // Two more legend rows per optimum than without organisms.
@@ -268,7 +269,7 @@ fn s9_with_organisms_renders_in_memory_and_bad_provenance_writes_nothing() {
     let dir = temp_dir("bad");
     let fig4 = FigS4::new(s4_data(&S4Params::default()).unwrap());
     let err = FigureOutput::new(&dir)
-        .write(&fig4, &json!({"run_id": "r"}))
+        .write(&fig4, &json!({"instance": "r"}))
         .unwrap_err();
     assert!(matches!(err, FigureError::Provenance(_)), "{err}");
     assert!(!dir.exists(), "nothing is written for a bad provenance");

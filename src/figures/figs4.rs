@@ -172,11 +172,16 @@ pub const Y_LABEL: &str = "|Δ_{χ}|";
 #[derive(Debug, Clone)]
 pub struct FigS4 {
     pub data: S4Data,
+    /// Canvas size [px] (default [`style::SINGLE_PANEL`]).
+    pub size: (u32, u32),
 }
 
 impl FigS4 {
     pub fn new(data: S4Data) -> Self {
-        Self { data }
+        Self {
+            data,
+            size: style::SINGLE_PANEL,
+        }
     }
 }
 
@@ -186,7 +191,7 @@ impl Figure for FigS4 {
     }
 
     fn size(&self) -> (u32, u32) {
-        style::SINGLE_PANEL
+        self.size
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
@@ -256,5 +261,75 @@ mod tests {
         for l in CHI_LABELS.iter().chain([&X_LABEL, &Y_LABEL]) {
             assert_eq!(style::missing_glyphs(l), Vec::<char>::new(), "{l}");
         }
+    }
+}
+
+/// The `figs4` stage: Fig. S4 from the model constants (no upstream instance).
+pub struct FigS4Stage;
+
+const DEPS: &[&str] = &[
+    "model",
+    "figures/figs4",
+    "figures/stage",
+    "figures/output",
+    "figures/style",
+];
+
+impl crate::pipeline::Stage for FigS4Stage {
+    fn kind(&self) -> &'static str {
+        "figs4"
+    }
+    fn code_deps(&self) -> &'static [&'static str] {
+        DEPS
+    }
+    fn instances(
+        &self,
+        cfg: &crate::config::ResolvedConfig,
+    ) -> Vec<crate::pipeline::InstanceSpec> {
+        vec![super::stage::single_panel_spec(cfg, "figs4").param(cfg, "model")]
+    }
+    fn run(
+        &self,
+        ctx: &crate::pipeline::Ctx,
+        _inputs: &crate::pipeline::Inputs,
+    ) -> Result<crate::pipeline::Outputs, crate::pipeline::StageError> {
+        use super::stage::{fig_err, publish, single_panel_size, Caption};
+        let orders: Vec<usize> = ctx.param("figures.figs4.orders")?;
+        let model: crate::model::ModelConstants = ctx.param("model")?;
+        let (Some(&n_min), Some(&n_max)) = (orders.iter().min(), orders.iter().max()) else {
+            return Err(crate::pipeline::StageError::Param {
+                path: "figures.figs4.orders".into(),
+                message: "empty".into(),
+            });
+        };
+        let params = S4Params {
+            n_min,
+            n_max,
+            wavelength: model.lambda_b_over_l,
+            alpha: model.alpha,
+            constants: model.correction_constants,
+            ..S4Params::default()
+        };
+        let mut fig = FigS4::new(s4_data(&params).map_err(fig_err)?);
+        fig.size = single_panel_size(ctx)?;
+        let caption = Caption {
+            name: "figs4".into(),
+            title: "Fig. S4: convergence of the corrected motion with the Chebyshev order N".into(),
+            text: format!(
+                "|Δ_χ(N)| = |max χ^N − max χ^(N−1)| / max χ^N for χ = ĥ and its first four \
+                 s-derivatives, N = {n_min} … {n_max}, for the envelope R = (0.4, 0.45, 0.15), \
+                 λ_b/L = {}, α = {} and the `{:?}` correction constants (maxima on 2001 points). \
+                 Every Δ falls below 10⁻⁶ by N ≈ 27; beyond N ≈ 33 round-off dominates.",
+                model.lambda_b_over_l, model.alpha, model.correction_constants
+            ),
+            panels: vec!["single panel: |Δ_χ| against N, one line per χ".into()],
+            differences: vec![
+                "The ESM does not give the envelope of its example; ours is a (sub)carangiform \
+                 one. Every N from the smallest to the largest of `figures.figs4.orders` is \
+                 computed; `figures.figs4.mass` is not used (the motion is scale-free)."
+                    .into(),
+            ],
+        };
+        publish(ctx, DEPS, &fig, &caption)
     }
 }

@@ -18,13 +18,19 @@
 //! `docs/figures.md` records the decisions (provenance keys, markup for subscripts, sizes,
 //! legend policy) and what a new figure module has to follow.
 
+pub mod empirical;
+pub mod fig2;
+pub mod fig3;
+pub mod figs12;
 pub mod figs4;
 pub mod figs9;
 pub mod output;
+pub mod stage;
 pub mod style;
 
 pub use output::{render_png, render_svg, FigureOutput, ProvenanceStamp, WrittenFigure};
 
+use crate::pipeline::registry::Registry;
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingAreaErrorKind, DrawingBackend};
 use std::path::{Path, PathBuf};
@@ -82,7 +88,7 @@ pub trait Figure {
 /// optimal organisms), into `dir` with the paper's default settings.
 ///
 /// `provenance` is embedded in both figures and written as their sidecars; it must hold the
-/// string fields `run_id` and `fingerprint` ([`ProvenanceStamp::from_value`]). Returns the paths
+/// string fields `instance` and `fingerprint` ([`ProvenanceStamp::from_value`]). Returns the paths
 /// written (PNG, SVG, sidecar for each figure).
 pub fn render_model_figures(
     dir: &Path,
@@ -96,4 +102,13 @@ pub fn render_model_figures(
         paths.extend([written.png, written.svg, written.provenance]);
     }
     Ok(paths)
+}
+
+/// Register the figure stages (one kind per figure, each a thin adapter over its module).
+pub fn register(r: &mut Registry) {
+    r.register(fig2::Fig2);
+    r.register(figs12::FigS12);
+    r.register(fig3::Fig3Stage);
+    r.register(figs4::FigS4Stage);
+    r.register(figs9::FigS9Stage);
 }

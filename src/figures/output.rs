@@ -1,13 +1,18 @@
 //! Rendering a [`Figure`] to PNG and SVG with embedded provenance, and writing the files.
 //!
 //! * PNG: the figure is drawn into an RGB8 buffer by plotters' bitmap backend and encoded here
-//!   with the `png` crate, so that text chunks can be added: `tEXt` `swimopt:run_id` and
-//!   `swimopt:fingerprint`, and `iTXt` `swimopt:provenance` holding the full provenance JSON
+//!   with the `png` crate, so that text chunks can be added: `tEXt` `swimopt:fingerprint` and
+//!   `swimopt:instance`, and `iTXt` `swimopt:provenance` holding the full provenance JSON
 //!   (compact). A `pHYs` chunk declares 300 dpi.
 //! * SVG: the same drawing through plotters' SVG backend; a `<metadata>` element is inserted
-//!   right after the opening `<svg …>` tag, holding a `<swimopt:provenance run_id=… fingerprint=…>`
-//!   element whose text is the same JSON.
-//! * Sidecar `<name>.provenance.json`: the caller's JSON, pretty-printed.
+//!   right after the opening `<svg …>` tag, holding a
+//!   `<swimopt:provenance instance=… fingerprint=…>` element whose text is the same JSON.
+//! * Sidecar `<name>.provenance.json` ([`FigureOutput::write`] only, for figures drawn outside
+//!   the pipeline): the caller's JSON, pretty-printed. In the pipeline the executor writes the
+//!   sidecar (`pipeline::sidecar`), with the run-specific fields the images must not hold.
+//!
+//! The embedded stamp holds nothing that changes from run to run (no run id, time or git
+//! commit), so the image bytes are a pure function of the figure instance's fingerprint.
 //!
 //! Every file is written to a temporary name in the target directory and renamed into place,
 //! so a reader never sees a half-written figure.
@@ -18,8 +23,8 @@ use plotters::prelude::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// PNG text-chunk keyword of the run id.
-pub const KEY_RUN_ID: &str = "swimopt:run_id";
+/// PNG text-chunk keyword of the figure instance's id (e.g. `fig2`).
+pub const KEY_INSTANCE: &str = "swimopt:instance";
 /// PNG text-chunk keyword of the figure instance's fingerprint.
 pub const KEY_FINGERPRINT: &str = "swimopt:fingerprint";
 /// PNG iTXt keyword of the full provenance JSON.
@@ -30,8 +35,8 @@ pub const SVG_NAMESPACE: &str = "urn:swimopt:provenance";
 /// The part of the provenance that is stamped into the images, taken from the caller's JSON.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProvenanceStamp {
-    /// Pipeline run id (`run_id` in the JSON).
-    pub run_id: String,
+    /// The figure instance's id (`instance` in the JSON).
+    pub instance: String,
     /// Fingerprint of this figure instance (`fingerprint` in the JSON).
     pub fingerprint: String,
     /// The whole provenance value, compact JSON.
@@ -39,7 +44,7 @@ pub struct ProvenanceStamp {
 }
 
 impl ProvenanceStamp {
-    /// Read `run_id` and `fingerprint` (strings of printable ASCII, as PNG `tEXt` needs) from a
+    /// Read `instance` and `fingerprint` (strings of printable ASCII, as PNG `tEXt` needs) from a
     /// provenance object. Nothing is computed: the values are the caller's.
     pub fn from_value(value: &serde_json::Value) -> Result<Self, FigureError> {
         let field = |key: &str| -> Result<String, FigureError> {
@@ -55,7 +60,7 @@ impl ProvenanceStamp {
             Ok(s.to_string())
         };
         Ok(Self {
-            run_id: field("run_id")?,
+            instance: field("instance")?,
             fingerprint: field("fingerprint")?,
             json: serde_json::to_string(value)?,
         })
@@ -84,8 +89,8 @@ pub fn render_png<F: Figure>(fig: &F, stamp: &ProvenanceStamp) -> Result<Vec<u8>
             yppu: ppm,
             unit: png::Unit::Meter,
         }));
-        enc.add_text_chunk(KEY_RUN_ID.to_string(), stamp.run_id.clone())?;
         enc.add_text_chunk(KEY_FINGERPRINT.to_string(), stamp.fingerprint.clone())?;
+        enc.add_text_chunk(KEY_INSTANCE.to_string(), stamp.instance.clone())?;
         enc.add_itxt_chunk(KEY_PROVENANCE.to_string(), stamp.json.clone())?;
         enc.add_text_chunk(
             "Software".to_string(),
@@ -118,9 +123,9 @@ fn insert_metadata(svg: &str, stamp: &ProvenanceStamp) -> Result<String, FigureE
         .and_then(|i| svg[i..].find('>').map(|j| i + j + 1))
         .ok_or_else(|| FigureError::Draw("SVG backend produced no <svg> tag".into()))?;
     let meta = format!(
-        "\n<metadata><swimopt:provenance xmlns:swimopt=\"{SVG_NAMESPACE}\" run_id=\"{}\" \
+        "\n<metadata><swimopt:provenance xmlns:swimopt=\"{SVG_NAMESPACE}\" instance=\"{}\" \
          fingerprint=\"{}\">{}</swimopt:provenance></metadata>",
-        xml_escape(&stamp.run_id),
+        xml_escape(&stamp.instance),
         xml_escape(&stamp.fingerprint),
         xml_escape(&stamp.json)
     );
@@ -232,9 +237,9 @@ mod tests {
 
     #[test]
     fn stamp_takes_the_callers_fields_and_rejects_missing_ones() {
-        let v = json!({"run_id": "r1", "fingerprint": "abc", "upstream": [1, 2]});
+        let v = json!({"instance": "fig2", "fingerprint": "abc", "lineage": [1, 2]});
         let s = ProvenanceStamp::from_value(&v).unwrap();
-        assert_eq!(s.run_id, "r1");
+        assert_eq!(s.instance, "fig2");
         assert_eq!(s.fingerprint, "abc");
         assert_eq!(
             serde_json::from_str::<serde_json::Value>(&s.json).unwrap(),
@@ -242,9 +247,9 @@ mod tests {
         );
         for bad in [
             json!({"fingerprint": "abc"}),
-            json!({"run_id": "r1", "fingerprint": 3}),
-            json!({"run_id": "ü", "fingerprint": "abc"}),
-            json!({"run_id": "", "fingerprint": "abc"}),
+            json!({"instance": "fig2", "fingerprint": 3}),
+            json!({"instance": "ü", "fingerprint": "abc"}),
+            json!({"instance": "", "fingerprint": "abc"}),
         ] {
             assert!(matches!(
                 ProvenanceStamp::from_value(&bad),
@@ -256,14 +261,14 @@ mod tests {
     #[test]
     fn metadata_goes_right_after_the_svg_tag_and_is_escaped() {
         let stamp = ProvenanceStamp {
-            run_id: "a<b".into(),
+            instance: "a<b".into(),
             fingerprint: "f".into(),
             json: "{\"k\":\"<&>\"}".into(),
         };
         let svg = "<?xml version=\"1.0\"?>\n<svg width=\"1\" height=\"1\">\n<rect/>\n</svg>\n";
         let out = insert_metadata(svg, &stamp).unwrap();
         assert!(out.contains("height=\"1\">\n<metadata><swimopt:provenance"));
-        assert!(out.contains("run_id=\"a&lt;b\""));
+        assert!(out.contains("instance=\"a&lt;b\""));
         assert!(out.contains("{&quot;k&quot;:&quot;&lt;&amp;&gt;&quot;}"));
         assert!(out.ends_with("<rect/>\n</svg>\n"));
         assert!(insert_metadata("<rect/>", &stamp).is_err());

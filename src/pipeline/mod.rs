@@ -9,6 +9,7 @@
 //! * [`fingerprint`]: fingerprints and dirty reasons; [`code`] and [`codehash`]: code
 //!   fingerprints computed by `build.rs`;
 //! * [`store`]: the artefact store; [`record`]: run records;
+//! * [`sidecar`]: the provenance sidecars of published figures;
 //! * [`exec`]: parallel execution; [`progress`]: the stderr display;
 //! * [`ops`]: the operations behind `run`, `status`, `dag`, `gc`, `run-instance`.
 
@@ -21,6 +22,7 @@ pub mod ops;
 pub mod progress;
 pub mod record;
 pub mod registry;
+pub mod sidecar;
 pub mod stage;
 pub mod store;
 pub mod study;

@@ -19,6 +19,7 @@ impl Registry {
         let mut r = Self::empty();
         super::study::register(&mut r);
         crate::stages::register(&mut r);
+        crate::figures::register(&mut r);
         super::toy::register(&mut r);
         r
     }

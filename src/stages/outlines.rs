@@ -92,7 +92,7 @@ impl Outline {
 }
 
 /// Splits one CSV line (double-quoted fields may hold commas; `""` is a quote).
-fn split_csv(line: &str) -> Vec<String> {
+pub fn split_csv(line: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut cur = String::new();
     let mut quoted = false;

@@ -1,0 +1,587 @@
+//! Fig. 2: the optimal organisms against body mass, six log–log panels (a) Re, (b) U, (c) COT,
+//! (d) T, (e) h_T/L, (f) μ_max. Also the machinery Fig. S12 shares (same look, other
+//! quantities): [`mass_axis_data`] (pure) and the renderer [`MassAxisFigure`].
+//!
+//! Per panel: the range of Π(m) (min/max over the front) as a yellow band, the COT-optimal
+//! (blue) and U-optimal (red) organisms as circles, the transition regions (R_T)_U-opt (red
+//! dashed) and (R_T)_COT-opt (blue dashed) as vertical lines at their ends (from
+//! `allometry`'s `transitions`), the single-objective C_P^M (cyan) and C_P^T (green) optima of
+//! `alternatives[m]` as lines, empirical fish (magenta) and cetaceans (black) as stars and the
+//! empirical laws as thin labelled lines; the critical Re on (a).
+
+use super::empirical::{mass_from_length, EmpiricalPoint, Group, Relations};
+use super::stage::{fig_err, figure_spec, front_tables, per_mass_id, publish, strs, Caption,
+    FrontTable,
+};
+use super::style::{
+    self, legend_strip, legend_strip_height, panel_grid, panel_tag, Axis, Dash, LegendSymbol,
+    LineStyle, Marker, MarkerShape, Panel,
+};
+use super::{empirical, Figure, FigureError};
+use crate::config::ResolvedConfig;
+use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
+use crate::stages::common::f64s;
+use plotters::coord::Shift;
+use plotters::prelude::{DrawingArea, DrawingBackend};
+use std::collections::BTreeMap;
+
+/// One panel: a C20 quantity and its axis label (markup).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PanelSpec {
+    pub quantity: &'static str,
+    pub label: &'static str,
+}
+
+/// The panels of Fig. 2.
+pub const FIG2_PANELS: [PanelSpec; 6] = [
+    PanelSpec {
+        quantity: "Re",
+        label: "Re = UL/ν [–]",
+    },
+    PanelSpec {
+        quantity: "U",
+        label: "U [m s^{-1}]",
+    },
+    PanelSpec {
+        quantity: "COT",
+        label: "COT [–]",
+    },
+    PanelSpec {
+        quantity: "T",
+        label: "T [s]",
+    },
+    PanelSpec {
+        quantity: "hT_total_over_L",
+        label: "h_{T}/L [–]",
+    },
+    PanelSpec {
+        quantity: "mu_max",
+        label: "μ_{max} [–]",
+    },
+];
+
+/// Single-objective optima of `alternatives[m]` at one mass: objective → quantity → value.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AlternativeOptima {
+    pub m: f64,
+    pub optima: BTreeMap<String, BTreeMap<String, f64>>,
+}
+
+/// A transition region R_T of one optimum: `[m_lo, m_hi]` [kg].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition {
+    pub m_lo: f64,
+    pub m_hi: f64,
+}
+
+/// A labelled line (an empirical law) in physical units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LawLine {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// The series of one panel, in physical units `(m [kg], value)`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PanelSeries {
+    pub quantity: String,
+    pub label: String,
+    /// `(m, min, max)` of the quantity over Π(m).
+    pub band: Vec<(f64, f64, f64)>,
+    pub u_opt: Vec<(f64, f64)>,
+    pub cot_opt: Vec<(f64, f64)>,
+    pub cp_m: Vec<(f64, f64)>,
+    pub cp_t: Vec<(f64, f64)>,
+    pub fish: Vec<(f64, f64)>,
+    pub cetacean: Vec<(f64, f64)>,
+    pub laws: Vec<LawLine>,
+    /// A horizontal reference (value, label), e.g. Re_cr on (a).
+    pub reference: Option<(f64, String)>,
+}
+
+/// The data of a mass-axis figure (Fig. 2 or S12).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MassAxisData {
+    /// Mass-axis range [kg].
+    pub m_range: [f64; 2],
+    pub panels: Vec<PanelSeries>,
+    pub rt_u: Option<Transition>,
+    pub rt_cot: Option<Transition>,
+}
+
+/// Everything [`mass_axis_data`] reads.
+#[derive(Debug, Clone, Copy)]
+pub struct MassAxisInputs<'a> {
+    pub panels: &'a [PanelSpec],
+    pub fronts: &'a [FrontTable],
+    pub alternatives: &'a [AlternativeOptima],
+    pub rt_u: Option<Transition>,
+    pub rt_cot: Option<Transition>,
+    pub empirical: &'a [EmpiricalPoint],
+    pub relations: &'a Relations,
+    pub m_range: [f64; 2],
+    /// Critical Re, drawn on the `Re` panel.
+    pub re_cr: Option<f64>,
+}
+
+/// Points per decade of the law lines.
+const LAW_SAMPLES_PER_DECADE: usize = 10;
+
+/// Bainbridge's law holds for fish up to 30 cm (validity column of `empirical_relations.csv`).
+const BAINBRIDGE_MAX_LENGTH_M: f64 = 0.3;
+
+fn log_grid(range: [f64; 2]) -> Vec<f64> {
+    let (lo, hi) = (range[0].log10(), range[1].log10());
+    let n = ((hi - lo) * LAW_SAMPLES_PER_DECADE as f64).ceil().max(1.0) as usize;
+    (0..=n)
+        .map(|i| 10f64.powf(lo + (hi - lo) * i as f64 / n as f64))
+        .collect()
+}
+
+/// The law lines of a quantity. Mass-less laws go through m = 12.62 L^3.11 (and the frequency
+/// laws through U = 0.50 m^0.27); their labels say so.
+fn laws_for(quantity: &str, rel: &Relations, m_range: [f64; 2]) -> Vec<LawLine> {
+    let grid = log_grid(m_range);
+    let power = |q: &str| -> Option<LawLine> {
+        let p = rel.power_law(q, "m")?;
+        Some(LawLine {
+            label: format!(
+                "{q} = {} m^{{{}}} (empirical)",
+                p.prefactor, p.exponent
+            ),
+            points: grid
+                .iter()
+                .map(|&m| (m, p.prefactor * m.powf(p.exponent)))
+                .collect(),
+        })
+    };
+    let length_of = |m: f64| -> Option<f64> {
+        let p = rel.power_law("m", "L")?;
+        Some((m / p.prefactor).powf(1.0 / p.exponent))
+    };
+    match quantity {
+        "U" | "COT" | "L" => power(quantity).into_iter().collect(),
+        "T" => {
+            let (Some(u), Some(_)) = (rel.power_law("U", "m"), rel.power_law("m", "L")) else {
+                return Vec::new();
+            };
+            rel.frequency
+                .iter()
+                .map(|f| {
+                    let bainbridge = f.relation.starts_with("V = ");
+                    let author = f.source.split(',').next().unwrap_or("").trim();
+                    let points = grid
+                        .iter()
+                        .filter_map(|&m| {
+                            let l = length_of(m)?;
+                            if bainbridge && l > BAINBRIDGE_MAX_LENGTH_M {
+                                return None;
+                            }
+                            let u_over_l = u.prefactor * m.powf(u.exponent) / l;
+                            Some((m, 1.0 / (f.a * u_over_l + f.b)))
+                        })
+                        .collect();
+                    LawLine {
+                        label: format!("T: {author}"),
+                        points,
+                    }
+                })
+                .collect()
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// The series of a mass-axis figure (pure). Masses outside `m_range` are left out; empty
+/// fronts give no points.
+pub fn mass_axis_data(inp: MassAxisInputs) -> Result<MassAxisData, FigureError> {
+    let [lo, hi] = inp.m_range;
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return Err(FigureError::InvalidInput(format!(
+            "mass range {lo}..{hi} must be positive and increasing"
+        )));
+    }
+    let in_range = |m: f64| m >= lo * (1.0 - 1e-12) && m <= hi * (1.0 + 1e-12);
+    let mut panels = Vec::new();
+    for spec in inp.panels {
+        let q = spec.quantity;
+        let mut s = PanelSeries {
+            quantity: q.to_string(),
+            label: spec.label.to_string(),
+            ..Default::default()
+        };
+        for f in inp.fronts.iter().filter(|f| in_range(f.m) && !f.is_empty()) {
+            let col = f.col(q)?;
+            let finite: Vec<f64> = col.iter().copied().filter(|v| v.is_finite()).collect();
+            if let (Some(min), Some(max)) = (
+                finite.iter().copied().reduce(f64::min),
+                finite.iter().copied().reduce(f64::max),
+            ) {
+                s.band.push((f.m, min, max));
+            }
+            s.u_opt.push((f.m, f.at(q, f.u_opt)));
+            s.cot_opt.push((f.m, f.at(q, f.cot_opt)));
+        }
+        for a in inp.alternatives.iter().filter(|a| in_range(a.m)) {
+            let get = |o: &str| a.optima.get(o).and_then(|v| v.get(q)).copied();
+            if let Some(v) = get("C_P_M") {
+                s.cp_m.push((a.m, v));
+            }
+            if let Some(v) = get("C_P_T") {
+                s.cp_t.push((a.m, v));
+            }
+        }
+        for p in inp.empirical.iter().filter(|p| p.quantity == q) {
+            match p.group {
+                Group::Fish => s.fish.push((p.m, p.value)),
+                Group::Cetacean => s.cetacean.push((p.m, p.value)),
+            }
+        }
+        s.laws = laws_for(q, inp.relations, inp.m_range);
+        if q == "Re" {
+            if let Some(re) = inp.re_cr {
+                s.reference = Some((re, format!("Re_{{cr}} = {}", style::scientific(re))));
+            }
+        }
+        panels.push(s);
+    }
+    Ok(MassAxisData {
+        m_range: inp.m_range,
+        panels,
+        rt_u: inp.rt_u,
+        rt_cot: inp.rt_cot,
+    })
+}
+
+/// Colours and dashes of the law lines, in order (clear of the optima's red and blue).
+fn law_style(i: usize) -> LineStyle {
+    let colour = style::SERIES[[1, 3, 6, 4, 5][i % 5]];
+    LineStyle::thin(colour, if i % 2 == 0 { Dash::Solid } else { Dash::Dotted })
+}
+
+/// The renderer of Figs. 2 and S12: a 3 × 2 grid with a figure-wide legend strip on top.
+#[derive(Debug, Clone)]
+pub struct MassAxisFigure {
+    pub name: String,
+    pub data: MassAxisData,
+}
+
+const LEGEND_ROWS: u32 = 3;
+
+impl Figure for MassAxisFigure {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn size(&self) -> (u32, u32) {
+        let rows = self.data.panels.len().div_ceil(2) as u32;
+        let (w, h) = style::grid_size(rows, 2);
+        (w, h + legend_strip_height(LEGEND_ROWS))
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
+        let d = &self.data;
+        let rows = d.panels.len().div_ceil(2);
+        let (strip, grid) = root.split_vertically(legend_strip_height(LEGEND_ROWS));
+        let mut entries: Vec<(LegendSymbol, String)> = Vec::new();
+        let mut law_labels: Vec<String> = Vec::new();
+        let lo = d.m_range[0].log10().floor() as i32;
+        let hi = d.m_range[1].log10().ceil() as i32;
+        for (i, (area, s)) in panel_grid(&grid, rows, 2).iter().zip(&d.panels).enumerate() {
+            let x = Axis::log_decades("m [kg]", lo, hi)?;
+            let values = s
+                .band
+                .iter()
+                .flat_map(|b| [b.1, b.2])
+                .chain(s.u_opt.iter().chain(&s.cot_opt).chain(&s.cp_m).chain(&s.cp_t).map(|p| p.1))
+                .chain(s.fish.iter().chain(&s.cetacean).map(|p| p.1))
+                .chain(s.reference.iter().map(|r| r.0))
+                .collect::<Vec<f64>>();
+            let y = match Axis::log_covering(&s.label, values.iter().copied()) {
+                Ok(y) => y,
+                // Nothing positive to show (e.g. an empty study): one decade around 1.
+                Err(_) => Axis::log_decades(&s.label, -1, 1)?,
+            };
+            let mut p = Panel::new(area, x, y)?;
+            let lower: Vec<(f64, f64)> = s.band.iter().map(|b| (b.0, b.1)).collect();
+            let upper: Vec<(f64, f64)> = s.band.iter().map(|b| (b.0, b.2)).collect();
+            p.band(&lower, &upper, style::PARETO_BAND, Some("range of Π(m)"))?;
+            if let Some((re, label)) = &s.reference {
+                let (x0, x1) = d.m_range.into();
+                p.line(
+                    &[(x0, *re), (x1, *re)],
+                    LineStyle::thin(style::REFERENCE, Dash::Dashed),
+                    None,
+                )?;
+                p.text((x0, *re), (20, -56), label)?;
+            }
+            for (rt, colour, label) in [
+                (d.rt_u, style::U_OPT, "(R_{T})_{U-opt}"),
+                (d.rt_cot, style::COT_OPT, "(R_{T})_{COT-opt}"),
+            ] {
+                if let Some(rt) = rt {
+                    let line = LineStyle::dashed(colour);
+                    p.vline(rt.m_lo, line, Some(label))?;
+                    p.vline(rt.m_hi, line, None)?;
+                }
+            }
+            // Laws are drawn only inside the panel's value range (they span more decades
+            // than the data; plotters would draw them flat along the frame).
+            let (y0, y1) = p.axes().1.plot_range();
+            for law in &s.laws {
+                let k = match law_labels.iter().position(|l| *l == law.label) {
+                    Some(k) => k,
+                    None => {
+                        law_labels.push(law.label.clone());
+                        law_labels.len() - 1
+                    }
+                };
+                let inside: Vec<(f64, f64)> = law
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|&(_, v)| v > 0.0 && (y0..=y1).contains(&v.log10()))
+                    .collect();
+                p.line(&inside, law_style(k), Some(&law.label))?;
+            }
+            p.line(&s.cp_m, LineStyle::solid(style::CP_M), Some("C_{P}^{M}-optimal"))?;
+            p.line(&s.cp_t, LineStyle::solid(style::CP_T), Some("C_{P}^{T}-optimal"))?;
+            p.markers(
+                &s.fish,
+                Marker::new(MarkerShape::Star, style::FISH),
+                Some("fish (data/)"),
+            )?;
+            p.markers(
+                &s.cetacean,
+                Marker::new(MarkerShape::Star, style::CETACEAN),
+                Some("cetaceans (data/)"),
+            )?;
+            p.markers(
+                &s.cot_opt,
+                Marker::new(MarkerShape::FilledCircle, style::COT_OPT),
+                Some("COT-optimal"),
+            )?;
+            // Smaller red on top of blue: an organism optimal in both shows as a ringed dot.
+            p.markers(
+                &s.u_opt,
+                Marker {
+                    size: style::MARKER_SIZE * 2 / 3,
+                    ..Marker::new(MarkerShape::FilledCircle, style::U_OPT)
+                },
+                Some("U-optimal"),
+            )?;
+            for e in p.legend_entries() {
+                if !entries.iter().any(|(_, l)| *l == e.1) {
+                    entries.push(e.clone());
+                }
+            }
+            panel_tag(area, i)?;
+        }
+        legend_strip(&strip, &entries)
+    }
+}
+
+/// Read the `alternatives[m]` optima (`objective` rows) with the given quantities.
+pub fn alternative_optima(a: &Artefacts, quantities: &[&str]) -> Result<AlternativeOptima, StageError> {
+    let m = a
+        .spec
+        .params
+        .get("m")
+        .and_then(|v| v.as_f64())
+        .ok_or_else(|| StageError::Failed(format!("{}: no parameter `m`", a.spec.id)))?;
+    let df = a.frame("optima")?;
+    let objectives = strs(df, "objective")?;
+    let mut optima: BTreeMap<String, BTreeMap<String, f64>> = BTreeMap::new();
+    for q in quantities {
+        let col = f64s(df, q)?;
+        for (o, v) in objectives.iter().zip(col) {
+            optima.entry(o.clone()).or_default().insert(q.to_string(), v);
+        }
+    }
+    Ok(AlternativeOptima { m, optima })
+}
+
+/// Read `allometry`'s `transitions`: (R_T)_U-opt and (R_T)_COT-opt when found.
+pub fn transitions(a: &Artefacts) -> Result<(Option<Transition>, Option<Transition>), StageError> {
+    let df = a.frame("transitions")?;
+    let names = strs(df, "optimum")?;
+    let found = crate::stages::common::bools(df, "found")?;
+    let (lo, hi) = (f64s(df, "m_lo")?, f64s(df, "m_hi")?);
+    let get = |name: &str| {
+        names
+            .iter()
+            .position(|n| n == name)
+            .filter(|&i| found[i] && lo[i].is_finite() && hi[i].is_finite())
+            .map(|i| Transition {
+                m_lo: lo[i],
+                m_hi: hi[i],
+            })
+    };
+    Ok((get("u_opt"), get("cot_opt")))
+}
+
+/// Load the empirical overlays declared as data files.
+pub fn load_empirical(ctx: &Ctx) -> Result<(Vec<EmpiricalPoint>, Relations), StageError> {
+    let err = |e: crate::stages::outlines::DataError| StageError::Failed(e.to_string());
+    let mut points = empirical::parse_literature(
+        empirical::LITERATURE,
+        ctx.data_file(empirical::LITERATURE)?,
+    )
+    .map_err(err)?;
+    points.extend(
+        empirical::parse_catshark(empirical::CATSHARK, ctx.data_file(empirical::CATSHARK)?)
+            .map_err(err)?,
+    );
+    let rel = empirical::parse_relations(empirical::RELATIONS, ctx.data_file(empirical::RELATIONS)?)
+        .map_err(err)?;
+    Ok((points, rel))
+}
+
+/// The empirical data files a mass-axis figure reads.
+pub fn with_empirical_data(s: InstanceSpec) -> InstanceSpec {
+    s.data_file(empirical::LITERATURE)
+        .data_file(empirical::CATSHARK)
+        .data_file(empirical::RELATIONS)
+}
+
+/// The points drawn from the literature, for the caption: `species (source)` per row.
+pub fn empirical_summary(points: &[EmpiricalPoint], quantities: &[&str]) -> String {
+    let mut seen: Vec<String> = Vec::new();
+    for p in points.iter().filter(|p| quantities.contains(&p.quantity)) {
+        let s = format!(
+            "{} ({}{})",
+            p.species,
+            p.source,
+            if p.mass_from_length {
+                "; mass from m = 12.62 L^3.11"
+            } else {
+                ""
+            }
+        );
+        if !seen.contains(&s) {
+            seen.push(s);
+        }
+    }
+    seen.join("; ")
+}
+
+/// The mass of an allometric length, re-exported for captions and tests.
+pub fn allometric_mass(l: f64) -> f64 {
+    mass_from_length(l)
+}
+
+/// The `fig2` stage.
+pub struct Fig2;
+
+const FIG2_DEPS: &[&str] = &[
+    "figures/fig2",
+    "figures/stage",
+    "figures/output",
+    "figures/empirical",
+    "figures/style",
+    "stages/outlines",
+];
+
+impl Stage for Fig2 {
+    fn kind(&self) -> &'static str {
+        "fig2"
+    }
+    fn code_deps(&self) -> &'static [&'static str] {
+        FIG2_DEPS
+    }
+    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
+        let mut s = with_empirical_data(figure_spec(cfg, "fig2"))
+            .param(cfg, "stages.allometry.Re_cr")
+            .input("allometry");
+        for &m in &cfg.masses {
+            s = s.input(per_mass_id("front", m));
+        }
+        for &m in &cfg.masses {
+            s = s.input(per_mass_id("alternatives", m));
+        }
+        vec![s]
+    }
+    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+        let m_range: [f64; 2] = ctx.param("figures.fig2.m_range")?;
+        let re_cr: f64 = ctx.param("stages.allometry.Re_cr")?;
+        let quantities: Vec<&str> = FIG2_PANELS.iter().map(|p| p.quantity).collect();
+        let fronts = front_tables(inputs.of_kind("front"), &quantities)?;
+        let alternatives = inputs
+            .of_kind("alternatives")
+            .map(|a| alternative_optima(a, &quantities))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (rt_u, rt_cot) = transitions(inputs.get("allometry")?)?;
+        let (points, relations) = load_empirical(ctx)?;
+        let data = mass_axis_data(MassAxisInputs {
+            panels: &FIG2_PANELS,
+            fronts: &fronts,
+            alternatives: &alternatives,
+            rt_u,
+            rt_cot,
+            empirical: &points,
+            relations: &relations,
+            m_range,
+            re_cr: Some(re_cr),
+        })
+        .map_err(fig_err)?;
+        let fig = MassAxisFigure {
+            name: "fig2".into(),
+            data,
+        };
+        let caption = Caption {
+            name: "fig2".into(),
+            title: "Fig. 2: the optimal organisms against body mass".into(),
+            text: "Re, U, COT, T, h_T/L and μ_max of the organisms of Π(m) against m. Yellow band: \
+                   the range of Π(m) (min to max over the front at each mass); blue circles: \
+                   COT-optimal, red circles: U-optimal organisms; red/blue dashed verticals: the \
+                   ends of the transition regions (R_T)_U-opt and (R_T)_COT-opt (allometry rule \
+                   `below_re_cr`); cyan and green lines: the single-objective C_P^M- and \
+                   C_P^T-optimal organisms (CMA-ES, `alternatives`); stars: measured fish \
+                   (magenta) and cetaceans (black) from data/; thin lines: the empirical laws \
+                   U = 0.50 m^0.27, COT = 0.33 m^-0.24 and, in (d), the tail-beat frequency laws \
+                   of Bainbridge 1958 (fish up to 30 cm) and Rohr & Fish 2004 (odontocetes), \
+                   which relate f to U/L and are drawn with U = 0.50 m^0.27 and L from \
+                   m = 12.62 L^3.11. Dashed grey line in (a): the critical Re."
+                .into(),
+            panels: vec![
+                "(a) Reynolds number Re = UL/ν, with the critical Re = 5·10⁵".into(),
+                "(b) swimming speed U [m/s]".into(),
+                "(c) cost of transport COT = P/(m g U) [–]".into(),
+                "(d) tail-beat period T [s]".into(),
+                "(e) total tail amplitude with recoil h_T/L [–]".into(),
+                "(f) maximum muscle activation μ_max [–]".into(),
+            ],
+            differences: vec![
+                format!(
+                    "Empirical stars: only rows of data/ with a mass (or a length, converted \
+                     with m = 12.62 L^3.11) and the value are drawn; a range is drawn at its \
+                     geometric mean. They are not the paper's compilation (Videler 1993 and \
+                     others could not be sourced). Drawn: {}.",
+                    empirical_summary(&points, &quantities)
+                ),
+                "Few cetacean rows give a mass or length, so there are far fewer black stars \
+                 than in the paper."
+                    .into(),
+                "The optimisation settings (masses, seeds, population, generations) are those \
+                 of the profile run; a short profile gives a rougher front than the paper's."
+                    .into(),
+            ],
+        };
+        publish(ctx, FIG2_DEPS, &fig, &caption)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_have_glyphs_in_the_embedded_font() {
+        for p in FIG2_PANELS {
+            assert_eq!(style::missing_glyphs(p.label), Vec::<char>::new(), "{}", p.label);
+        }
+        for l in ["(R_{T})_{U-opt}", "C_{P}^{M}-optimal", "range of Π(m)", "Re_{cr} = 5·10⁵"] {
+            assert_eq!(style::missing_glyphs(l), Vec::<char>::new(), "{l}");
+        }
+    }
+}

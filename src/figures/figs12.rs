@@ -1,0 +1,116 @@
+//! ESM Fig. S12: further properties of the optimal organisms against body mass, six log–log
+//! panels (a) U/L, (b) λ_S/L, (c) max v_r, (d) L, (e) D/L, (f) B/L, drawn like Fig. 2 (the
+//! series and the renderer are [`super::fig2`]'s).
+
+use super::fig2::{
+    empirical_summary, load_empirical, mass_axis_data, transitions, with_empirical_data,
+    MassAxisFigure, MassAxisInputs, PanelSpec,
+};
+use super::stage::{fig_err, figure_spec, front_tables, per_mass_id, publish, Caption};
+use crate::config::ResolvedConfig;
+use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
+
+/// The panels of Fig. S12.
+pub const FIGS12_PANELS: [PanelSpec; 6] = [
+    PanelSpec {
+        quantity: "U_over_L",
+        label: "U/L [s^{-1}]",
+    },
+    PanelSpec {
+        quantity: "stride_over_L",
+        label: "λ_{S}/L [–]",
+    },
+    PanelSpec {
+        quantity: "vr_max",
+        label: "max |v_{r}| [–]",
+    },
+    PanelSpec {
+        quantity: "L",
+        label: "L [m]",
+    },
+    PanelSpec {
+        quantity: "D_over_L",
+        label: "D/L [–]",
+    },
+    PanelSpec {
+        quantity: "B_over_L",
+        label: "B/L [–]",
+    },
+];
+
+const DEPS: &[&str] = &[
+    "figures/figs12",
+    "figures/fig2",
+    "figures/stage",
+    "figures/output",
+    "figures/empirical",
+    "figures/style",
+    "stages/outlines",
+];
+
+/// The `figs12` stage.
+pub struct FigS12;
+
+impl Stage for FigS12 {
+    fn kind(&self) -> &'static str {
+        "figs12"
+    }
+    fn code_deps(&self) -> &'static [&'static str] {
+        DEPS
+    }
+    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
+        let mut s = with_empirical_data(figure_spec(cfg, "figs12")).input("allometry");
+        for &m in &cfg.masses {
+            s = s.input(per_mass_id("front", m));
+        }
+        vec![s]
+    }
+    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+        let m_range: [f64; 2] = ctx.param("figures.figs12.m_range")?;
+        let quantities: Vec<&str> = FIGS12_PANELS.iter().map(|p| p.quantity).collect();
+        let fronts = front_tables(inputs.of_kind("front"), &quantities)?;
+        let (rt_u, rt_cot) = transitions(inputs.get("allometry")?)?;
+        let (points, relations) = load_empirical(ctx)?;
+        let data = mass_axis_data(MassAxisInputs {
+            panels: &FIGS12_PANELS,
+            fronts: &fronts,
+            alternatives: &[],
+            rt_u,
+            rt_cot,
+            empirical: &points,
+            relations: &relations,
+            m_range,
+            re_cr: None,
+        })
+        .map_err(fig_err)?;
+        let fig = MassAxisFigure {
+            name: "figs12".into(),
+            data,
+        };
+        let caption = Caption {
+            name: "figs12".into(),
+            title: "Fig. S12: further properties of the optimal organisms against mass".into(),
+            text: "U/L, stride length λ_S/L, max |v_r|, L, D/L and B/L of Π(m) against m, drawn \
+                   as Fig. 2 (band: range of Π(m); blue/red circles: COT-/U-optimal; dashed: \
+                   ends of R_T; stars: data/ fish and cetaceans; thin line in (d): the \
+                   empirical length law L = 0.443 m^0.321)."
+                .into(),
+            panels: vec![
+                "(a) relative speed U/L [1/s]".into(),
+                "(b) stride length over body length λ_S/L = UT/L [–]".into(),
+                "(c) maximum relative muscle contraction velocity max |v_r| [–]".into(),
+                "(d) body length L [m]".into(),
+                "(e) tail height D/L [–]".into(),
+                "(f) width parameter B/L [–]".into(),
+            ],
+            differences: vec![
+                format!(
+                    "Empirical stars as in Fig. 2 (rows of data/ with a mass or a length): {}.",
+                    empirical_summary(&points, &quantities)
+                ),
+                "No C_P^M/C_P^T lines here (the paper's Fig. S12 has none either).".into(),
+            ],
+        };
+        publish(ctx, DEPS, &fig, &caption)
+    }
+}

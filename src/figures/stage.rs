@@ -1,0 +1,252 @@
+//! What every figure stage shares: its instance declaration, reading optimal organisms from
+//! `front[m]` artefacts, and rendering + publishing with the embedded provenance (provenance
+//! contract, part 1) and a caption for the generated `figures/README.md`.
+//!
+//! A figure instance's artefacts: the published `<out_dir>/<name>.png` and `.svg`, the JSON
+//! `provenance` (exactly what the images embed, read back by the executor for the sidecar,
+//! `pipeline::sidecar`) and the JSON `caption` (read by `figures_readme`).
+
+use super::output::{render_png, render_svg, ProvenanceStamp};
+use super::{Figure, FigureError};
+use crate::config::{mass_label, ResolvedConfig};
+use crate::pipeline::code::CodeFingerprints;
+use crate::pipeline::fingerprint::sha256_hex;
+use crate::pipeline::stage::{Artefacts, Ctx, InstanceSpec, Outputs, StageError};
+use crate::stages::common::{bools, f64s};
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+
+/// A figure's caption, as the generated `figures/README.md` lists it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Caption {
+    /// File stem (`fig2`).
+    pub name: String,
+    /// Short title (`Fig. 2: optimal organisms against mass`).
+    pub title: String,
+    /// The caption.
+    pub text: String,
+    /// What each panel shows, in panel order.
+    pub panels: Vec<String>,
+    /// Where our data or method differ from the paper's.
+    pub differences: Vec<String>,
+}
+
+/// A figure error as a stage error.
+pub fn fig_err(e: FigureError) -> StageError {
+    StageError::Failed(e.to_string())
+}
+
+/// The spec shared by every figure kind: its own settings and the output directory.
+pub fn figure_spec(cfg: &ResolvedConfig, kind: &str) -> InstanceSpec {
+    InstanceSpec::new(kind, &[])
+        .param(cfg, &format!("figures.{kind}"))
+        .param(cfg, "figures.out_dir")
+}
+
+/// `kind[m=…]` id.
+pub fn per_mass_id(kind: &str, m: f64) -> String {
+    InstanceSpec::new(kind, &[("m", mass_label(m))]).id
+}
+
+/// One combined hash of the code groups `deps` (group=fingerprint lines, sorted): the
+/// `code_fingerprint` of the provenance. Only the figure's own groups enter, so the image bytes
+/// do not change when unrelated code does.
+pub fn code_fingerprint(deps: &[&str]) -> String {
+    let code = CodeFingerprints::builtin();
+    let mut groups: Vec<&str> = deps.to_vec();
+    groups.sort_unstable();
+    let text: String = groups
+        .iter()
+        .map(|g| format!("{g}={}\n", code.get(g)))
+        .collect();
+    sha256_hex(text.as_bytes())
+}
+
+/// The provenance a figure embeds (deterministic: nothing run-specific).
+pub fn provenance(ctx: &Ctx, deps: &[&str]) -> Value {
+    let data: BTreeMap<String, String> = ctx
+        .spec()
+        .data
+        .iter()
+        .map(|rel| {
+            let h = ctx
+                .data_file(rel)
+                .map(sha256_hex)
+                .unwrap_or_else(|_| "missing".into());
+            (rel.clone(), h)
+        })
+        .collect();
+    json!({
+        "instance": ctx.spec().id,
+        "fingerprint": ctx.fingerprint(),
+        "swimopt_version": env!("CARGO_PKG_VERSION"),
+        "code_fingerprint": code_fingerprint(deps),
+        "params": ctx.spec().params,
+        "data": data,
+        "lineage": ctx.lineage(),
+    })
+}
+
+/// Render `fig` to PNG and SVG with the provenance and publish both under `out_dir`, with the
+/// `provenance` and `caption` JSON artefacts.
+pub fn publish<F: Figure>(
+    ctx: &Ctx,
+    deps: &[&str],
+    fig: &F,
+    caption: &Caption,
+) -> Result<Outputs, StageError> {
+    let out_dir: String = ctx.param("figures.out_dir")?;
+    let prov = provenance(ctx, deps);
+    let stamp = ProvenanceStamp::from_value(&prov).map_err(fig_err)?;
+    let png = render_png(fig, &stamp).map_err(fig_err)?;
+    let svg = render_svg(fig, &stamp).map_err(fig_err)?;
+    let name = fig.name();
+    let caption = serde_json::to_value(caption).map_err(|e| StageError::Failed(e.to_string()))?;
+    Ok(Outputs::default()
+        .json("provenance", prov)
+        .json("caption", caption)
+        .publish(&format!("{out_dir}/{name}.png"), png)
+        .publish(&format!("{out_dir}/{name}.svg"), svg.into_bytes()))
+}
+
+/// Π(m) of one `front[m]` instance, as columns by name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontTable {
+    /// Body mass [kg].
+    pub m: f64,
+    /// Columns read, by C20 name.
+    pub columns: BTreeMap<String, Vec<f64>>,
+    /// Row of the U-optimal organism (argmax U), if Π is not empty.
+    pub u_opt: Option<usize>,
+    /// Row of the COT-optimal organism (argmin COT).
+    pub cot_opt: Option<usize>,
+}
+
+impl FrontTable {
+    /// Rows of Π(m).
+    pub fn len(&self) -> usize {
+        self.columns.values().next().map_or(0, Vec::len)
+    }
+
+    /// Whether Π(m) is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// A column read by [`front_table`].
+    pub fn col(&self, name: &str) -> Result<&[f64], FigureError> {
+        self.columns
+            .get(name)
+            .map(Vec::as_slice)
+            .ok_or_else(|| FigureError::InvalidInput(format!("front[m={}]: no column `{name}`", self.m)))
+    }
+
+    /// `name` at a row.
+    pub fn at(&self, name: &str, row: Option<usize>) -> f64 {
+        row.and_then(|r| self.columns.get(name).and_then(|c| c.get(r)).copied())
+            .unwrap_or(f64::NAN)
+    }
+}
+
+/// Read `columns` (and `U`, `COT`, `u_opt`, `cot_opt`) of a `front[m]` instance's `front`.
+pub fn front_table(a: &Artefacts, columns: &[&str]) -> Result<FrontTable, StageError> {
+    let m: f64 = a
+        .spec
+        .params
+        .get("m")
+        .and_then(Value::as_f64)
+        .ok_or_else(|| StageError::Failed(format!("{}: no parameter `m`", a.spec.id)))?;
+    let df = a.frame("front")?;
+    let mut cols = BTreeMap::new();
+    for &c in columns.iter().chain(&["U", "COT"]) {
+        cols.insert(c.to_string(), f64s(df, c)?);
+    }
+    let first = |flags: Vec<bool>| flags.iter().position(|&b| b);
+    Ok(FrontTable {
+        m,
+        columns: cols,
+        u_opt: first(bools(df, "u_opt")?),
+        cot_opt: first(bools(df, "cot_opt")?),
+    })
+}
+
+/// The `front[m]` inputs, in mass order.
+pub fn front_tables<'a>(
+    inputs: impl Iterator<Item = &'a Artefacts>,
+    columns: &[&str],
+) -> Result<Vec<FrontTable>, StageError> {
+    let mut v: Vec<FrontTable> = inputs
+        .map(|a| front_table(a, columns))
+        .collect::<Result<_, _>>()?;
+    v.sort_by(|a, b| a.m.total_cmp(&b.m));
+    Ok(v)
+}
+
+/// A string column (nulls as empty strings).
+pub fn strs(df: &polars::prelude::DataFrame, col: &str) -> Result<Vec<String>, StageError> {
+    Ok(df
+        .column(col)?
+        .str()?
+        .iter()
+        .map(|s| s.unwrap_or("").to_string())
+        .collect())
+}
+
+/// The canvas of a single-panel figure: `figures.width_px` × `figures.height_px` (declare both
+/// with [`single_panel_spec`]); at least 2000 px wide (print quality) and 1200 px high (the
+/// fixed-size text must fit).
+pub fn single_panel_size(ctx: &Ctx) -> Result<(u32, u32), StageError> {
+    let w: u32 = ctx.param("figures.width_px")?;
+    let h: u32 = ctx.param("figures.height_px")?;
+    if w < 2000 || h < 1200 {
+        return Err(StageError::Param {
+            path: "figures.width_px".into(),
+            message: format!("{w} × {h} px: a single-panel figure needs at least 2000 × 1200 px"),
+        });
+    }
+    Ok((w, h))
+}
+
+/// [`figure_spec`] plus the canvas size of a single-panel figure.
+pub fn single_panel_spec(cfg: &ResolvedConfig, kind: &str) -> InstanceSpec {
+    figure_spec(cfg, kind)
+        .param(cfg, "figures.width_px")
+        .param(cfg, "figures.height_px")
+}
+
+/// A linear axis covering `values` (finite ones) with a little margin and a round tick step
+/// (1, 2 or 5 × 10ᵏ, 4 to 10 ticks); `symmetric` centres it on 0.
+pub fn nice_linear(
+    label: &str,
+    values: impl IntoIterator<Item = f64>,
+    symmetric: bool,
+) -> Result<super::style::Axis, FigureError> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.into_iter().filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (0.0, 1.0);
+    }
+    if symmetric {
+        let a = lo.abs().max(hi.abs());
+        (lo, hi) = (-a, a);
+    }
+    if hi - lo < 1e-12 * hi.abs().max(1.0) {
+        let pad = if hi == 0.0 { 1.0 } else { 0.1 * hi.abs() };
+        (lo, hi) = (lo - pad, hi + pad);
+    }
+    let span = hi - lo;
+    let raw = span / 6.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|k| k * mag)
+        .find(|s| span / s <= 8.0)
+        .unwrap_or(10.0 * mag);
+    let lo = (lo / step).floor() * step;
+    let hi = (hi / step).ceil() * step;
+    super::style::Axis::linear(label, lo, hi, step)
+}

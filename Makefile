@@ -16,17 +16,15 @@ test:
 bench:
 	$(CARGO) bench --locked
 
-## Regenerate every figure of the paper (the `paper` profile).
-## (Will be `swimopt run --profile paper` once the stages and figures exist.)
+## Regenerate every figure of the paper (the `paper` profile: the whole study, hours on a
+## workstation) into figures/, with figures/README.md and a provenance sidecar per figure.
 figures:
-	@echo "make figures: the pipeline engine is built (swimopt run/status/dag), but the study's" >&2
-	@echo "stages (issue 5) and figures (issue 6) are not: nothing was generated." >&2
-	@exit 1
+	$(CARGO) run --release --locked -- run --profile paper
 
-## The `quick` profile, restricted to the stages implemented so far (sweep, merge, front,
-## allometry, similarity, alternatives, nsga2); becomes `swimopt run --profile quick` once every stage and figure exists.
+## The whole study shrunk to about a minute on 2 cores (the `quick` profile): every stage and
+## every figure.
 quick:
-	$(CARGO) run --release --locked -- run --profile quick --only allometry similarity alternatives nsga2
+	$(CARGO) run --release --locked -- run --profile quick
 
 clean:
 	$(CARGO) clean

@@ -4,7 +4,8 @@
 
 # The stage kinds of the study; the DAG comes from the inputs each instance declares.
 pipeline: [sweep, merge, front, alternatives, nsga2, allometry, similarity,
-           fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9]
+           fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9,
+           figures_readme]
 
 # Model constants (Appendix A(a), ESM S.5, S.11, S.12; MODEL.md). Keys are the paper's symbols.
 model:

@@ -22,7 +22,7 @@ use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::stages::common::f64s;
 use plotters::coord::Shift;
-use plotters::prelude::{DrawingArea, DrawingBackend};
+use plotters::prelude::{DrawingArea, DrawingBackend, RGBColor};
 use std::collections::BTreeMap;
 
 /// One panel: a C20 quantity and its axis label (markup).
@@ -145,10 +145,7 @@ fn laws_for(quantity: &str, rel: &Relations, m_range: [f64; 2]) -> Vec<LawLine> 
     let power = |q: &str| -> Option<LawLine> {
         let p = rel.power_law(q, "m")?;
         Some(LawLine {
-            label: format!(
-                "{q} = {} m^{{{}}} (empirical)",
-                p.prefactor, p.exponent
-            ),
+            label: format!("{q} = {} m^{{{}}}", p.prefactor, p.exponent),
             points: grid
                 .iter()
                 .map(|&m| (m, p.prefactor * m.powf(p.exponent)))
@@ -182,7 +179,7 @@ fn laws_for(quantity: &str, rel: &Relations, m_range: [f64; 2]) -> Vec<LawLine> 
                         })
                         .collect();
                     LawLine {
-                        label: format!("T: {author}"),
+                        label: author.to_string(),
                         points,
                     }
                 })
@@ -253,10 +250,9 @@ pub fn mass_axis_data(inp: MassAxisInputs) -> Result<MassAxisData, FigureError> 
     })
 }
 
-/// Colours and dashes of the law lines, in order (clear of the optima's red and blue).
+/// The law lines of a panel: thin dark grey, the second one dotted.
 fn law_style(i: usize) -> LineStyle {
-    let colour = style::SERIES[[1, 3, 6, 4, 5][i % 5]];
-    LineStyle::thin(colour, if i % 2 == 0 { Dash::Solid } else { Dash::Dotted })
+    LineStyle::thin(RGBColor(60, 60, 60), if i % 2 == 0 { Dash::Solid } else { Dash::Dotted })
 }
 
 /// The renderer of Figs. 2 and S12: a 3 × 2 grid with a figure-wide legend strip on top.
@@ -266,7 +262,7 @@ pub struct MassAxisFigure {
     pub data: MassAxisData,
 }
 
-const LEGEND_ROWS: u32 = 3;
+const LEGEND_ROWS: u32 = 2;
 
 impl Figure for MassAxisFigure {
     fn name(&self) -> &str {
@@ -284,7 +280,6 @@ impl Figure for MassAxisFigure {
         let rows = d.panels.len().div_ceil(2);
         let (strip, grid) = root.split_vertically(legend_strip_height(LEGEND_ROWS));
         let mut entries: Vec<(LegendSymbol, String)> = Vec::new();
-        let mut law_labels: Vec<String> = Vec::new();
         let lo = d.m_range[0].log10().floor() as i32;
         let hi = d.m_range[1].log10().ceil() as i32;
         for (i, (area, s)) in panel_grid(&grid, rows, 2).iter().zip(&d.panels).enumerate() {
@@ -325,36 +320,48 @@ impl Figure for MassAxisFigure {
                     p.vline(rt.m_hi, line, None)?;
                 }
             }
-            // Laws are drawn only inside the panel's value range (they span more decades
-            // than the data; plotters would draw them flat along the frame).
+            // Laws: thin grey lines labelled in the panel (not in the legend), drawn only
+            // inside the panel's value range (they span more decades than the data; plotters
+            // would draw them flat along the frame).
             let (y0, y1) = p.axes().1.plot_range();
-            for law in &s.laws {
-                let k = match law_labels.iter().position(|l| *l == law.label) {
-                    Some(k) => k,
-                    None => {
-                        law_labels.push(law.label.clone());
-                        law_labels.len() - 1
-                    }
-                };
+            for (k, law) in s.laws.iter().enumerate() {
                 let inside: Vec<(f64, f64)> = law
                     .points
                     .iter()
                     .copied()
                     .filter(|&(_, v)| v > 0.0 && (y0..=y1).contains(&v.log10()))
                     .collect();
-                p.line(&inside, law_style(k), Some(&law.label))?;
+                p.line(&inside, law_style(k), None)?;
+                // The label ends near the line's right end: below it for the first law of the
+                // panel, above it for the second.
+                // A short line (a law valid on part of the axis) is labelled at its left end.
+                let short = inside.len() < law.points.len() / 2;
+                let anchor = if short { Some(0) } else { Some(inside.len() * 9 / 10) };
+                if let Some(&at) = anchor.and_then(|i| inside.get(i)) {
+                    let label = if k % 2 == 1 {
+                        format!("{} (dotted)", law.label)
+                    } else {
+                        law.label.clone()
+                    };
+                    let chars = style::plain_text(&label).chars().count() as f64;
+                    let width = (chars * 0.56 * style::FONT_LEGEND) as i32;
+                    let dx = if short { 10 } else { -width };
+                    p.text(at, (dx, if k % 2 == 0 { 14 } else { -58 }), &label)?;
+                }
             }
-            p.line(&s.cp_m, LineStyle::solid(style::CP_M), Some("C_{P}^{M}-optimal"))?;
-            p.line(&s.cp_t, LineStyle::solid(style::CP_T), Some("C_{P}^{T}-optimal"))?;
+            // Only series with data get a legend entry (Fig. S12 has no C_P lines).
+            let label = |v: &[(f64, f64)], l: &'static str| (!v.is_empty()).then_some(l);
+            p.line(&s.cp_m, LineStyle::solid(style::CP_M), label(&s.cp_m, "C_{P}^{M}-optimal"))?;
+            p.line(&s.cp_t, LineStyle::solid(style::CP_T), label(&s.cp_t, "C_{P}^{T}-optimal"))?;
             p.markers(
                 &s.fish,
                 Marker::new(MarkerShape::Star, style::FISH),
-                Some("fish (data/)"),
+                label(&s.fish, "fish (data/)"),
             )?;
             p.markers(
                 &s.cetacean,
                 Marker::new(MarkerShape::Star, style::CETACEAN),
-                Some("cetaceans (data/)"),
+                label(&s.cetacean, "cetaceans (data/)"),
             )?;
             p.markers(
                 &s.cot_opt,

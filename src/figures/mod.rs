@@ -21,10 +21,15 @@
 pub mod empirical;
 pub mod fig2;
 pub mod fig3;
+pub mod fig4;
+pub mod fig5;
 pub mod figs12;
 pub mod figs4;
+pub mod figs6;
+pub mod figs8;
 pub mod figs9;
 pub mod output;
+pub mod readme;
 pub mod stage;
 pub mod style;
 
@@ -109,6 +114,11 @@ pub fn register(r: &mut Registry) {
     r.register(fig2::Fig2);
     r.register(figs12::FigS12);
     r.register(fig3::Fig3Stage);
+    r.register(fig4::Fig4Stage);
+    r.register(fig5::Fig5Stage);
     r.register(figs4::FigS4Stage);
+    r.register(figs6::FigS6Stage);
+    r.register(figs8::FigS8Stage);
+    r.register(readme::FiguresReadme);
     r.register(figs9::FigS9Stage);
 }

@@ -389,16 +389,17 @@ use polars::prelude::*;
 use std::collections::BTreeMap;
 use swimopt::figures::empirical::{EmpiricalPoint, Group, PowerLaw, Relations};
 use swimopt::figures::fig2::{
-    alternative_optima, mass_axis_data, AlternativeOptima, MassAxisInputs, Transition,
-    FIG2_PANELS,
+    alternative_optima, mass_axis_data, AlternativeOptima, MassAxisInputs, Transition, FIG2_PANELS,
 };
 use swimopt::figures::stage::{front_table, FrontTable};
 use swimopt::pipeline::{Artefacts, InstanceSpec};
 
 /// A `front[m]` table with the given columns (rows by ascending U).
 fn front(m: f64, cols: &[(&str, Vec<f64>)]) -> FrontTable {
-    let columns: BTreeMap<String, Vec<f64>> =
-        cols.iter().map(|(k, v)| (k.to_string(), v.clone())).collect();
+    let columns: BTreeMap<String, Vec<f64>> = cols
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect();
     let u = &columns["U"];
     let cot = &columns["COT"];
     let argmax = (0..u.len()).max_by(|&a, &b| u[a].total_cmp(&u[b]));
@@ -417,7 +418,10 @@ fn artefacts(id: &str, kind: &str, m: f64, frames: Vec<(&str, DataFrame)>) -> Ar
     Artefacts {
         spec,
         fingerprint: "f".into(),
-        frames: frames.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
+        frames: frames
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect(),
         json: BTreeMap::new(),
     }
 }
@@ -434,7 +438,10 @@ fn front_table_marks_the_flagged_optima() {
     .unwrap();
     let a = artefacts("front[m=1]", "front", 1.0, vec![("front", df)]);
     let t = front_table(&a, &["Re"]).unwrap();
-    assert_eq!((t.m, t.len(), t.u_opt, t.cot_opt), (1.0, 3, Some(2), Some(0)));
+    assert_eq!(
+        (t.m, t.len(), t.u_opt, t.cot_opt),
+        (1.0, 3, Some(2), Some(0))
+    );
     assert_eq!(t.at("Re", t.u_opt), 3e4);
     assert!(front_table(&a, &["no_such"]).is_err());
 }
@@ -530,7 +537,10 @@ fn mass_axis_series_are_the_band_the_optima_and_the_overlays() {
     assert_eq!(u.cetacean, vec![(200.0, 2.0)]);
     assert_eq!(u.laws.len(), 1);
     for &(m, v) in &u.laws[0].points {
-        assert!((v - 0.5 * m.powf(0.27)).abs() <= 1e-12 * v, "U law at m = {m}");
+        assert!(
+            (v - 0.5 * m.powf(0.27)).abs() <= 1e-12 * v,
+            "U law at m = {m}"
+        );
     }
     // The T panel follows the other optimum's row: the U-optimal T is that of argmax U.
     assert_eq!(panel("T").u_opt, vec![(1.0, 0.5), (100.0, 1.0)]);
@@ -562,7 +572,12 @@ fn alternative_optima_are_read_by_objective() {
         "COT" => [1.0, 2.0],
     )
     .unwrap();
-    let a = artefacts("alternatives[m=1]", "alternatives", 1.0, vec![("optima", df)]);
+    let a = artefacts(
+        "alternatives[m=1]",
+        "alternatives",
+        1.0,
+        vec![("optima", df)],
+    );
     let o = alternative_optima(&a, &["U", "COT"]).unwrap();
     assert_eq!(o.optima["C_P_T"]["COT"], 2.0);
     assert_eq!(o.optima["C_P_M"]["U"], 0.1);
@@ -665,11 +680,17 @@ fn fig5_panels_follow_the_species_filter_and_match_observed_speeds() {
 #[test]
 fn s6_finds_the_ends_and_the_non_convexity() {
     use swimopt::figures::figs6::s6_data;
-    let convex = front(1.0, &[("U", vec![1.0, 2.0, 3.0]), ("COT", vec![1.0, 1.2, 2.0])]);
+    let convex = front(
+        1.0,
+        &[("U", vec![1.0, 2.0, 3.0]), ("COT", vec![1.0, 1.2, 2.0])],
+    );
     let d = s6_data(&convex).unwrap();
     assert_eq!((d.cot_opt, d.u_opt), (Some((1.0, 1.0)), Some((3.0, 2.0))));
     assert!(!d.non_convex);
-    let bulge = front(1.0, &[("U", vec![1.0, 2.0, 3.0]), ("COT", vec![1.0, 1.8, 2.0])]);
+    let bulge = front(
+        1.0,
+        &[("U", vec![1.0, 2.0, 3.0]), ("COT", vec![1.0, 1.8, 2.0])],
+    );
     assert!(s6_data(&bulge).unwrap().non_convex);
 }
 
@@ -684,7 +705,7 @@ fn s8_keeps_each_generations_feasible_non_dominated_members() {
     };
     let samples = [
         s(1, 1.0, 1.0, true),
-        s(1, 0.5, 2.0, true), // dominated
+        s(1, 0.5, 2.0, true),  // dominated
         s(1, 2.0, 0.5, false), // infeasible
         s(10, 2.0, 1.5, true),
         s(10, 1.0, 0.8, true),
@@ -809,13 +830,24 @@ fn every_figure_renders_through_the_pipeline_with_provenance_matching_the_sideca
         assert_eq!(sidecar["figure"], name);
         assert_eq!(sidecar["profile"], "test");
         assert!(sidecar["run_id"].as_str().is_some_and(|r| !r.is_empty()));
-        for key in ["config_hash", "cargo_lock_sha256", "code_fingerprint", "swimopt_version"] {
-            assert!(sidecar[key].as_str().is_some_and(|v| !v.is_empty()), "{name}: {key}");
+        for key in [
+            "config_hash",
+            "cargo_lock_sha256",
+            "code_fingerprint",
+            "swimopt_version",
+        ] {
+            assert!(
+                sidecar[key].as_str().is_some_and(|v| !v.is_empty()),
+                "{name}: {key}"
+            );
         }
         let png = std::fs::read(dir.join(format!("{name}.png"))).unwrap();
         let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).unwrap();
         assert_eq!(sidecar["files"][format!("{name}.png")], sha256(&png));
-        assert_eq!(sidecar["files"][format!("{name}.svg")], sha256(svg.as_bytes()));
+        assert_eq!(
+            sidecar["files"][format!("{name}.svg")],
+            sha256(svg.as_bytes())
+        );
 
         let (dims, text, itxt) = decode_png(&png);
         assert!(dims.0 >= 2000, "{name}: print quality ({dims:?})");
@@ -824,11 +856,18 @@ fn every_figure_renders_through_the_pipeline_with_provenance_matching_the_sideca
         }
         assert_eq!(lookup(&text, KEY_FINGERPRINT), Some(fp.as_str()), "{name}");
         assert_eq!(lookup(&text, KEY_INSTANCE), Some(name));
-        assert!(lookup(&text, "swimopt:run_id").is_none(), "no run id in the image");
+        assert!(
+            lookup(&text, "swimopt:run_id").is_none(),
+            "no run id in the image"
+        );
         let embedded: Value = serde_json::from_str(lookup(&itxt, KEY_PROVENANCE).unwrap()).unwrap();
         assert_eq!(embedded["fingerprint"], sidecar["fingerprint"]);
         assert_eq!(embedded["code_fingerprint"], sidecar["code_fingerprint"]);
-        assert_eq!(embedded["lineage"], without_timings(&sidecar["lineage"]), "{name}");
+        assert_eq!(
+            embedded["lineage"],
+            without_timings(&sidecar["lineage"]),
+            "{name}"
+        );
         assert!(!embedded["lineage"].as_array().unwrap().is_empty() || name == "figs4");
 
         let doc = roxmltree::Document::parse(&svg).expect("SVG is well-formed XML");
@@ -843,7 +882,10 @@ fn every_figure_renders_through_the_pipeline_with_provenance_matching_the_sideca
         assert_eq!(prov.attribute("fingerprint"), Some(fp.as_str()));
         assert_eq!(prov.attribute("instance"), Some(name));
         let in_svg: Value = serde_json::from_str(prov.text().unwrap()).unwrap();
-        assert_eq!(in_svg, embedded, "{name}: PNG and SVG carry the same provenance");
+        assert_eq!(
+            in_svg, embedded,
+            "{name}: PNG and SVG carry the same provenance"
+        );
         // The store holds the instance under the fingerprint the image names.
         assert!(p
             .path()
@@ -862,16 +904,28 @@ fn every_figure_renders_through_the_pipeline_with_provenance_matching_the_sideca
         .iter()
         .map(|e| e["id"].as_str().unwrap())
         .collect();
-    for id in ["front[m=0.01]", "front[m=1]", "alternatives[m=1]", "allometry", "sweep[m=1,seed=1]"] {
+    for id in [
+        "front[m=0.01]",
+        "front[m=1]",
+        "alternatives[m=1]",
+        "allometry",
+        "sweep[m=1,seed=1]",
+    ] {
         assert!(ids.contains(&id), "{id} in {ids:?}");
     }
     let lit = std::fs::read(p.path().join("data/swimming_literature_summary.csv")).unwrap();
-    assert_eq!(fig2["data"]["data/swimming_literature_summary.csv"], sha256(&lit));
+    assert_eq!(
+        fig2["data"]["data/swimming_literature_summary.csv"],
+        sha256(&lit)
+    );
 
     // The generated README lists every figure.
     let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
     for name in FIGURES {
-        assert!(readme.contains(&format!("({name}.png)")), "{name} in README");
+        assert!(
+            readme.contains(&format!("({name}.png)")),
+            "{name} in README"
+        );
     }
     assert!(readme.contains("Where our data differ from the paper's"));
 
@@ -881,7 +935,11 @@ fn every_figure_renders_through_the_pipeline_with_provenance_matching_the_sideca
     swimopt(q.path(), &["run", "--profile", "test", "-q"]);
     for name in FIGURES {
         let png = std::fs::read(q.path().join(format!("figures/{name}.png"))).unwrap();
-        assert_eq!(sha256(&png), store_fingerprints[name].1, "{name}.png is deterministic");
+        assert_eq!(
+            sha256(&png),
+            store_fingerprints[name].1,
+            "{name}.png is deterministic"
+        );
     }
     let rel = q.path().join("data/empirical_relations.csv");
     let mut text = std::fs::read_to_string(&rel).unwrap();
@@ -903,7 +961,12 @@ fn every_figure_renders_through_the_pipeline_with_provenance_matching_the_sideca
 fn no_system_font_is_linked() {
     // The font is compiled in: the dependency tree has no font-kit/fontconfig/freetype.
     let lock = include_str!("../Cargo.lock");
-    for forbidden in ["font-kit", "yeslogic-fontconfig", "freetype", "servo-fontconfig"] {
+    for forbidden in [
+        "font-kit",
+        "yeslogic-fontconfig",
+        "freetype",
+        "servo-fontconfig",
+    ] {
         assert!(
             !lock.contains(&format!("name = \"{forbidden}")),
             "{forbidden} in Cargo.lock"

@@ -228,8 +228,12 @@ pub fn parse_literature(file: &str, bytes: &[u8]) -> Result<Vec<EmpiricalPoint>,
         let length = value_or_range(num("length_m")?, num("length_m_min")?, num("length_m_max")?);
         let mass = value_or_range(num("mass_kg")?, num("mass_kg_min")?, num("mass_kg_max")?);
         let speed_l = num("speed_L_per_s")?;
-        let speed = value_or_range(num("speed_m_s")?, num("speed_m_s_min")?, num("speed_m_s_max")?)
-            .or_else(|| Some(speed_l? * length?));
+        let speed = value_or_range(
+            num("speed_m_s")?,
+            num("speed_m_s_min")?,
+            num("speed_m_s_max")?,
+        )
+        .or_else(|| Some(speed_l? * length?));
         let period = num("period_s")?.or(num("tailbeat_hz")?.map(|f| 1.0 / f));
         let mut amplitude = value_or_range(
             amp("amplitude_over_L")?,
@@ -267,10 +271,7 @@ pub fn parse_literature(file: &str, bytes: &[u8]) -> Result<Vec<EmpiricalPoint>,
         push("U_over_L", speed.zip(length).map(|(u, l)| u / l));
         push(
             "stride_over_L",
-            speed
-                .zip(period)
-                .zip(length)
-                .map(|((u, t), l)| u * t / l),
+            speed.zip(period).zip(length).map(|((u, t), l)| u * t / l),
         );
     }
     Ok(out)
@@ -304,11 +305,17 @@ pub fn parse_catshark(file: &str, bytes: &[u8]) -> Result<Vec<EmpiricalPoint>, D
         let values = [
             ("U", u),
             ("T", t),
-            ("hT_total_over_L", csv.number(r, "tail_amplitude_over_L", 1.0)?),
+            (
+                "hT_total_over_L",
+                csv.number(r, "tail_amplitude_over_L", 1.0)?,
+            ),
             ("Re", num("Re")?),
             ("L", l),
             ("U_over_L", u.zip(l).map(|(u, l)| u / l)),
-            ("stride_over_L", u.zip(t).zip(l).map(|((u, t), l)| u * t / l)),
+            (
+                "stride_over_L",
+                u.zip(t).zip(l).map(|((u, t), l)| u * t / l),
+            ),
         ];
         for (quantity, value) in values {
             if let Some(value) = value {
@@ -334,7 +341,11 @@ const BAINBRIDGE: &str = "V = (1/4) * L * (3 f - 4)";
 /// and frequency laws `f = a * (U/L) + b` and Bainbridge's; other relations are skipped (stated
 /// as exponents only, or with per-species coefficients).
 pub fn parse_relations(file: &str, bytes: &[u8]) -> Result<Relations, DataError> {
-    let csv = Csv::parse(file, bytes, &["source", "quantity", "relation", "units", "validity"])?;
+    let csv = Csv::parse(
+        file,
+        bytes,
+        &["source", "quantity", "relation", "units", "validity"],
+    )?;
     let mut rel = Relations::default();
     for r in 0..csv.rows.len() {
         let text = csv.text(r, "relation");
@@ -449,9 +460,11 @@ mod tests {
         );
         // Neither mass nor length: nothing.
         let row = "fish,c,,,,,,,1,,,,,,,,,,,src\n";
-        assert!(parse_literature("x.csv", format!("{header}{row}").as_bytes())
-            .unwrap()
-            .is_empty());
+        assert!(
+            parse_literature("x.csv", format!("{header}{row}").as_bytes())
+                .unwrap()
+                .is_empty()
+        );
     }
 
     #[test]
@@ -469,12 +482,23 @@ mod tests {
         assert!(e.to_string().contains("line 2: column `group`"), "{e}");
         let row = "fish,a,1,,,,,,,,,,,,1.5,,,,,src\n";
         let e = parse_literature("lit.csv", format!("{header}{row}").as_bytes()).unwrap_err();
-        assert!(e.to_string().contains("`amplitude_over_L`: must be at most 1"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("`amplitude_over_L`: must be at most 1"),
+            "{e}"
+        );
         let renamed = header.replace("speed_m_s,", "speed_cm_s,");
         let e = parse_literature("lit.csv", renamed.as_bytes()).unwrap_err();
         assert!(e.to_string().contains("missing column `speed_m_s`"), "{e}");
-        let e = parse_relations("rel.csv", b"source,quantity,relation,units,validity\ns,q,U = -0.5 * m^0.2,u,v\n")
-            .unwrap_err();
-        assert!(e.to_string().starts_with("rel.csv: line 2: column `relation`"), "{e}");
+        let e = parse_relations(
+            "rel.csv",
+            b"source,quantity,relation,units,validity\ns,q,U = -0.5 * m^0.2,u,v\n",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("rel.csv: line 2: column `relation`"),
+            "{e}"
+        );
     }
 }

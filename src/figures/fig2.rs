@@ -10,8 +10,8 @@
 //! empirical laws as thin labelled lines; the critical Re on (a).
 
 use super::empirical::{mass_from_length, EmpiricalPoint, Group, Relations};
-use super::stage::{fig_err, figure_spec, front_tables, per_mass_id, publish, strs, Caption,
-    FrontTable,
+use super::stage::{
+    fig_err, figure_spec, front_tables, per_mass_id, publish, strs, Caption, FrontTable,
 };
 use super::style::{
     self, legend_strip, legend_strip_height, panel_grid, panel_tag, Axis, Dash, LegendSymbol,
@@ -252,7 +252,14 @@ pub fn mass_axis_data(inp: MassAxisInputs) -> Result<MassAxisData, FigureError> 
 
 /// The law lines of a panel: thin dark grey, the second one dotted.
 fn law_style(i: usize) -> LineStyle {
-    LineStyle::thin(RGBColor(60, 60, 60), if i % 2 == 0 { Dash::Solid } else { Dash::Dotted })
+    LineStyle::thin(
+        RGBColor(60, 60, 60),
+        if i % 2 == 0 {
+            Dash::Solid
+        } else {
+            Dash::Dotted
+        },
+    )
 }
 
 /// The renderer of Figs. 2 and S12: a 3 × 2 grid with a figure-wide legend strip on top.
@@ -288,7 +295,14 @@ impl Figure for MassAxisFigure {
                 .band
                 .iter()
                 .flat_map(|b| [b.1, b.2])
-                .chain(s.u_opt.iter().chain(&s.cot_opt).chain(&s.cp_m).chain(&s.cp_t).map(|p| p.1))
+                .chain(
+                    s.u_opt
+                        .iter()
+                        .chain(&s.cot_opt)
+                        .chain(&s.cp_m)
+                        .chain(&s.cp_t)
+                        .map(|p| p.1),
+                )
                 .chain(s.fish.iter().chain(&s.cetacean).map(|p| p.1))
                 .chain(s.reference.iter().map(|r| r.0))
                 .collect::<Vec<f64>>();
@@ -336,7 +350,11 @@ impl Figure for MassAxisFigure {
                 // panel, above it for the second.
                 // A short line (a law valid on part of the axis) is labelled at its left end.
                 let short = inside.len() < law.points.len() / 2;
-                let anchor = if short { Some(0) } else { Some(inside.len() * 9 / 10) };
+                let anchor = if short {
+                    Some(0)
+                } else {
+                    Some(inside.len() * 9 / 10)
+                };
                 if let Some(&at) = anchor.and_then(|i| inside.get(i)) {
                     let label = if k % 2 == 1 {
                         format!("{} (dotted)", law.label)
@@ -351,8 +369,16 @@ impl Figure for MassAxisFigure {
             }
             // Only series with data get a legend entry (Fig. S12 has no C_P lines).
             let label = |v: &[(f64, f64)], l: &'static str| (!v.is_empty()).then_some(l);
-            p.line(&s.cp_m, LineStyle::solid(style::CP_M), label(&s.cp_m, "C_{P}^{M}-optimal"))?;
-            p.line(&s.cp_t, LineStyle::solid(style::CP_T), label(&s.cp_t, "C_{P}^{T}-optimal"))?;
+            p.line(
+                &s.cp_m,
+                LineStyle::solid(style::CP_M),
+                label(&s.cp_m, "C_{P}^{M}-optimal"),
+            )?;
+            p.line(
+                &s.cp_t,
+                LineStyle::solid(style::CP_T),
+                label(&s.cp_t, "C_{P}^{T}-optimal"),
+            )?;
             p.markers(
                 &s.fish,
                 Marker::new(MarkerShape::Star, style::FISH),
@@ -389,7 +415,10 @@ impl Figure for MassAxisFigure {
 }
 
 /// Read the `alternatives[m]` optima (`objective` rows) with the given quantities.
-pub fn alternative_optima(a: &Artefacts, quantities: &[&str]) -> Result<AlternativeOptima, StageError> {
+pub fn alternative_optima(
+    a: &Artefacts,
+    quantities: &[&str],
+) -> Result<AlternativeOptima, StageError> {
     let m = a
         .spec
         .params
@@ -402,7 +431,10 @@ pub fn alternative_optima(a: &Artefacts, quantities: &[&str]) -> Result<Alternat
     for q in quantities {
         let col = f64s(df, q)?;
         for (o, v) in objectives.iter().zip(col) {
-            optima.entry(o.clone()).or_default().insert(q.to_string(), v);
+            optima
+                .entry(o.clone())
+                .or_default()
+                .insert(q.to_string(), v);
         }
     }
     Ok(AlternativeOptima { m, optima })
@@ -430,17 +462,16 @@ pub fn transitions(a: &Artefacts) -> Result<(Option<Transition>, Option<Transiti
 /// Load the empirical overlays declared as data files.
 pub fn load_empirical(ctx: &Ctx) -> Result<(Vec<EmpiricalPoint>, Relations), StageError> {
     let err = |e: crate::stages::outlines::DataError| StageError::Failed(e.to_string());
-    let mut points = empirical::parse_literature(
-        empirical::LITERATURE,
-        ctx.data_file(empirical::LITERATURE)?,
-    )
-    .map_err(err)?;
+    let mut points =
+        empirical::parse_literature(empirical::LITERATURE, ctx.data_file(empirical::LITERATURE)?)
+            .map_err(err)?;
     points.extend(
         empirical::parse_catshark(empirical::CATSHARK, ctx.data_file(empirical::CATSHARK)?)
             .map_err(err)?,
     );
-    let rel = empirical::parse_relations(empirical::RELATIONS, ctx.data_file(empirical::RELATIONS)?)
-        .map_err(err)?;
+    let rel =
+        empirical::parse_relations(empirical::RELATIONS, ctx.data_file(empirical::RELATIONS)?)
+            .map_err(err)?;
     Ok((points, rel))
 }
 
@@ -538,7 +569,8 @@ impl Stage for Fig2 {
         let caption = Caption {
             name: "fig2".into(),
             title: "Fig. 2: the optimal organisms against body mass".into(),
-            text: "Re, U, COT, T, h_T/L and μ_max of the organisms of Π(m) against m. Yellow band: \
+            text:
+                "Re, U, COT, T, h_T/L and μ_max of the organisms of Π(m) against m. Yellow band: \
                    the range of Π(m) (min to max over the front at each mass); blue circles: \
                    COT-optimal, red circles: U-optimal organisms; red/blue dashed verticals: the \
                    ends of the transition regions (R_T)_U-opt and (R_T)_COT-opt (allometry rule \
@@ -549,7 +581,7 @@ impl Stage for Fig2 {
                    of Bainbridge 1958 (fish up to 30 cm) and Rohr & Fish 2004 (odontocetes), \
                    which relate f to U/L and are drawn with U = 0.50 m^0.27 and L from \
                    m = 12.62 L^3.11. Dashed grey line in (a): the critical Re."
-                .into(),
+                    .into(),
             panels: vec![
                 "(a) Reynolds number Re = UL/ν, with the critical Re = 5·10⁵".into(),
                 "(b) swimming speed U [m/s]".into(),
@@ -585,9 +617,19 @@ mod tests {
     #[test]
     fn labels_have_glyphs_in_the_embedded_font() {
         for p in FIG2_PANELS {
-            assert_eq!(style::missing_glyphs(p.label), Vec::<char>::new(), "{}", p.label);
+            assert_eq!(
+                style::missing_glyphs(p.label),
+                Vec::<char>::new(),
+                "{}",
+                p.label
+            );
         }
-        for l in ["(R_{T})_{U-opt}", "C_{P}^{M}-optimal", "range of Π(m)", "Re_{cr} = 5·10⁵"] {
+        for l in [
+            "(R_{T})_{U-opt}",
+            "C_{P}^{M}-optimal",
+            "range of Π(m)",
+            "Re_{cr} = 5·10⁵",
+        ] {
             assert_eq!(style::missing_glyphs(l), Vec::<char>::new(), "{l}");
         }
     }

@@ -54,7 +54,9 @@ pub fn fig3_data(fronts: &[FrontTable], masses: &[f64]) -> Result<Vec<EnvelopePa
             let f = fronts
                 .iter()
                 .find(|f| mass_label(f.m) == mass_label(m))
-                .ok_or_else(|| FigureError::InvalidInput(format!("Fig. 3: no front for m = {m}")))?;
+                .ok_or_else(|| {
+                    FigureError::InvalidInput(format!("Fig. 3: no front for m = {m}"))
+                })?;
             Ok(EnvelopePanel {
                 m,
                 u_opt: envelope_of(f, f.u_opt),
@@ -113,10 +115,13 @@ impl Figure for Fig3 {
                 panel.line(line, style, Some(&format!("±r(x), {label}")))?;
                 panel.line(&neg, style, None)?;
             }
-            panel.text(
-                (0.0, 10f64.min(y_template.plot_range().1)),
-                (30, 20),
+            // The mass beside the panel tag, above the plot (inside it hid the envelopes).
+            style::draw_rich(
+                area,
+                (130, 18),
                 &format!("m = {} kg", style::scientific(p.m)),
+                style::FONT_LEGEND,
+                false,
             )?;
             if i == 0 {
                 entries = panel.legend_entries().to_vec();

@@ -113,7 +113,9 @@ pub fn fig4_data(
             let f = fronts
                 .iter()
                 .find(|f| mass_label(f.m) == mass_label(m))
-                .ok_or_else(|| FigureError::InvalidInput(format!("Fig. 4: no front for m = {m}")))?;
+                .ok_or_else(|| {
+                    FigureError::InvalidInput(format!("Fig. 4: no front for m = {m}"))
+                })?;
             Ok(ShapeRow {
                 m,
                 l_a: allometric_length(m),
@@ -136,7 +138,11 @@ pub fn colour_map(t: f64) -> RGBColor {
         (122.0, 209.0, 81.0),
         (253.0, 231.0, 37.0),
     ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let x = t * (STOPS.len() - 1) as f64;
     let i = (x.floor() as usize).min(STOPS.len() - 2);
     let f = x - i as f64;
@@ -176,7 +182,12 @@ impl Fig4 {
         }
     }
     fn columns(&self) -> usize {
-        self.rows.iter().map(|r| r.shapes.len()).max().unwrap_or(1).max(1)
+        self.rows
+            .iter()
+            .map(|r| r.shapes.len())
+            .max()
+            .unwrap_or(1)
+            .max(1)
     }
 }
 
@@ -186,7 +197,10 @@ impl Figure for Fig4 {
     }
 
     fn size(&self) -> (u32, u32) {
-        (WIDTH, (TOP + ROW_H * self.rows.len().max(1) as i32 + 60) as u32)
+        (
+            WIDTH,
+            (TOP + ROW_H * self.rows.len().max(1) as i32 + 60) as u32,
+        )
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
@@ -208,7 +222,11 @@ impl Figure for Fig4 {
             let mid_top = y0 + 3 * ROW_H / 4;
             // One scale [px per L_a] per row: its longest shape fits a cell, its deepest a
             // quarter row; the scale bar shows L_a.
-            let max_ratio = row.shapes.iter().map(|s| s.length_ratio).fold(0.2f64, f64::max);
+            let max_ratio = row
+                .shapes
+                .iter()
+                .map(|s| s.length_ratio)
+                .fold(0.2f64, f64::max);
             let max_depth = row
                 .shapes
                 .iter()
@@ -217,9 +235,15 @@ impl Figure for Fig4 {
             let scale = (0.9 * cell_w as f64 / max_ratio).min(0.42 * ROW_H as f64 / max_depth);
             let bar = (scale.round() as i32).min(LEFT - 60);
             let by = y0 + ROW_H / 2 + 110;
-            root.draw(&PathElement::new(vec![(30, by), (30 + bar, by)], BLACK.stroke_width(5)))?;
+            root.draw(&PathElement::new(
+                vec![(30, by), (30 + bar, by)],
+                BLACK.stroke_width(5),
+            ))?;
             for x in [30, 30 + bar] {
-                root.draw(&PathElement::new(vec![(x, by - 12), (x, by + 12)], BLACK.stroke_width(4)))?;
+                root.draw(&PathElement::new(
+                    vec![(x, by - 12), (x, by + 12)],
+                    BLACK.stroke_width(4),
+                ))?;
             }
             draw_rich(root, (30, by + 20), "L_{a}", style::FONT_LEGEND, false)?;
             draw_rich(
@@ -238,7 +262,9 @@ impl Figure for Fig4 {
             )?;
             style::panel_tag(&root.clone().shrink((0, y0 - 10), (LEFT, 80)), ri)?;
             for (ci, s) in row.shapes.iter().enumerate() {
-                let x0 = LEFT + ci as i32 * cell_w + ((cell_w as f64 - s.length_ratio * scale) / 2.0) as i32;
+                let x0 = LEFT
+                    + ci as i32 * cell_w
+                    + ((cell_w as f64 - s.length_ratio * scale) / 2.0) as i32;
                 let colour = colour_map(t(s.u_norm));
                 for (pts, mid) in [(&s.side, mid_side), (&s.top, mid_top)] {
                     let px = |x: f64| x0 + (x * scale).round() as i32;
@@ -254,7 +280,10 @@ impl Figure for Fig4 {
                 let w = rich_width(root, &label, style::FONT_TICK)? as i32;
                 draw_rich(
                     root,
-                    (LEFT + ci as i32 * cell_w + (cell_w - w) / 2, y0 + ROW_H - 70),
+                    (
+                        LEFT + ci as i32 * cell_w + (cell_w - w) / 2,
+                        y0 + ROW_H - 70,
+                    ),
                     &label,
                     style::FONT_TICK,
                     false,
@@ -270,13 +299,22 @@ impl Figure for Fig4 {
             let f0 = k as f64 / steps as f64;
             let ya = cy1 - ((cy1 - cy0) as f64 * (k + 1) as f64 / steps as f64) as i32;
             let yb = cy1 - ((cy1 - cy0) as f64 * f0) as i32;
-            root.draw(&Rectangle::new([(cx, ya), (cx + 60, yb)], colour_map(f0 + 0.5 / steps as f64).filled()))?;
+            root.draw(&Rectangle::new(
+                [(cx, ya), (cx + 60, yb)],
+                colour_map(f0 + 0.5 / steps as f64).filled(),
+            ))?;
         }
-        root.draw(&Rectangle::new([(cx, cy0), (cx + 60, cy1)], BLACK.stroke_width(2)))?;
+        root.draw(&Rectangle::new(
+            [(cx, cy0), (cx + 60, cy1)],
+            BLACK.stroke_width(2),
+        ))?;
         for k in 0..=4 {
             let f = k as f64 / 4.0;
             let y = cy1 - ((cy1 - cy0) as f64 * f) as i32;
-            root.draw(&PathElement::new(vec![(cx + 60, y), (cx + 76, y)], BLACK.stroke_width(3)))?;
+            root.draw(&PathElement::new(
+                vec![(cx + 60, y), (cx + 76, y)],
+                BLACK.stroke_width(3),
+            ))?;
             draw_rich(
                 root,
                 (cx + 86, y - 22),
@@ -317,7 +355,9 @@ const DEPS: &[&str] = &[
     "figures/style",
 ];
 
-const COLUMNS: [&str; 8] = ["L", "U_norm", "D_over_L", "B_over_L", "C0", "C1", "C2", "Re"];
+const COLUMNS: [&str; 8] = [
+    "L", "U_norm", "D_over_L", "B_over_L", "C0", "C1", "C2", "Re",
+];
 
 /// The `fig4` stage.
 pub struct Fig4Stage;

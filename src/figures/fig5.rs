@@ -52,7 +52,9 @@ pub fn fig5_data(
 ) -> Result<Vec<SpeciesPanel>, FigureError> {
     let chosen: Vec<&Match> = matches
         .iter()
-        .filter(|m| species.is_empty() || species.iter().any(|s| *s == m.outline || *s == m.species))
+        .filter(|m| {
+            species.is_empty() || species.iter().any(|s| *s == m.outline || *s == m.species)
+        })
         .collect();
     if chosen.is_empty() {
         return Err(FigureError::InvalidInput(format!(
@@ -164,7 +166,11 @@ impl Figure for Fig5 {
             let yv = n - k as f64;
             let (lo, hi) = (p.m.m_lo, p.m.m_hi);
             if lo > 0.0 && hi > 0.0 {
-                panel.line(&[(lo, yv), (hi, yv)], LineStyle::thin(BLACK, style::Dash::Solid), None)?;
+                panel.line(
+                    &[(lo, yv), (hi, yv)],
+                    LineStyle::thin(BLACK, style::Dash::Solid),
+                    None,
+                )?;
                 let (Some(a), Some(b)) = (panel.to_plot((lo, yv)), panel.to_plot((hi, yv))) else {
                     continue;
                 };
@@ -182,15 +188,18 @@ impl Figure for Fig5 {
                         + PathElement::new(vec![(0, -16), (0, 16)], BLACK.stroke_width(5))])?;
                 }
                 if let Some(c) = panel.to_plot((p.m.m, yv)) {
-                    panel
-                        .chart()
-                        .draw_series([EmptyElement::at(c) + Circle::new((0, 0), 11, style::U_OPT.filled())])?;
+                    panel.chart().draw_series([
+                        EmptyElement::at(c) + Circle::new((0, 0), 11, style::U_OPT.filled())
+                    ])?;
                 }
                 // The label right of the range, or left of it when the range ends in the
                 // right third of the axis.
                 let label = format!("{} ({})", p.m.species, p.m.outline);
                 let (x0, x1) = panel.axes().0.plot_range();
-                if b.0 > x0 + 0.66 * (x1 - x0) {
+                if a.0 < x0 + 0.3 * (x1 - x0) && b.0 > x0 + 0.66 * (x1 - x0) {
+                    // A range over most of the axis: the label above it.
+                    panel.text((lo, yv), (34, -58), &label)?;
+                } else if b.0 > x0 + 0.66 * (x1 - x0) {
                     let width = (label.chars().count() as f64 * 0.56 * style::FONT_LEGEND) as i32;
                     panel.text((lo, yv), (-34 - width, -26), &label)?;
                 } else {
@@ -279,7 +288,8 @@ impl Stage for Fig5Stage {
                  (Appendix A(c)) among the masses within a factor 10^0.5 of the specimen's mass \
                  m = 12.62 L^3.11 (all masses for the right whale, whose file has no length), \
                  both as ±height/2 at one common scale; the predicted speed of that organism \
-                 and, where data/ has speeds of the species, the observed ones. Last panel: \
+                 and, where data/ has speeds of the species, the observed ones (a range in \
+                 data/ given as its geometric mean, as in Fig. 2). Last panel: \
                  the mass range compared for each outline (double arrow) and the best match's \
                  mass (red dot). Outlines: {}.",
                 listed.join("; ")

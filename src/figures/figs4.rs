@@ -223,47 +223,6 @@ impl Figure for FigS4 {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn bad_parameters_are_errors_not_panics() {
-        let p = S4Params::default();
-        for bad in [
-            S4Params {
-                n_min: 4,
-                ..p.clone()
-            },
-            S4Params {
-                n_max: 3,
-                ..p.clone()
-            },
-            S4Params {
-                alpha: f64::NAN,
-                ..p.clone()
-            },
-            S4Params {
-                r0_r1: (0.0, 1.0),
-                ..p.clone()
-            },
-            S4Params {
-                grid: 1,
-                ..p.clone()
-            },
-        ] {
-            assert!(matches!(s4_data(&bad), Err(FigureError::InvalidInput(_))));
-        }
-    }
-
-    #[test]
-    fn labels_have_glyphs_in_the_embedded_font() {
-        for l in CHI_LABELS.iter().chain([&X_LABEL, &Y_LABEL]) {
-            assert_eq!(style::missing_glyphs(l), Vec::<char>::new(), "{l}");
-        }
-    }
-}
-
 /// The `figs4` stage: Fig. S4 from the model constants (no upstream instance).
 pub struct FigS4Stage;
 
@@ -282,10 +241,7 @@ impl crate::pipeline::Stage for FigS4Stage {
     fn code_deps(&self) -> &'static [&'static str] {
         DEPS
     }
-    fn instances(
-        &self,
-        cfg: &crate::config::ResolvedConfig,
-    ) -> Vec<crate::pipeline::InstanceSpec> {
+    fn instances(&self, cfg: &crate::config::ResolvedConfig) -> Vec<crate::pipeline::InstanceSpec> {
         vec![super::stage::single_panel_spec(cfg, "figs4").param(cfg, "model")]
     }
     fn run(
@@ -331,5 +287,46 @@ impl crate::pipeline::Stage for FigS4Stage {
             ],
         };
         publish(ctx, DEPS, &fig, &caption)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_parameters_are_errors_not_panics() {
+        let p = S4Params::default();
+        for bad in [
+            S4Params {
+                n_min: 4,
+                ..p.clone()
+            },
+            S4Params {
+                n_max: 3,
+                ..p.clone()
+            },
+            S4Params {
+                alpha: f64::NAN,
+                ..p.clone()
+            },
+            S4Params {
+                r0_r1: (0.0, 1.0),
+                ..p.clone()
+            },
+            S4Params {
+                grid: 1,
+                ..p.clone()
+            },
+        ] {
+            assert!(matches!(s4_data(&bad), Err(FigureError::InvalidInput(_))));
+        }
+    }
+
+    #[test]
+    fn labels_have_glyphs_in_the_embedded_font() {
+        for l in CHI_LABELS.iter().chain([&X_LABEL, &Y_LABEL]) {
+            assert_eq!(style::missing_glyphs(l), Vec::<char>::new(), "{l}");
+        }
     }
 }

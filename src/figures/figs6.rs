@@ -86,19 +86,36 @@ impl Figure for FigS6 {
                 size: 7,
                 ..Marker::new(MarkerShape::FilledCircle, style::REFERENCE)
             },
-            Some(&format!("Π(m), m = {} kg ({} organisms)", style::scientific(d.m), d.front.len())),
+            Some(&format!(
+                "Π(m), m = {} kg ({} organisms)",
+                style::scientific(d.m),
+                d.front.len()
+            )),
         )?;
         if let Some(c) = d.cot_opt {
-            p.markers(&[c], Marker::new(MarkerShape::OpenCircle, style::COT_OPT), Some("COT-optimal"))?;
+            p.markers(
+                &[c],
+                Marker::new(MarkerShape::OpenCircle, style::COT_OPT),
+                Some("COT-optimal"),
+            )?;
         }
         if let Some(u) = d.u_opt {
-            p.markers(&[u], Marker::new(MarkerShape::OpenCircle, style::U_OPT), Some("U-optimal"))?;
+            p.markers(
+                &[u],
+                Marker::new(MarkerShape::OpenCircle, style::U_OPT),
+                Some("U-optimal"),
+            )?;
         }
         p.legend(LegendPos::Auto)
     }
 }
 
-const DEPS: &[&str] = &["figures/figs6", "figures/stage", "figures/output", "figures/style"];
+const DEPS: &[&str] = &[
+    "figures/figs6",
+    "figures/stage",
+    "figures/output",
+    "figures/style",
+];
 
 /// The `figs6` stage.
 pub struct FigS6Stage;

@@ -56,11 +56,7 @@ pub fn non_dominated(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 
 /// The series of Fig. S8 (pure): per generation the non-dominated feasible samples of every
 /// seed together; per seed its hypervolume log.
-pub fn s8_data(
-    m: f64,
-    samples: &[Sample],
-    hypervolume: BTreeMap<u64, Vec<(f64, f64)>>,
-) -> S8Data {
+pub fn s8_data(m: f64, samples: &[Sample], hypervolume: BTreeMap<u64, Vec<(f64, f64)>>) -> S8Data {
     let mut by_gen: BTreeMap<u64, Vec<(f64, f64)>> = BTreeMap::new();
     for s in samples.iter().filter(|s| s.feasible) {
         by_gen.entry(s.generation).or_default().push((s.u, s.cot));
@@ -163,7 +159,12 @@ fn hypervolume_of(a: &Artefacts) -> Result<Vec<(f64, f64)>, StageError> {
     Ok(g.iter().zip(hv).map(|(&g, h)| (g as f64, h)).collect())
 }
 
-const DEPS: &[&str] = &["figures/figs8", "figures/stage", "figures/output", "figures/style"];
+const DEPS: &[&str] = &[
+    "figures/figs8",
+    "figures/stage",
+    "figures/output",
+    "figures/style",
+];
 
 /// The `figs8` stage.
 pub struct FigS8Stage;
@@ -232,7 +233,17 @@ mod tests {
 
     #[test]
     fn non_dominated_keeps_the_trade_off() {
-        let pts = [(1.0, 1.0), (2.0, 2.0), (1.5, 3.0), (0.5, 0.5), (2.0, 1.5), (f64::NAN, 0.0)];
-        assert_eq!(non_dominated(&pts), vec![(0.5, 0.5), (1.0, 1.0), (2.0, 1.5)]);
+        let pts = [
+            (1.0, 1.0),
+            (2.0, 2.0),
+            (1.5, 3.0),
+            (0.5, 0.5),
+            (2.0, 1.5),
+            (f64::NAN, 0.0),
+        ];
+        assert_eq!(
+            non_dominated(&pts),
+            vec![(0.5, 0.5), (1.0, 1.0), (2.0, 1.5)]
+        );
     }
 }

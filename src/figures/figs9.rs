@@ -284,6 +284,86 @@ impl Figure for FigS9 {
     }
 }
 
+/// The optimal organisms of the `front[m]` tables as Fig. S9 points (rows with positive finite
+/// Re, C_f and C_D only).
+pub fn organisms(fronts: &[super::stage::FrontTable]) -> Vec<OrganismPoint> {
+    let mut v = Vec::new();
+    for f in fronts {
+        for (optimum, row) in [(Optimum::U, f.u_opt), (Optimum::Cot, f.cot_opt)] {
+            let o = OrganismPoint {
+                optimum,
+                re: f.at("Re", row),
+                c_f: f.at("C_f", row),
+                c_d: f.at("C_D", row),
+            };
+            let pos = |v: f64| v.is_finite() && v > 0.0;
+            if pos(o.re) && pos(o.c_f) && pos(o.c_d) {
+                v.push(o);
+            }
+        }
+    }
+    v
+}
+
+/// The `figs9` stage: Fig. S9 with the optimal organisms of every `front[m]`.
+pub struct FigS9Stage;
+
+const DEPS: &[&str] = &[
+    "model",
+    "figures/figs9",
+    "figures/stage",
+    "figures/output",
+    "figures/style",
+];
+
+impl crate::pipeline::Stage for FigS9Stage {
+    fn kind(&self) -> &'static str {
+        "figs9"
+    }
+    fn code_deps(&self) -> &'static [&'static str] {
+        DEPS
+    }
+    fn instances(&self, cfg: &crate::config::ResolvedConfig) -> Vec<crate::pipeline::InstanceSpec> {
+        let mut s = super::stage::single_panel_spec(cfg, "figs9").param(cfg, "model.Re_cr");
+        for &m in &cfg.masses {
+            s = s.input(super::stage::per_mass_id("front", m));
+        }
+        vec![s]
+    }
+    fn run(
+        &self,
+        ctx: &crate::pipeline::Ctx,
+        inputs: &crate::pipeline::Inputs,
+    ) -> Result<crate::pipeline::Outputs, crate::pipeline::StageError> {
+        use super::stage::{fig_err, front_tables, publish, single_panel_size, Caption};
+        let [re_min, re_max]: [f64; 2] = ctx.param("figures.figs9.re_range")?;
+        let re_cr: f64 = ctx.param("model.Re_cr")?;
+        let fronts = front_tables(inputs.of_kind("front"), &["Re", "C_f", "C_D"])?;
+        let params = S9Params {
+            re_min,
+            re_max,
+            re_cr,
+            ..S9Params::default()
+        };
+        let mut fig = FigS9::new(s9_data(&params, &organisms(&fronts)).map_err(fig_err)?);
+        fig.size = single_panel_size(ctx)?;
+        let caption = Caption {
+            name: "figs9".into(),
+            title: "Fig. S9: friction and drag coefficients against Re".into(),
+            text: "C_f(Re) of eq. (S.11) (laminar 1.33 Re^-1/2 below Re_cr, turbulent \
+                   0.072 Re^-1/5 above; the jump at Re_cr dotted) and C_D = C_f (1 + 1.5 D_L^1.5 \
+                   + 7 D_L^3) for D_L = 0.1, 0.2, 0.3 (dashed); circles: the U-optimal (red) \
+                   and COT-optimal (blue) organisms of every mass, C_f filled, C_D open."
+                .into(),
+            panels: vec!["single panel: C_f and C_D against Re".into()],
+            differences: vec![
+                "The organisms are those of the profile's run (masses, seeds, generations).".into(),
+            ],
+        };
+        publish(ctx, DEPS, &fig, &caption)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -331,89 +411,5 @@ mod tests {
         ] {
             assert_eq!(style::missing_glyphs(l), Vec::<char>::new(), "{l}");
         }
-    }
-}
-
-/// The optimal organisms of the `front[m]` tables as Fig. S9 points (rows with positive finite
-/// Re, C_f and C_D only).
-pub fn organisms(fronts: &[super::stage::FrontTable]) -> Vec<OrganismPoint> {
-    let mut v = Vec::new();
-    for f in fronts {
-        for (optimum, row) in [(Optimum::U, f.u_opt), (Optimum::Cot, f.cot_opt)] {
-            let o = OrganismPoint {
-                optimum,
-                re: f.at("Re", row),
-                c_f: f.at("C_f", row),
-                c_d: f.at("C_D", row),
-            };
-            let pos = |v: f64| v.is_finite() && v > 0.0;
-            if pos(o.re) && pos(o.c_f) && pos(o.c_d) {
-                v.push(o);
-            }
-        }
-    }
-    v
-}
-
-/// The `figs9` stage: Fig. S9 with the optimal organisms of every `front[m]`.
-pub struct FigS9Stage;
-
-const DEPS: &[&str] = &[
-    "model",
-    "figures/figs9",
-    "figures/stage",
-    "figures/output",
-    "figures/style",
-];
-
-impl crate::pipeline::Stage for FigS9Stage {
-    fn kind(&self) -> &'static str {
-        "figs9"
-    }
-    fn code_deps(&self) -> &'static [&'static str] {
-        DEPS
-    }
-    fn instances(
-        &self,
-        cfg: &crate::config::ResolvedConfig,
-    ) -> Vec<crate::pipeline::InstanceSpec> {
-        let mut s = super::stage::single_panel_spec(cfg, "figs9").param(cfg, "model.Re_cr");
-        for &m in &cfg.masses {
-            s = s.input(super::stage::per_mass_id("front", m));
-        }
-        vec![s]
-    }
-    fn run(
-        &self,
-        ctx: &crate::pipeline::Ctx,
-        inputs: &crate::pipeline::Inputs,
-    ) -> Result<crate::pipeline::Outputs, crate::pipeline::StageError> {
-        use super::stage::{fig_err, front_tables, publish, single_panel_size, Caption};
-        let [re_min, re_max]: [f64; 2] = ctx.param("figures.figs9.re_range")?;
-        let re_cr: f64 = ctx.param("model.Re_cr")?;
-        let fronts = front_tables(inputs.of_kind("front"), &["Re", "C_f", "C_D"])?;
-        let params = S9Params {
-            re_min,
-            re_max,
-            re_cr,
-            ..S9Params::default()
-        };
-        let mut fig = FigS9::new(s9_data(&params, &organisms(&fronts)).map_err(fig_err)?);
-        fig.size = single_panel_size(ctx)?;
-        let caption = Caption {
-            name: "figs9".into(),
-            title: "Fig. S9: friction and drag coefficients against Re".into(),
-            text: "C_f(Re) of eq. (S.11) (laminar 1.33 Re^-1/2 below Re_cr, turbulent \
-                   0.072 Re^-1/5 above; the jump at Re_cr dotted) and C_D = C_f (1 + 1.5 D_L^1.5 \
-                   + 7 D_L^3) for D_L = 0.1, 0.2, 0.3 (dashed); circles: the U-optimal (red) \
-                   and COT-optimal (blue) organisms of every mass, C_f filled, C_D open."
-                .into(),
-            panels: vec!["single panel: C_f and C_D against Re".into()],
-            differences: vec![
-                "The organisms are those of the profile's run (masses, seeds, generations)."
-                    .into(),
-            ],
-        };
-        publish(ctx, DEPS, &fig, &caption)
     }
 }

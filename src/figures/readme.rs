@@ -31,7 +31,10 @@ pub fn readme(captions: &[Caption]) -> String {
         ));
     }
     for c in captions {
-        s.push_str(&format!("\n## {}\n\n![{}]({}.png)\n\n{}\n", c.title, c.name, c.name, c.text));
+        s.push_str(&format!(
+            "\n## {}\n\n![{}]({}.png)\n\n{}\n",
+            c.title, c.name, c.name, c.text
+        ));
         if !c.panels.is_empty() {
             s.push_str("\n**Panels.**\n\n");
             for p in &c.panels {
@@ -77,6 +80,9 @@ impl Stage for FiguresReadme {
                 captions.push(c);
             }
         }
-        Ok(Outputs::default().publish(&format!("{out_dir}/README.md"), readme(&captions).into_bytes()))
+        Ok(Outputs::default().publish(
+            &format!("{out_dir}/README.md"),
+            readme(&captions).into_bytes(),
+        ))
     }
 }

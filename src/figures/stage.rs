@@ -136,10 +136,9 @@ impl FrontTable {
 
     /// A column read by [`front_table`].
     pub fn col(&self, name: &str) -> Result<&[f64], FigureError> {
-        self.columns
-            .get(name)
-            .map(Vec::as_slice)
-            .ok_or_else(|| FigureError::InvalidInput(format!("front[m={}]: no column `{name}`", self.m)))
+        self.columns.get(name).map(Vec::as_slice).ok_or_else(|| {
+            FigureError::InvalidInput(format!("front[m={}]: no column `{name}`", self.m))
+        })
     }
 
     /// `name` at a row.

@@ -291,8 +291,7 @@ fn run_selection(
         instances: entries,
     };
     // Figure sidecars carry the run id, so they are written per run, outside the store.
-    if let Err(e) = super::sidecar::write_sidecars(&session.store, &record, &session.project_root)
-    {
+    if let Err(e) = super::sidecar::write_sidecars(&session.store, &record, &session.project_root) {
         reporter.warn(&format!("figure provenance sidecars: {e}"));
     }
     let record_path = write_record(&session.store, &record)?;

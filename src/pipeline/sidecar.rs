@@ -120,7 +120,13 @@ fn sidecar_json(
     out.insert("run_id".into(), json!(record.id));
     out.insert("figure".into(), json!(figure));
     out.insert("instance".into(), json!(instance));
-    for key in ["fingerprint", "swimopt_version", "code_fingerprint", "params", "data"] {
+    for key in [
+        "fingerprint",
+        "swimopt_version",
+        "code_fingerprint",
+        "params",
+        "data",
+    ] {
         if let Some(v) = embedded.get(key) {
             out.insert(key.into(), v.clone());
         }

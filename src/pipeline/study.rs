@@ -49,8 +49,7 @@ pub fn per_mass(kind: &str, m: f64) -> InstanceSpec {
 /// Register the study's kinds not yet implemented in [`crate::stages`] (declared only).
 pub fn register(r: &mut Registry) {
     // Every kind of the study is implemented (src/stages/, src/figures/).
-    let table: &[(&'static str, &'static [&'static str], Declare)] = &[
-    ];
+    let table: &[(&'static str, &'static [&'static str], Declare)] = &[];
     for &(kind, deps, declare) in table {
         r.register(Declared {
             kind,

@@ -9,7 +9,7 @@
 //! `alternatives[m]` as lines, empirical fish (magenta) and cetaceans (black) as stars and the
 //! empirical laws as thin labelled lines; the critical Re on (a).
 
-use super::empirical::{mass_from_length, EmpiricalPoint, Group, Relations};
+use super::empirical::{EmpiricalPoint, Group, Relations};
 use super::stage::{
     fig_err, figure_spec, front_tables, per_mass_id, publish, strs, Caption, FrontTable,
 };
@@ -501,11 +501,6 @@ pub fn empirical_summary(points: &[EmpiricalPoint], quantities: &[&str]) -> Stri
         }
     }
     seen.join("; ")
-}
-
-/// The mass of an allometric length, re-exported for captions and tests.
-pub fn allometric_mass(l: f64) -> f64 {
-    mass_from_length(l)
 }
 
 /// The `fig2` stage.

@@ -15,7 +15,8 @@ set -euo pipefail
 repo="$(cd "$(dirname "$0")/../.." && pwd)"
 bin="${SWIMOPT_BIN:-${CARGO_TARGET_DIR:-$repo/target}/release/swimopt}"
 bin="$(readlink -f "$bin")"
-only=(allometry similarity alternatives nsga2)   # the stages implemented so far (as `make quick`)
+# The selection: empty = the whole pipeline (every stage up to the figures and the report).
+only=()
 wait_s=600
 
 say() { echo "test-slurm: $*" >&2; }
@@ -131,7 +132,7 @@ cp -r "$repo/data" "$tmp/project/"
 cfg="$tmp/project/pipeline.yaml"
 t2=$(now)
 "$bin" --config "$cfg" --store "$tmp/store-slurm" run --profile test --executor slurm \
-    --array-limit 2 --time 00:10:00 --only "${only[@]}"
+    --array-limit 2 --time 00:10:00 ${only[@]+--only "${only[@]}"}
 sub="$(ls -d "$tmp"/store-slurm/slurm/*/ | tail -n 1)"
 jobs="$(sed -n 's/.*"\(array_job\|downstream_job\)": "\([0-9]*\)".*/\2/p' "$sub/submission.json" | paste -sd, -)"
 tasks="$(grep -c '"fingerprint"' "$sub/submission.json" || true)"
@@ -153,7 +154,7 @@ done
 grep -q 'JobState=COMPLETED' <<<"$down_state" || die "the downstream job did not complete"
 
 t3=$(now)
-"$bin" --config "$cfg" --store "$tmp/store-local" run --profile test -q --only "${only[@]}"
+"$bin" --config "$cfg" --store "$tmp/store-local" run --profile test -q ${only[@]+--only "${only[@]}"}
 say "local run: $(since "$t3") s"
 
 # 4. Bit identity: the same instance directories, the same bytes in every artefact file
@@ -183,18 +184,20 @@ say "bit-identical: $n_inst instances, $n_files artefact files (sha256), manifes
 # 5. A resubmission has nothing left to send; after losing one sweep it sends that one only.
 resubmit() {
     "$bin" --config "$cfg" --store "$tmp/store-slurm" run --profile test --executor slurm \
-        --only "${only[@]}" 2>&1
+        ${only[@]+--only "${only[@]}"} 2>&1
 }
 out="$(resubmit)"
 grep -q "nothing to submit" <<<"$out" || die "a resubmission of a complete store submitted: $out"
 lost="$(awk -F '\t' '$3 == "sweep[m=1,seed=1]" { print $2 }' "$sub/instances.tsv")"
+lost_index="$(awk -F '\t' '$3 == "sweep[m=1,seed=1]" { print $1 }' "$sub/instances.tsv")"
 [ -n "$lost" ] && [ -d "$tmp/store-slurm/objects/$lost" ] || die "no stored sweep[m=1,seed=1]"
 rm -rf "$tmp/store-slurm/objects/$lost"
 out="$(resubmit)"
 sub2="$(ls -d "$tmp"/store-slurm/slurm/*/ | tail -n 1)"
 jobs2="$(sed -n 's/.*"\(array_job\|downstream_job\)": "\([0-9]*\)".*/\2/p' "$sub2/submission.json" | paste -sd, -)"
 array2="$(sed -n 's/^#SBATCH --array=//p' "$sub2/array.sbatch")"
-[ "$array2" = "1" ] || die "the resubmission's array is \`$array2\`, not the lost sweep's index 1: $out"
+[ "$array2" = "$lost_index" ] ||
+    die "the resubmission's array is \`$array2\`, not the lost sweep's index $lost_index: $out"
 for _ in $(seq $((wait_s * 2))); do
     [ -z "$(squeue -h -j "$jobs2" -o %i 2>/dev/null)" ] && break
     sleep 0.5

@@ -27,7 +27,7 @@ figures:
 	$(CARGO) run --release --locked -- run --profile paper
 
 ## The whole study shrunk to about a minute on 2 cores (the `quick` profile): every stage,
-## every figure and the reproduction report.
+## every figure and the reproduction report, into figures/quick/ (figures/ holds the paper's).
 quick:
 	$(CARGO) run --release --locked -- run --profile quick
 

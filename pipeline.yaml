@@ -123,9 +123,11 @@ executor:
 profiles:
   # The paper's settings: the base config above, unchanged.
   paper: {}
-  # The same study, shrunk to about a minute on 2 cores.
+  # The same study, shrunk to about a minute on 2 cores; its figures go to figures/quick/ so
+  # that the paper's (figures/) are not overwritten.
   quick:
     masses: {log10_a: [0.0], b_from: -3, b_to: 4}
+    figures: {out_dir: figures/quick}
     seeds: [1]
     optimiser: {population: 40, generations: 40}
     stages:

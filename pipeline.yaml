@@ -81,6 +81,9 @@ stages:
     population: 0          # 0 = CMA-ES default 4 + floor(3 ln n)
     generations: 500
     sigma0: 0.3
+    start_attempts: 10000  # evaluations allowed to find a feasible random start (one point)
+    restarts: 3            # runs from random starts (λ doubled each) after the one from Π's best
+    warm_sigma0: 0.05      # initial step size of the run started from Π's best member
   nsga2:
     masses: [0.01, 1.0, 100.0]
     population: 500

@@ -491,6 +491,25 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
             "must lie in (0, 1]",
         ));
     }
+    if !(s.alternatives.warm_sigma0 > 0.0 && s.alternatives.warm_sigma0 <= 1.0) {
+        return Err(issue(
+            "stages.alternatives.warm_sigma0",
+            s.alternatives.warm_sigma0,
+            "must lie in (0, 1]",
+        ));
+    }
+    if s.alternatives.restarts > 10 {
+        return Err(issue(
+            "stages.alternatives.restarts",
+            s.alternatives.restarts,
+            "must be at most 10 (λ doubles with each restart)",
+        ));
+    }
+    at_least(
+        "stages.alternatives.start_attempts",
+        s.alternatives.start_attempts,
+        1,
+    )?;
     masses_in("stages.nsga2.masses", &s.nsga2.masses, c)?;
     at_least("stages.nsga2.population", s.nsga2.population, 4)?;
     at_least("stages.nsga2.generations", s.nsga2.generations, 1)?;

@@ -217,6 +217,15 @@ section! {
         generations: usize = 500,
         /// Initial step size σ0 in normalised coordinates [-].
         sigma0: f64 = 0.3,
+        /// Evaluations allowed for the feasible uniform random start of each run (one point).
+        /// Below 1e-2 kg only ~1 % of the box is feasible, so the optimiser's default of 100
+        /// failed for some masses.
+        start_attempts: usize = 10000,
+        /// Runs from feasible random points after the run started from Π(m)'s best member,
+        /// λ doubled each time (IPOP restarts).
+        restarts: usize = 3,
+        /// Initial step size of the run started from Π(m)'s best member [-].
+        warm_sigma0: f64 = 0.05,
     }
 }
 

@@ -1,19 +1,25 @@
 //! `alternatives[m]`: single-objective CMA-ES runs per mass (Fig. 2's C_P^M and C_P^T lines,
 //! and the CMA-ES cross-checks of ESM 1.3.1): minimise C_P^M = P_mech/P0 (`C_P_M`), minimise
-//! C_P^T = P_musc/P0 (`C_P_T`), maximise Ũ (`U`) and minimise COT~ (`COT`), each with the
-//! settings of `stages.alternatives` (λ = `population`, 0 = 4 + ⌊3 ln 9⌋ = 10; `generations`;
-//! `sigma0`). Stream of objective o: `ChaCha12Rng::from_seed(derived_seed("alternatives/<o>",
-//! seed, m))`. The result of a run is the best member seen (penalised fitness, so feasible
-//! whenever any feasible point was found).
+//! C_P^T = P_musc/P0 (`C_P_T`), maximise Ũ (`U`) and minimise COT~ (`COT`). Per objective,
+//! `1 + restarts` runs of `generations` each: run 0 from Π(m)'s best member for the objective
+//! (σ0 = `warm_sigma0`; does local search improve on MO-CMA-ES?), runs 1..=`restarts` from
+//! feasible uniform random points (σ0 = `sigma0`) with λ = `population` (0 = 4 + ⌊3 ln 9⌋ = 10)
+//! doubled each time (IPOP). One CMA-ES run with λ = 10 from a random point (5 000 evaluations)
+//! stalled far from Π's extremes at every mass: most of the box is infeasible. Stream of run r:
+//! `ChaCha12Rng::from_seed(derived_seed("alternatives/<o>/<r>", seed, m))`. The result is the
+//! best member seen over the runs (penalised fitness, so feasible whenever any feasible point
+//! was found).
 //!
 //! Artefacts: `optima` (one row per objective: the population columns of `sweep`, plus
-//! `objective`, `generations`, `evaluations`, `stop`) and `comparison` (the CMA-ES U- and
+//! `objective`, `generations` and `evaluations` summed over the runs, `stop` of the best run and
+//! `start`, `front` or `random`, where the best run began) and `comparison` (the CMA-ES U- and
 //! COT-extremes against Π(m)'s U-optimal and COT-optimal organisms).
 
 use super::common::{bools, f64s, fail, population_frame, FrameBuilder, GenerationReporter};
 use crate::config::schema::AlternativesStage;
 use crate::config::ResolvedConfig;
 use crate::optim::cmaes::{CmaEs, CmaEsParams};
+use crate::optim::constraints::Member;
 use crate::optim::driver::{self, Budget, GenerationRecord};
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::pipeline::study::{per_mass, per_mass_id};
@@ -65,46 +71,78 @@ impl Stage for Alternatives {
     fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
         let m: f64 = ctx.param("m")?;
         let s: AlternativesStage = ctx.param("stages.alternatives")?;
-        let total = (s.generations * s.objectives.len()) as u64;
+        let front = inputs
+            .of_kind("front")
+            .next()
+            .ok_or_else(|| fail("alternatives has no front input"))?
+            .frame("front")?;
+        let runs_per_objective = s.restarts + 1;
+        let total = (s.generations * s.objectives.len() * runs_per_objective) as u64;
         let mut frames: Vec<DataFrame> = Vec::new();
-        let (mut names, mut gens, mut evals, mut stops) = (vec![], vec![], vec![], vec![]);
-        for (k, name) in s.objectives.iter().enumerate() {
+        let (mut names, mut gens, mut evals, mut stops, mut starts) =
+            (vec![], vec![], vec![], vec![], vec![]);
+        let mut step = 0u64;
+        for name in &s.objectives {
             let obj = objective(name)
                 .ok_or_else(|| fail(format!("stages.alternatives.objectives: unknown `{name}`")))?;
             let problem = super::common::problem(ctx, m, obj)?;
-            let mut p = if s.population == 0 {
-                CmaEsParams::new(9)
+            let lambda0 = if s.population == 0 {
+                CmaEsParams::new(9).lambda
             } else {
-                CmaEsParams::with_lambda(9, s.population)
+                s.population
             };
-            p.sigma0 = s.sigma0;
-            let rng = ChaCha12Rng::from_seed(derived_seed(
-                &format!("alternatives/{name}"),
-                ctx.seed(),
-                m,
-            ));
-            let mut es = CmaEs::new(&problem, p, rng).map_err(fail)?;
-            let mut reporter = GenerationReporter::new(ctx);
-            let mut observer = |r: &GenerationRecord| {
-                reporter.report(r, (k * s.generations + r.generation) as u64, total)
-            };
-            let budget = Budget {
-                max_evaluations: usize::MAX,
-                max_generations: Some(s.generations),
-            };
-            let outcome = driver::run(&mut es, &problem, budget, &mut observer).map_err(fail)?;
-            if reporter.cancelled {
-                return Err(StageError::Cancelled);
+            // Run 0 starts from Π(m)'s best member for the objective (does local search improve
+            // on the MO-CMA-ES result?); runs 1..=restarts from feasible random points with λ
+            // doubled each time (IPOP), so the check does not rest on Π alone.
+            let warm = best_front_member(front, name)?;
+            let mut best: Option<(Member, &'static str, String)> = None;
+            let (mut n_gen, mut n_eval) = (0u64, 0u64);
+            for run in 0..runs_per_objective {
+                let (label, x0, lambda, sigma0) = match (run, &warm) {
+                    (0, Some(x)) => ("front", Some(x.clone()), lambda0, s.warm_sigma0),
+                    (0, None) => continue,
+                    (r, _) => ("random", None, lambda0 << (r - 1), s.sigma0),
+                };
+                let mut p = CmaEsParams::with_lambda(9, lambda);
+                p.sigma0 = sigma0;
+                p.x0 = x0;
+                p.init.attempts_per_point = s.start_attempts;
+                let rng = ChaCha12Rng::from_seed(derived_seed(
+                    &format!("alternatives/{name}/{run}"),
+                    ctx.seed(),
+                    m,
+                ));
+                let mut es = CmaEs::new(&problem, p, rng).map_err(fail)?;
+                let mut reporter = GenerationReporter::new(ctx);
+                let base = step;
+                let mut observer =
+                    |r: &GenerationRecord| reporter.report(r, base + r.generation as u64, total);
+                let budget = Budget {
+                    max_evaluations: usize::MAX,
+                    max_generations: Some(s.generations),
+                };
+                let outcome =
+                    driver::run(&mut es, &problem, budget, &mut observer).map_err(fail)?;
+                if reporter.cancelled {
+                    return Err(StageError::Cancelled);
+                }
+                step += s.generations as u64;
+                n_gen += outcome.generations as u64;
+                n_eval += outcome.evaluations as u64;
+                if let Some(b) = es.best() {
+                    if best.as_ref().is_none_or(|(a, ..)| b.fitness[0] < a.fitness[0]) {
+                        best = Some((b.clone(), label, format!("{:?}", outcome.stop)));
+                    }
+                }
             }
-            let best = es
-                .best()
-                .cloned()
-                .ok_or_else(|| fail(format!("CMA-ES on {name}: no member evaluated")))?;
-            frames.push(population_frame(&problem, &[best], ctx.seed())?);
+            let (member, label, stop) =
+                best.ok_or_else(|| fail(format!("CMA-ES on {name}: no member evaluated")))?;
+            frames.push(population_frame(&problem, &[member], ctx.seed())?);
             names.push(name.clone());
-            gens.push(outcome.generations as u64);
-            evals.push(outcome.evaluations as u64);
-            stops.push(format!("{:?}", outcome.stop));
+            gens.push(n_gen);
+            evals.push(n_eval);
+            stops.push(stop);
+            starts.push(label.to_string());
         }
         let mut optima = frames
             .into_iter()
@@ -114,18 +152,50 @@ impl Stage for Alternatives {
         optima.with_column(Column::new("generations".into(), gens))?;
         optima.with_column(Column::new("evaluations".into(), evals))?;
         optima.with_column(Column::new("stop".into(), stops))?;
+        optima.with_column(Column::new("start".into(), starts))?;
         optima.rechunk_mut();
 
-        let front = inputs
-            .of_kind("front")
-            .next()
-            .ok_or_else(|| fail("alternatives has no front input"))?
-            .frame("front")?;
         let comparison = compare(&optima, front)?;
         Ok(Outputs::default()
             .frame("optima", optima)
             .frame("comparison", comparison))
     }
+}
+
+/// Optimiser coordinates `[log10 Re, ĥ_T/L, R0, R1, D/L, B/L, C0, C1, C2]` of the member of Π(m)
+/// best for objective `name` (largest U; smallest COT, C_P^M or C_P^T), if Π is not empty.
+fn best_front_member(front: &DataFrame, name: &str) -> Result<Option<Vec<f64>>, StageError> {
+    let (column, maximise) = match name {
+        "U" => ("U", true),
+        "COT" => ("COT", false),
+        "C_P_M" => ("C_P_M", false),
+        "C_P_T" => ("C_P_T", false),
+        _ => return Ok(None),
+    };
+    let v = f64s(front, column)?;
+    let better = |a: f64, b: f64| if maximise { a > b } else { a < b };
+    let mut best: Option<usize> = None;
+    for (i, &x) in v.iter().enumerate() {
+        if x.is_finite() && best.is_none_or(|b| better(x, v[b])) {
+            best = Some(i);
+        }
+    }
+    let Some(i) = best else { return Ok(None) };
+    let mut x = Vec::with_capacity(9);
+    for c in [
+        "log10_Re",
+        "hT_over_L",
+        "R0",
+        "R1",
+        "D_over_L",
+        "B_over_L",
+        "C0",
+        "C1",
+        "C2",
+    ] {
+        x.push(f64s(front, c)?[i]);
+    }
+    Ok(Some(x))
 }
 
 /// The CMA-ES extremes against Π's: rows `U` (CMA-ES `U` run vs Π's `u_opt`) and `COT`

@@ -124,6 +124,68 @@ pub struct MassAxisInputs<'a> {
     pub re_cr: Option<f64>,
 }
 
+/// Where to label a law line: at its left or right end, above or below it, whichever box
+/// covers the fewest data (optima, empirical points, C_P lines, the Π band) and stays inside
+/// the plot; ties keep the first candidate (right end, below). `None` for an empty line.
+fn law_label_place<DB: DrawingBackend>(
+    p: &Panel<'_, DB>,
+    s: &PanelSeries,
+    line: &[(f64, f64)],
+    label: &str,
+) -> Result<Option<((f64, f64), (i32, i32))>, FigureError> {
+    if line.is_empty() {
+        return Ok(None);
+    }
+    let width = p.text_width(label)?;
+    let height = (style::FONT_LEGEND * 1.2) as i32;
+    let (pl, pt, pr, pb) = p.plot_pixels();
+    let points: Vec<(i32, i32)> = s
+        .u_opt
+        .iter()
+        .chain(&s.cot_opt)
+        .chain(&s.cp_m)
+        .chain(&s.cp_t)
+        .chain(&s.fish)
+        .chain(&s.cetacean)
+        .filter_map(|&q| p.pixel(q))
+        .collect();
+    let band: Vec<(i32, i32, i32)> = s
+        .band
+        .iter()
+        .filter_map(|&(m, lo, hi)| {
+            let (x, y_lo) = p.pixel((m, lo))?;
+            let (_, y_hi) = p.pixel((m, hi))?;
+            Some((x, y_lo.min(y_hi), y_lo.max(y_hi)))
+        })
+        .collect();
+    let right = line[(line.len() * 9 / 10).min(line.len() - 1)];
+    let left = line[line.len() / 20];
+    let mut best: Option<(usize, (f64, f64), (i32, i32))> = None;
+    for (at, dx) in [(right, -width), (left, 10)] {
+        for dy in [14, -58] {
+            let Some((x, y)) = p.pixel(at) else { continue };
+            let (l, t) = (x + dx, y + dy);
+            let (r, b) = (l + width, t + height);
+            if l < pl || r > pr || t < pt || b > pb {
+                continue;
+            }
+            let covered = points
+                .iter()
+                .filter(|&&(px, py)| px >= l - 12 && px <= r + 12 && py >= t - 12 && py <= b + 12)
+                .count()
+                + band
+                    .iter()
+                    .filter(|&&(bx, y0, y1)| bx >= l && bx <= r && y1 >= t && y0 <= b)
+                    .count();
+            if best.is_none_or(|(c, ..)| covered < c) {
+                best = Some((covered, at, (dx, dy)));
+            }
+        }
+    }
+    // Nothing fits inside the plot: the old placement (right end, below).
+    Ok(Some(best.map_or((right, (-width, 14)), |(_, at, o)| (at, o))))
+}
+
 /// Points per decade of the law lines.
 const LAW_SAMPLES_PER_DECADE: usize = 10;
 
@@ -338,6 +400,7 @@ impl Figure for MassAxisFigure {
             // inside the panel's value range (they span more decades than the data; plotters
             // would draw them flat along the frame).
             let (y0, y1) = p.axes().1.plot_range();
+            let mut law_labels = Vec::new();
             for (k, law) in s.laws.iter().enumerate() {
                 let inside: Vec<(f64, f64)> = law
                     .points
@@ -346,25 +409,13 @@ impl Figure for MassAxisFigure {
                     .filter(|&(_, v)| v > 0.0 && (y0..=y1).contains(&v.log10()))
                     .collect();
                 p.line(&inside, law_style(k), None)?;
-                // The label ends near the line's right end: below it for the first law of the
-                // panel, above it for the second.
-                // A short line (a law valid on part of the axis) is labelled at its left end.
-                let short = inside.len() < law.points.len() / 2;
-                let anchor = if short {
-                    Some(0)
+                let label = if k % 2 == 1 {
+                    format!("{} (dotted)", law.label)
                 } else {
-                    Some(inside.len() * 9 / 10)
+                    law.label.clone()
                 };
-                if let Some(&at) = anchor.and_then(|i| inside.get(i)) {
-                    let label = if k % 2 == 1 {
-                        format!("{} (dotted)", law.label)
-                    } else {
-                        law.label.clone()
-                    };
-                    let chars = style::plain_text(&label).chars().count() as f64;
-                    let width = (chars * 0.56 * style::FONT_LEGEND) as i32;
-                    let dx = if short { 10 } else { -width };
-                    p.text(at, (dx, if k % 2 == 0 { 14 } else { -58 }), &label)?;
+                if let Some((at, offset)) = law_label_place(&p, s, &inside, &label)? {
+                    law_labels.push((at, offset, label));
                 }
             }
             // Only series with data get a legend entry (Fig. S12 has no C_P lines).
@@ -403,6 +454,10 @@ impl Figure for MassAxisFigure {
                 },
                 Some("U-optimal"),
             )?;
+            // Labels last, so that no marker hides their text.
+            for (at, offset, label) in &law_labels {
+                p.text(*at, *offset, label)?;
+            }
             for e in p.legend_entries() {
                 if !entries.iter().any(|(_, l)| *l == e.1) {
                     entries.push(e.clone());

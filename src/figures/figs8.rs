@@ -209,7 +209,9 @@ impl Stage for FigS8Stage {
                 "m = {} kg (`figures.figs8.mass`). (a) The non-dominated feasible members of the \
                  sampled populations of generations {} (all seeds pooled), COT against U; \
                  (b) the hypervolume of each run's first front in the minimised normalised \
-                 objectives (−Ũ, COT~), w.r.t. the run's logged reference point, per generation.",
+                 objectives (−Ũ, COT~), w.r.t. the run's logged reference point, per generation: \
+                 each run has its own reference point (`optimiser.reference_point`), so the \
+                 curves show convergence, and their levels are not comparable between seeds.",
                 style::scientific(m),
                 gens.join(", ")
             ),

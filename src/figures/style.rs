@@ -798,6 +798,29 @@ impl<'a, DB: DrawingBackend + 'a> Panel<'a, DB> {
         Some((self.x.to_plot(p.0)?, self.y.to_plot(p.1)?))
     }
 
+    /// Physical point → pixel in the panel's area, the frame [`Panel::text`] offsets are in.
+    pub fn pixel(&self, p: (f64, f64)) -> Option<(i32, i32)> {
+        let q = self.to_plot(p)?;
+        let (px, py) = self.chart.backend_coord(&q);
+        let (bx, by) = self.area.get_base_pixel();
+        Some((px - bx, py - by))
+    }
+
+    /// Pixel rectangle `(left, top, right, bottom)` of the plotting area (inside the axes).
+    pub fn plot_pixels(&self) -> (i32, i32, i32, i32) {
+        let (x0, x1) = self.x.plot_range();
+        let (y0, y1) = self.y.plot_range();
+        let (bx, by) = self.area.get_base_pixel();
+        let (l, t) = self.chart.backend_coord(&(x0, y1));
+        let (r, b) = self.chart.backend_coord(&(x1, y0));
+        (l - bx, t - by, r - bx, b - by)
+    }
+
+    /// Width in pixels of `text` (markup) at the legend font size.
+    pub fn text_width(&self, text: &str) -> Result<i32, FigureError> {
+        Ok(rich_width(self.area, text, FONT_LEGEND)? as i32)
+    }
+
     fn add_legend(&mut self, symbol: LegendSymbol, label: Option<&str>) {
         if let Some(l) = label {
             self.legend.push((symbol, l.to_string()));

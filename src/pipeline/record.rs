@@ -52,7 +52,9 @@ pub struct RecordEntry {
     pub error: Option<String>,
     /// Wall time of its computation in this run [s] (0 when fresh).
     pub wall_s: f64,
-    /// CPU time of its computation [s].
+    /// CPU time of the thread that ran the stage [s]. Work the stage hands to the shared rayon
+    /// pool (a sweep's evaluations) runs on other threads and is not included, so for
+    /// optimisation stages this is far below their real CPU cost.
     pub cpu_s: f64,
     /// Evaluations reported.
     pub evaluations: u64,

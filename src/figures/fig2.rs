@@ -124,6 +124,9 @@ pub struct MassAxisInputs<'a> {
     pub re_cr: Option<f64>,
 }
 
+/// A text anchor (physical units) and its pixel offset, as [`Panel::text`] takes them.
+type LabelPlace = ((f64, f64), (i32, i32));
+
 /// Where to label a law line: at its left or right end, above or below it, whichever box
 /// covers the fewest data (optima, empirical points, C_P lines, the Π band) and stays inside
 /// the plot; ties keep the first candidate (right end, below). `None` for an empty line.
@@ -132,7 +135,7 @@ fn law_label_place<DB: DrawingBackend>(
     s: &PanelSeries,
     line: &[(f64, f64)],
     label: &str,
-) -> Result<Option<((f64, f64), (i32, i32))>, FigureError> {
+) -> Result<Option<LabelPlace>, FigureError> {
     if line.is_empty() {
         return Ok(None);
     }
@@ -160,7 +163,7 @@ fn law_label_place<DB: DrawingBackend>(
         .collect();
     let right = line[(line.len() * 9 / 10).min(line.len() - 1)];
     let left = line[line.len() / 20];
-    let mut best: Option<(usize, (f64, f64), (i32, i32))> = None;
+    let mut best: Option<(usize, LabelPlace)> = None;
     for (at, dx) in [(right, -width), (left, 10)] {
         for dy in [14, -58] {
             let Some((x, y)) = p.pixel(at) else { continue };
@@ -177,13 +180,13 @@ fn law_label_place<DB: DrawingBackend>(
                     .iter()
                     .filter(|&&(bx, y0, y1)| bx >= l && bx <= r && y1 >= t && y0 <= b)
                     .count();
-            if best.is_none_or(|(c, ..)| covered < c) {
-                best = Some((covered, at, (dx, dy)));
+            if best.is_none_or(|(c, _)| covered < c) {
+                best = Some((covered, (at, (dx, dy))));
             }
         }
     }
     // Nothing fits inside the plot: the old placement (right end, below).
-    Ok(Some(best.map_or((right, (-width, 14)), |(_, at, o)| (at, o))))
+    Ok(Some(best.map_or((right, (-width, 14)), |(_, place)| place)))
 }
 
 /// Points per decade of the law lines.

@@ -339,7 +339,13 @@ fn the_test_profile_produces_the_documented_artefacts() {
         let alt = &obj[&format!("alternatives[m={m}]")];
         let optima = read_both(&alt.join("optima.parquet"));
         let mut oc = pop_cols.clone();
-        oc.extend(strs(&["objective", "generations", "evaluations", "stop", "start"]));
+        oc.extend(strs(&[
+            "objective",
+            "generations",
+            "evaluations",
+            "stop",
+            "start",
+        ]));
         assert_eq!(columns(&optima), oc);
         assert_eq!(optima.height(), 4, "C_P_M, C_P_T, U, COT");
         let cmp = read_both(&alt.join("comparison.parquet"));

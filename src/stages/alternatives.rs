@@ -15,7 +15,9 @@
 //! `start`, `front` or `random`, where the best run began) and `comparison` (the CMA-ES U- and
 //! COT-extremes against Π(m)'s U-optimal and COT-optimal organisms).
 
-use super::common::{bools, f64s, fail, population_frame, FrameBuilder, GenerationReporter};
+use super::common::{
+    bools, f64s, fail, population_frame, variable_columns, FrameBuilder, GenerationReporter,
+};
 use crate::config::schema::AlternativesStage;
 use crate::config::ResolvedConfig;
 use crate::optim::cmaes::{CmaEs, CmaEsParams};
@@ -130,7 +132,10 @@ impl Stage for Alternatives {
                 n_gen += outcome.generations as u64;
                 n_eval += outcome.evaluations as u64;
                 if let Some(b) = es.best() {
-                    if best.as_ref().is_none_or(|(a, ..)| b.fitness[0] < a.fitness[0]) {
+                    if best
+                        .as_ref()
+                        .is_none_or(|(a, ..)| b.fitness[0] < a.fitness[0])
+                    {
                         best = Some((b.clone(), label, format!("{:?}", outcome.stop)));
                     }
                 }
@@ -163,16 +168,11 @@ impl Stage for Alternatives {
 }
 
 /// Optimiser coordinates `[log10 Re, ĥ_T/L, R0, R1, D/L, B/L, C0, C1, C2]` of the member of Π(m)
-/// best for objective `name` (largest U; smallest COT, C_P^M or C_P^T), if Π is not empty.
+/// best for objective `name` (an `objective` name, which is also its C20 column: largest U,
+/// smallest COT, C_P^M or C_P^T), if Π has one with a finite value.
 fn best_front_member(front: &DataFrame, name: &str) -> Result<Option<Vec<f64>>, StageError> {
-    let (column, maximise) = match name {
-        "U" => ("U", true),
-        "COT" => ("COT", false),
-        "C_P_M" => ("C_P_M", false),
-        "C_P_T" => ("C_P_T", false),
-        _ => return Ok(None),
-    };
-    let v = f64s(front, column)?;
+    let maximise = matches!(objective(name), Some(SwimmerObjective::Speed));
+    let v = f64s(front, name)?;
     let better = |a: f64, b: f64| if maximise { a > b } else { a < b };
     let mut best: Option<usize> = None;
     for (i, &x) in v.iter().enumerate() {
@@ -181,21 +181,11 @@ fn best_front_member(front: &DataFrame, name: &str) -> Result<Option<Vec<f64>>, 
         }
     }
     let Some(i) = best else { return Ok(None) };
-    let mut x = Vec::with_capacity(9);
-    for c in [
-        "log10_Re",
-        "hT_over_L",
-        "R0",
-        "R1",
-        "D_over_L",
-        "B_over_L",
-        "C0",
-        "C1",
-        "C2",
-    ] {
-        x.push(f64s(front, c)?[i]);
-    }
-    Ok(Some(x))
+    variable_columns()
+        .into_iter()
+        .map(|c| Ok(f64s(front, c)?[i]))
+        .collect::<Result<Vec<f64>, StageError>>()
+        .map(Some)
 }
 
 /// The CMA-ES extremes against Π's: rows `U` (CMA-ES `U` run vs Π's `u_opt`) and `COT`
@@ -240,4 +230,34 @@ pub fn compare(optima: &DataFrame, front: &DataFrame) -> Result<DataFrame, Stage
         .bool("cmaes_better", better)
         .bool("cmaes_feasible", feas)
         .build()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three front members: row 1 is the fastest, row 2 the cheapest, row 0 has a NaN speed.
+    fn front() -> DataFrame {
+        let mut fb = FrameBuilder::new()
+            .f64("U", vec![f64::NAN, 1.2, 0.4])
+            .f64("COT", vec![0.5, 0.3, 0.1]);
+        for (k, c) in variable_columns().into_iter().enumerate() {
+            fb = fb.f64(c, (0..3).map(|row| (10 * row + k) as f64).collect());
+        }
+        fb.build().unwrap()
+    }
+
+    #[test]
+    fn the_warm_start_is_the_front_member_best_for_the_objective() {
+        let f = front();
+        let row = |r: usize| (0..9).map(|k| (10 * r + k) as f64).collect::<Vec<f64>>();
+        // U is maximised and the NaN row is skipped; COT is minimised.
+        assert_eq!(best_front_member(&f, "U").unwrap(), Some(row(1)));
+        assert_eq!(best_front_member(&f, "COT").unwrap(), Some(row(2)));
+        assert!(
+            best_front_member(&f, "C_P_M").is_err(),
+            "a missing column is an error"
+        );
+        assert_eq!(best_front_member(&f.head(Some(0)), "U").unwrap(), None);
+    }
 }

@@ -1164,17 +1164,7 @@ pub fn bounds_inactive(s: &Study) -> Claim {
         statement: "the bounds imposed on the variables are never active in the final population … the final populations were not influenced by the bounds we set, i.e. all the solutions are found within the bounds",
     };
     let rule = "normalised variables ξ_n = (ξ − ξ_lb)/(ξ_ub − ξ_lb) (log10 Re for Re) of the feasible members of every sweep's final population; a member is at a bound when some ξ_n < 0.005 or > 0.995; reproduced if no member is, partly if ≤ 5 % of the members are, else not reproduced";
-    let names = [
-        "log10_Re",
-        "hT_over_L",
-        "R0",
-        "R1",
-        "D_over_L",
-        "B_over_L",
-        "C0",
-        "C1",
-        "C2",
-    ];
+    let names = crate::stages::common::variable_columns();
     let mut per_var = [0usize; 9];
     let (mut total, mut at, mut on) = (0usize, 0usize, 0usize);
     for d in &s.masses {

@@ -15,8 +15,6 @@ set -euo pipefail
 repo="$(cd "$(dirname "$0")/../.." && pwd)"
 bin="${SWIMOPT_BIN:-${CARGO_TARGET_DIR:-$repo/target}/release/swimopt}"
 bin="$(readlink -f "$bin")"
-# The selection: empty = the whole pipeline (every stage up to the figures and the report).
-only=()
 wait_s=600
 
 say() { echo "test-slurm: $*" >&2; }
@@ -132,7 +130,7 @@ cp -r "$repo/data" "$tmp/project/"
 cfg="$tmp/project/pipeline.yaml"
 t2=$(now)
 "$bin" --config "$cfg" --store "$tmp/store-slurm" run --profile test --executor slurm \
-    --array-limit 2 --time 00:10:00 ${only[@]+--only "${only[@]}"}
+    --array-limit 2 --time 00:10:00
 sub="$(ls -d "$tmp"/store-slurm/slurm/*/ | tail -n 1)"
 jobs="$(sed -n 's/.*"\(array_job\|downstream_job\)": "\([0-9]*\)".*/\2/p' "$sub/submission.json" | paste -sd, -)"
 tasks="$(grep -c '"fingerprint"' "$sub/submission.json" || true)"
@@ -154,7 +152,7 @@ done
 grep -q 'JobState=COMPLETED' <<<"$down_state" || die "the downstream job did not complete"
 
 t3=$(now)
-"$bin" --config "$cfg" --store "$tmp/store-local" run --profile test -q ${only[@]+--only "${only[@]}"}
+"$bin" --config "$cfg" --store "$tmp/store-local" run --profile test -q
 say "local run: $(since "$t3") s"
 
 # 4. Bit identity: the same instance directories, the same bytes in every artefact file
@@ -183,8 +181,7 @@ say "bit-identical: $n_inst instances, $n_files artefact files (sha256), manifes
 
 # 5. A resubmission has nothing left to send; after losing one sweep it sends that one only.
 resubmit() {
-    "$bin" --config "$cfg" --store "$tmp/store-slurm" run --profile test --executor slurm \
-        ${only[@]+--only "${only[@]}"} 2>&1
+    "$bin" --config "$cfg" --store "$tmp/store-slurm" run --profile test --executor slurm 2>&1
 }
 out="$(resubmit)"
 grep -q "nothing to submit" <<<"$out" || die "a resubmission of a complete store submitted: $out"

@@ -226,7 +226,7 @@ pub fn steady_roots(ss: &SteadySwimming, wavelength: f64) -> RootSet {
             upward: vec![],
         };
     }
-    let hi = poly::cauchy_bound(&g);
+    let hi = poly::fujiwara_bound(&g);
     let roots: Vec<f64> = poly::real_roots_in(&g, 0.0, hi)
         .into_iter()
         .filter(|&r| r > 0.0)

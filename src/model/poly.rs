@@ -107,8 +107,31 @@ pub fn cauchy_bound(p: &[f64]) -> f64 {
     1.0 + p[..n].iter().fold(0.0f64, |m, c| m.max(c.abs() / lead))
 }
 
+/// Fujiwara's bound: every root satisfies `|x| ≤ 2 max(|c_{n−1}/c_n|, |c_{n−2}/c_n|^{1/2}, …,
+/// |c_0/(2c_n)|^{1/n})`. Usually far tighter than [`cauchy_bound`], which shortens the Newton
+/// descent onto the largest root.
+pub fn fujiwara_bound(p: &[f64]) -> f64 {
+    let n = p.len() - 1;
+    let lead = p[n].abs();
+    let mut bound = 0.0f64;
+    for k in 1..=n {
+        let c = p[n - k].abs() / lead;
+        let c = if k == n { 0.5 * c } else { c };
+        bound = bound.max(c.powf(1.0 / k as f64));
+    }
+    2.0 * bound
+}
+
+/// `Σ |c_k| |x|^k`: the scale of the round-off in [`eval`] at `x`.
+fn eval_magnitude(p: &[f64], x: f64) -> f64 {
+    let ax = x.abs();
+    p.iter().rev().fold(0.0, |acc, &c| acc * ax + c.abs())
+}
+
 /// Root of `p` in `[a, b]` where `p(a)` and `p(b)` have opposite signs (or one is zero):
-/// Newton steps kept inside a shrinking bracket, bisection otherwise.
+/// Newton steps kept inside a shrinking bracket, bisection otherwise. It stops when a step no
+/// longer moves `x`, when the bracket has collapsed, or when `|p(x)|` is at the round-off of
+/// its evaluation (beyond that, steps only chase noise one bisection at a time).
 fn bracketed_root(p: &[f64], mut a: f64, mut b: f64) -> f64 {
     let mut fa = eval(p, a);
     if fa == 0.0 {
@@ -120,7 +143,7 @@ fn bracketed_root(p: &[f64], mut a: f64, mut b: f64) -> f64 {
     let mut x = 0.5 * (a + b);
     for _ in 0..200 {
         let (fx, dx) = eval_with_derivative(p, x);
-        if fx == 0.0 {
+        if fx == 0.0 || fx.abs() <= 4.0 * f64::EPSILON * eval_magnitude(p, x) {
             return x;
         }
         if (fx < 0.0) == (fa < 0.0) {
@@ -208,6 +231,21 @@ mod tests {
         assert_eq!(found.len(), 6, "{found:?}");
         for (a, b) in found.iter().zip(&roots) {
             assert!((a - b).abs() < 1e-9 * b.abs().max(1.0), "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn fujiwara_bound_holds_and_finds_the_same_roots() {
+        let roots = [-3.0, 0.5, 1.25, 2.0, 7.5, 40.0];
+        let p = from_roots(&roots);
+        let f = fujiwara_bound(&p);
+        assert!(f >= 40.0 && f <= cauchy_bound(&p), "{f}");
+        // A root exactly at the bound: x^2 - 4 (bound 2·(4/2)^{1/2} = 2.83 ≥ 2).
+        assert!(fujiwara_bound(&[-4.0, 0.0, 1.0]) >= 2.0);
+        let found = real_roots_in(&p, -f, f);
+        assert_eq!(found.len(), 6, "{found:?}");
+        for (a, b) in found.iter().zip(&roots) {
+            assert!((a - b).abs() < 1e-12 * b.abs().max(1.0), "{a} vs {b}");
         }
     }
 

@@ -357,3 +357,85 @@ fn chosen_roots_are_stable_speeds() {
         assert!(o.stable, "log-slope {} for {m} {xi:?}", o.thrust_log_slope);
     }
 }
+
+/// The swimmers of `tests/golden/optimised.json` (front members of a paper run).
+fn optimised_swimmers() -> Vec<(f64, Vec<f64>)> {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/golden/optimised.json"
+    ))
+    .unwrap();
+    let doc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    doc["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let xi = c["xi"].as_array().unwrap();
+            (
+                c["m"].as_f64().unwrap(),
+                xi.iter().map(|v| v.as_f64().unwrap()).collect(),
+            )
+        })
+        .collect()
+}
+
+/// Issue 2 allows a cheaper muscle sampling than C15's only where mu_max and P_musc stay within
+/// 1e-4 relative of C15's. `evaluate` against `evaluate_reference` (C15 as written) on 200
+/// optimised swimmers (where |μ| = 1 at several places) and 300 random evaluable ones. Every
+/// other output must agree to round-off (only the muscle sampling differs).
+#[test]
+fn fast_muscle_sampling_matches_c15() {
+    let model = Model::paper();
+    let mut cases: Vec<(f64, Vec<f64>)> = optimised_swimmers();
+    assert_eq!(cases.len(), 200);
+    // Random ones where the Hill model holds (max|v_r| ≤ 1: beyond, F_fib is floored at
+    // 1e-12 F0 (C8) and |μ| ~ 1e12 is a violation measure, not a muscle activity).
+    cases.extend(
+        evaluable_swimmers(&model, 15, 3000)
+            .into_iter()
+            .filter(|(_, _, o)| o.vr_max <= 1.0)
+            .take(300)
+            .map(|(m, xi, _)| (m, xi.to_vec())),
+    );
+    assert_eq!(cases.len(), 500);
+    let (mut worst_mu, mut worst_p, mut identical) = (0.0f64, 0.0f64, 0);
+    for (m, xi) in &cases {
+        let fast = model.evaluate(*m, xi).unwrap();
+        let reference = model.evaluate_reference(*m, xi).unwrap();
+        let d_mu = (fast.mu_max - reference.mu_max).abs() / reference.mu_max;
+        let d_p = (fast.muscle_power - reference.muscle_power).abs() / reference.muscle_power;
+        assert!(
+            d_mu <= 1e-4,
+            "m = {m}, xi = {xi:?}: mu_max {} vs C15 {}",
+            fast.mu_max,
+            reference.mu_max
+        );
+        assert!(
+            d_p <= 1e-4,
+            "m = {m}, xi = {xi:?}: P_musc {} vs C15 {}",
+            fast.muscle_power,
+            reference.muscle_power
+        );
+        worst_mu = worst_mu.max(d_mu);
+        worst_p = worst_p.max(d_p);
+        identical += usize::from(fast.mu_max == reference.mu_max);
+        for ((name, a), b) in OUTPUT_NAMES
+            .iter()
+            .zip(fast.values())
+            .zip(reference.values())
+        {
+            let muscle = ["mu_max", "viol_mu", "viol_max"].contains(name);
+            if !muscle {
+                assert!(
+                    (a - b).abs() <= 1e-12 * b.abs().max(1e-300),
+                    "{name}: {a} vs {b}"
+                );
+            }
+        }
+    }
+    eprintln!(
+        "fast muscle sampling vs C15 over {} swimmers: worst mu_max {worst_mu:.2e}, worst P_musc {worst_p:.2e}, mu_max bit-identical in {identical}",
+        cases.len()
+    );
+}

@@ -215,7 +215,15 @@ impl Model {
 
     /// Evaluate one swimmer (all C20 outputs).
     pub fn evaluate(&self, mass: f64, xi: &[f64]) -> Result<Outputs, EvalError> {
-        self.evaluate_impl(mass, xi, false).map(|(o, _)| o)
+        self.evaluate_impl(mass, xi, false, MuSearch::Hierarchical)
+            .map(|(o, _)| o)
+    }
+
+    /// Evaluate with the muscle sampling of C15 exactly as written (every refinement point):
+    /// the reference that [`Model::evaluate`]'s faster search is tested against.
+    pub fn evaluate_reference(&self, mass: f64, xi: &[f64]) -> Result<Outputs, EvalError> {
+        self.evaluate_impl(mass, xi, false, MuSearch::Exhaustive)
+            .map(|(o, _)| o)
     }
 
     /// Evaluate and also return the distributions along the body.
@@ -224,13 +232,13 @@ impl Model {
         mass: f64,
         xi: &[f64],
     ) -> Result<(Outputs, Fields), EvalError> {
-        self.evaluate_impl(mass, xi, true)
+        self.evaluate_impl(mass, xi, true, MuSearch::Hierarchical)
             .map(|(o, f)| (o, f.unwrap_or_default()))
     }
 
     /// The steady-swimming polynomial of a swimmer at its Re (for checks and root scans).
     pub fn steady_swimming(&self, mass: f64, xi: &[f64]) -> Result<SteadySwimming, EvalError> {
-        match self.evaluate_stage(mass, xi, false, true)? {
+        match self.evaluate_stage(mass, xi, false, true, MuSearch::Hierarchical)? {
             Stage::Steady(s) => Ok(s),
             Stage::Done(..) => unreachable!("stop_at_steady returns the polynomial"),
         }
@@ -241,8 +249,9 @@ impl Model {
         mass: f64,
         xi: &[f64],
         want_fields: bool,
+        search: MuSearch,
     ) -> Result<(Outputs, Option<Fields>), EvalError> {
-        match self.evaluate_stage(mass, xi, want_fields, false)? {
+        match self.evaluate_stage(mass, xi, want_fields, false, search)? {
             Stage::Done(o, f) => Ok((o, f)),
             Stage::Steady(_) => unreachable!("runs to the end"),
         }
@@ -254,6 +263,7 @@ impl Model {
         xi: &[f64],
         want_fields: bool,
         stop_at_steady: bool,
+        search: MuSearch,
     ) -> Result<Stage, EvalError> {
         validate_input(mass, xi)?;
         let c = &self.constants;
@@ -439,7 +449,9 @@ impl Model {
             }
         }
         let vr_max = refine_parabola(&grid.sigma, &vr_node);
-        let mu_max = self.refine_mu(&shape, &moment, &hss, &mu_node, omega, length, &hill);
+        let mu_max = self.refine_mu(
+            &shape, &moment, &hss, &mu_node, omega, length, &hill, search,
+        );
 
         // Powers (C16), over the length.
         let p_musc = length * grid.integrate(&p_musc_node);
@@ -550,8 +562,12 @@ impl Model {
     }
 
     /// max|μ| with the refinement of C15: every local maximum over the nodes within 2 % of the
-    /// largest is re-evaluated at [`REFINE_POINTS`] points between its neighbours (barycentric
-    /// interpolation of M̂ and H'' in σ), with 128 phases per period plus the exact kink.
+    /// largest is re-evaluated on a grid of [`REFINE_POINTS`] points between its neighbours
+    /// (barycentric interpolation of M̂ and H'' in σ), with 128 phases per period plus the exact
+    /// kink. With [`MuSearch::Exhaustive`] every grid point is evaluated (C15 as written); with
+    /// [`MuSearch::Hierarchical`] only 10 of the 21 (every fourth point, then ±2 and ±1 around
+    /// the best so far), which finds the same grid maximum whenever the values along the grid
+    /// are unimodal (docs/model.md; `tests/model.rs` measures the difference).
     #[allow(clippy::too_many_arguments)]
     fn refine_mu(
         &self,
@@ -562,6 +578,7 @@ impl Model {
         omega: f64,
         length: f64,
         hill: &HillConstants,
+        search: MuSearch,
     ) -> f64 {
         let grid = &self.grid;
         let last = grid.k;
@@ -575,14 +592,15 @@ impl Model {
                 continue;
             }
             let (a, b) = (grid.sigma[j - 1], grid.sigma[j + 1]);
-            for i in 0..REFINE_POINTS {
+            // max_t |μ| at grid point i (0 where b = 0 or outside the body).
+            let mut at = |i: usize| -> f64 {
                 let sg = a + (b - a) * i as f64 / (REFINE_POINTS - 1) as f64;
                 if sg <= 0.0 || sg >= 1.0 {
-                    continue;
+                    return 0.0;
                 }
                 let sec = Section::new(shape.height(sg), shape.width_at(sg));
                 if sec.b <= 0.0 || sec.area <= 0.0 {
-                    continue;
+                    return 0.0;
                 }
                 let [m_hat, curv] =
                     barycentric_pair(&grid.sigma, &grid.barycentric, moment, hss, sg);
@@ -592,16 +610,55 @@ impl Model {
                     half_width: 0.5 * sec.b * length,
                     muscle_area: 0.5 * self.constants.mu0 * sec.area * length * length,
                 };
-                result = result.max(station_mu_max_dense(
-                    &st,
-                    hill,
-                    &self.refine_phases,
-                    &mut scratch,
-                ));
+                station_mu_max_dense(&st, hill, &self.refine_phases, &mut scratch)
+            };
+            match search {
+                MuSearch::Exhaustive => {
+                    for i in 0..REFINE_POINTS {
+                        result = result.max(at(i));
+                    }
+                }
+                MuSearch::Hierarchical => {
+                    // Every fourth point, then ±2 and ±1 around the best so far; ties keep
+                    // the first (lowest i), as a scan would.
+                    let mut values = [f64::NAN; REFINE_POINTS];
+                    let mut best_i = 0;
+                    let mut visit = |i: usize, best_i: &mut usize| {
+                        if values[i].is_nan() {
+                            values[i] = at(i);
+                        }
+                        let (v, b) = (values[i], values[*best_i]);
+                        if b.is_nan() || v > b || (v == b && i < *best_i) {
+                            *best_i = i;
+                        }
+                    };
+                    for i in (0..REFINE_POINTS).step_by(4) {
+                        visit(i, &mut best_i);
+                    }
+                    for step in [2, 1] {
+                        let centre = best_i;
+                        if centre >= step {
+                            visit(centre - step, &mut best_i);
+                        }
+                        if centre + step < REFINE_POINTS {
+                            visit(centre + step, &mut best_i);
+                        }
+                    }
+                    result = result.max(values[best_i]);
+                }
             }
         }
         result
     }
+}
+
+/// How the refinement of max|μ| searches its grid (C15; see [`Model::refine_mu`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MuSearch {
+    /// Every point of the 21-point grid (C15 as written): the reference.
+    Exhaustive,
+    /// 10 of the 21 points (the default): the same maximum for unimodal values.
+    Hierarchical,
 }
 
 /// Where [`Model::evaluate_stage`] stopped (transient, returned by value: boxing the larger

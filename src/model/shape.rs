@@ -30,6 +30,116 @@ pub const UNIFORM_GRID_POINTS: usize = 257;
 impl ShapeParams {
     /// `d(s)/L` at `s = σ²` (eq. 9).
     pub fn height(&self, sigma: f64) -> f64 {
+        self.height_from(&ShapeBasis::at(sigma))
+    }
+
+    /// Full width `b(s)/L` at `s = σ²` (ESM 1.1, NACA-00 with the closing term).
+    pub fn width_at(&self, sigma: f64) -> f64 {
+        self.width_from(&ShapeBasis::at(sigma))
+    }
+
+    /// `d/L` from the basis values at a point (the same operations as [`Self::height`]).
+    #[inline(always)]
+    pub fn height_from(&self, p: &ShapeBasis) -> f64 {
+        let [c0, c1, c2] = self.coefficients;
+        self.tail_height * (p.sigma + c0 * p.d[0] + c1 * p.d[1] + c2 * p.d[2])
+    }
+
+    /// `b/L` from the basis values at a point (the same operations as [`Self::width_at`]).
+    #[inline(always)]
+    pub fn width_from(&self, p: &ShapeBasis) -> f64 {
+        self.width / 0.1 * p.naca
+    }
+
+    /// Largest lateral dimension `D_L = max_x max(d, b)/L` on the uniform grid (C13), and the
+    /// shape-integrity violation `viol_d = max_{x>0} (d0 − d)/D` (S.10, C18).
+    pub fn grid_measures(&self, grid: &UniformGrid) -> (f64, f64) {
+        // Plain comparisons instead of `f64::max` (the inputs are finite; `max`'s NaN rule
+        // keeps the loop from vectorising), and multiplication by 1/D.
+        #[inline(always)]
+        fn larger(a: f64, b: f64) -> f64 {
+            if b > a {
+                b
+            } else {
+                a
+            }
+        }
+        let [c0, c1, c2] = self.coefficients;
+        let width = self.width / 0.1;
+        let inv_tail = 1.0 / self.tail_height;
+        let mut dl_max = [0.0f64; 4];
+        let mut viol_d = [f64::NEG_INFINITY; 4];
+        let g = &grid.columns;
+        // Points 1.. in chunks of four (the uniform grid has 257 points: 1 + 64 × 4).
+        let n = (g.sigma.len() - 1) / 4 * 4;
+        let range = 1..1 + n;
+        let (sg, b0, b1, b2, naca, d0) = (
+            &g.sigma[range.clone()],
+            &g.d0[range.clone()],
+            &g.d1[range.clone()],
+            &g.d2[range.clone()],
+            &g.naca[range.clone()],
+            &grid.d0[range],
+        );
+        for c in 0..n / 4 {
+            for l in 0..4 {
+                let i = 4 * c + l;
+                let shape = sg[i] + c0 * b0[i] + c1 * b1[i] + c2 * b2[i];
+                let d = self.tail_height * shape;
+                let b = width * naca[i];
+                dl_max[l] = larger(larger(dl_max[l], d), b);
+                viol_d[l] = larger(viol_d[l], d0[i] - d * inv_tail);
+            }
+        }
+        for i in 1 + n..grid.basis.len() {
+            let d = self.height_from(&grid.basis[i]);
+            dl_max[0] = larger(larger(dl_max[0], d), self.width_from(&grid.basis[i]));
+            viol_d[0] = larger(viol_d[0], grid.d0[i] - d * inv_tail);
+        }
+        // The nose (i = 0) counts for D_L only.
+        let p0 = &grid.basis[0];
+        dl_max[0] = larger(larger(dl_max[0], self.height_from(p0)), self.width_from(p0));
+        let max4 = |v: [f64; 4]| larger(larger(v[0], v[1]), larger(v[2], v[3]));
+        (max4(dl_max), max4(viol_d))
+    }
+}
+
+/// The σ-dependent factors of the shape at one point, precomputed for fixed grids:
+/// `d/L = D (σ + Σ C_n D_n(σ²))` and `b/L = (B/0.1) naca(σ)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShapeBasis {
+    /// σ = √s.
+    pub sigma: f64,
+    /// `D_n(s) = T_n(2s−1) − T_{n+2}(2s−1)`, n = 0, 1, 2 (eq. 9).
+    pub d: [f64; 3],
+    /// The NACA-00 polynomial for `B/L = 0.1`.
+    pub naca: f64,
+}
+
+/// [`ShapeBasis`] values at a set of points, one vector per factor.
+#[derive(Debug, Clone, Default)]
+pub struct BasisColumns {
+    pub sigma: Vec<f64>,
+    pub d0: Vec<f64>,
+    pub d1: Vec<f64>,
+    pub d2: Vec<f64>,
+    pub naca: Vec<f64>,
+}
+
+impl BasisColumns {
+    pub fn new(basis: &[ShapeBasis]) -> Self {
+        Self {
+            sigma: basis.iter().map(|p| p.sigma).collect(),
+            d0: basis.iter().map(|p| p.d[0]).collect(),
+            d1: basis.iter().map(|p| p.d[1]).collect(),
+            d2: basis.iter().map(|p| p.d[2]).collect(),
+            naca: basis.iter().map(|p| p.naca).collect(),
+        }
+    }
+}
+
+impl ShapeBasis {
+    pub fn at(sigma: f64) -> Self {
         let s = sigma * sigma;
         let u = 2.0 * s - 1.0;
         // T_0..T_4 at u, for D_n = T_n − T_{n+2}.
@@ -38,32 +148,13 @@ impl ShapeParams {
         let t2 = 2.0 * u * t1 - t0;
         let t3 = 2.0 * u * t2 - t1;
         let t4 = 2.0 * u * t3 - t2;
-        let [c0, c1, c2] = self.coefficients;
-        self.tail_height * (sigma + c0 * (t0 - t2) + c1 * (t1 - t3) + c2 * (t2 - t4))
-    }
-
-    /// Full width `b(s)/L` at `s = σ²` (ESM 1.1, NACA-00 with the closing term).
-    pub fn width_at(&self, sigma: f64) -> f64 {
-        let s = sigma * sigma;
-        let poly =
+        let naca =
             0.2969 * sigma + s * (-0.1260 - 0.0021 + s * (-0.3516 + s * (0.2843 - 0.1015 * s)));
-        self.width / 0.1 * poly
-    }
-
-    /// Largest lateral dimension `D_L = max_x max(d, b)/L` on the uniform grid (C13), and the
-    /// shape-integrity violation `viol_d = max_{x>0} (d0 − d)/D` (S.10, C18).
-    pub fn grid_measures(&self, grid: &UniformGrid) -> (f64, f64) {
-        let mut dl_max: f64 = 0.0;
-        let mut viol_d = f64::NEG_INFINITY;
-        for (i, (&sigma, &d0)) in grid.sigma.iter().zip(&grid.d0).enumerate() {
-            let d = self.height(sigma);
-            let b = self.width_at(sigma);
-            dl_max = dl_max.max(d).max(b);
-            if i > 0 {
-                viol_d = viol_d.max(d0 - d / self.tail_height);
-            }
+        Self {
+            sigma,
+            d: [t0 - t2, t1 - t3, t2 - t4],
+            naca,
         }
-        (dl_max, viol_d)
     }
 }
 
@@ -72,6 +163,10 @@ impl ShapeParams {
 pub struct UniformGrid {
     /// `√s_i`, `s_i = i/256`.
     pub sigma: Vec<f64>,
+    /// The shape basis at `σ_i`.
+    pub basis: Vec<ShapeBasis>,
+    /// The same, one vector per factor (for vectorised loops).
+    pub columns: BasisColumns,
     /// `d0(s_i)/D = d0_fraction (1 − e^{−d0_decay s_i})`.
     pub d0: Vec<f64>,
 }
@@ -80,8 +175,12 @@ impl UniformGrid {
     pub fn new(d0_fraction: f64, d0_decay: f64) -> Self {
         let n = UNIFORM_GRID_POINTS - 1;
         let s: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
+        let sigma: Vec<f64> = s.iter().map(|v| v.sqrt()).collect();
+        let basis: Vec<ShapeBasis> = sigma.iter().map(|&v| ShapeBasis::at(v)).collect();
         Self {
-            sigma: s.iter().map(|v| v.sqrt()).collect(),
+            columns: BasisColumns::new(&basis),
+            basis,
+            sigma,
             d0: s
                 .iter()
                 .map(|&v| d0_fraction * (1.0 - (-d0_decay * v).exp()))

@@ -19,7 +19,7 @@ use super::motion::{
 };
 use super::muscle::{sample_station, station_mu_max_dense, HillConstants, PhaseTable, Station};
 use super::outputs::Outputs;
-use super::shape::{ellipse_perimeter, Section, ShapeParams, UniformGrid};
+use super::shape::{ellipse_perimeter, Section, ShapeBasis, ShapeParams, UniformGrid};
 use nalgebra::Complex;
 use std::f64::consts::PI;
 
@@ -162,6 +162,8 @@ pub struct Model {
     phases: PhaseTable,
     refine_phases: PhaseTable,
     uniform: UniformGrid,
+    /// The shape basis at the body grid's nodes.
+    body_basis: Vec<ShapeBasis>,
 }
 
 /// Number of points in σ at which a local maximum of |μ| is refined, and the phases per period
@@ -186,7 +188,9 @@ impl Model {
         let phases = PhaseTable::new(constants.time_samples);
         let uniform = UniformGrid::new(constants.d0_fraction, constants.d0_decay);
 
+        let body_basis = grid.sigma.iter().map(|&sg| ShapeBasis::at(sg)).collect();
         Ok(Self {
+            body_basis,
             constants,
             grid,
             motion,
@@ -277,10 +281,10 @@ impl Model {
         };
 
         // Geometry (C4, C5, C6).
-        let sections: Vec<Section> = grid
-            .sigma
+        let sections: Vec<Section> = self
+            .body_basis
             .iter()
-            .map(|&sg| Section::new(shape.height(sg), shape.width_at(sg)))
+            .map(|p| Section::new(shape.height_from(p), shape.width_from(p)))
             .collect();
         let area: Vec<f64> = sections.iter().map(|s| s.area).collect();
         let added: Vec<f64> = sections.iter().map(|s| s.added_mass).collect();

@@ -442,8 +442,13 @@ pub fn sample_station(
     );
     let coeffs = [mr, mi, vr, vi, kv, hc.g];
     let (power_sum, sampled_max) = phase_loop(&phases.cos, &phases.sin, coeffs, mu, power_buf);
-    // The first sample holding the maximum.
-    let best_k = mu.iter().position(|&v| v == sampled_max).unwrap_or(0);
+    // The first sample holding the maximum (a branch-free scan: the exit of `position`
+    // mispredicts at a random place every call).
+    let best_k = mu.iter().enumerate().fold(
+        n,
+        |b, (k, &v)| if v == sampled_max && k < b { k } else { b },
+    );
+    let best_k = if best_k == n { 0 } else { best_k };
     let mut mu_max = mu[best_k].max(kink_moment(st));
     if n >= 3 {
         // Neighbours across the wrap: the samples repeat after half a period with the rate

@@ -196,15 +196,20 @@ pub fn shape_function(n: usize, s: f64) -> f64 {
 }
 
 /// Perimeter of an ellipse with full axes `d` and `b` (Ramanujan's second formula, C5).
+#[inline]
 pub fn ellipse_perimeter(d: f64, b: f64) -> f64 {
     let a = 0.5 * d.abs();
     let c = 0.5 * b.abs();
     let sum = a + c;
+    // Branch-free (so that loops over stations vectorise): 0 for a point section.
+    let safe = if sum == 0.0 { 1.0 } else { sum };
+    let h = ((a - c) / safe).powi(2);
+    let p = PI * sum * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
     if sum == 0.0 {
-        return 0.0;
+        0.0
+    } else {
+        p
     }
-    let h = ((a - c) / sum).powi(2);
-    PI * sum * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()))
 }
 
 /// Dimensionless sectional quantities at one station (lengths in units of L).

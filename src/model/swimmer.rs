@@ -280,22 +280,29 @@ impl Model {
             coefficients: [xi[6], xi[7], xi[8]],
         };
 
-        // Geometry (C4, C5, C6).
-        let sections: Vec<Section> = self
-            .body_basis
-            .iter()
-            .map(|p| Section::new(shape.height_from(p), shape.width_from(p)))
-            .collect();
-        let area: Vec<f64> = sections.iter().map(|s| s.area).collect();
-        let added: Vec<f64> = sections.iter().map(|s| s.added_mass).collect();
-        let inertia: Vec<f64> = sections.iter().map(|s| s.inertia).collect();
-        let volume_factor = grid.integrate(&area);
+        // Geometry (C4, C5, C6), with the volume and wetted-surface integrals (in node order,
+        // as `BodyGrid::integrate`).
+        let mut sections: Vec<Section> = Vec::with_capacity(n);
+        let mut area: Vec<f64> = Vec::with_capacity(n);
+        let mut added: Vec<f64> = Vec::with_capacity(n);
+        let mut inertia: Vec<f64> = Vec::with_capacity(n);
+        let mut volume_factor = 0.0;
+        for (p, &w) in self.body_basis.iter().zip(&grid.weight) {
+            let sec = Section::new(shape.height_from(p), shape.width_from(p));
+            volume_factor += sec.area * w;
+            area.push(sec.area);
+            added.push(sec.added_mass);
+            inertia.push(sec.inertia);
+            sections.push(sec);
+        }
         if !(volume_factor.is_finite() && volume_factor > 0.0) {
             return Err(EvalError::DegenerateShape(
                 "the body volume ∫A dx is not positive",
             ));
         }
         let length = (mass / (c.rho * volume_factor)).cbrt();
+        // The perimeters in their own pass (its square roots and divisions are independent
+        // and vectorise), then the sum in node order.
         let perimeter: Vec<f64> = sections
             .iter()
             .map(|s| ellipse_perimeter(s.d, s.b))
@@ -329,30 +336,36 @@ impl Model {
             .fold(0.0f64, f64::max)
             / max_curv.max(1e-300);
 
-        // Recoil system (S.9, C11).
-        let mass_dist: Vec<f64> = area.iter().zip(&added).map(|(a, m)| a + m).collect();
+        // Recoil system (S.9, C11): the moments of the mass distribution and the motion
+        // integrals, in one pass (each sum in node order, as `BodyGrid::integrate`).
+        let zero = C64::default();
+        let mut mass_moments = [0.0; 3];
+        let (mut added_total, mut mass_h, mut mass_s_h) = (0.0, zero, zero);
+        let (mut added_h, mut added_hs, mut added_s_hs) = (zero, zero, zero);
+        for j in 0..n {
+            let (wj, sj) = (grid.weight[j], grid.s[j]);
+            let md = area[j] + added[j];
+            mass_moments[0] += md * wj;
+            mass_moments[1] += (md * sj) * wj;
+            mass_moments[2] += (md * (sj * sj)) * wj;
+            added_total += added[j] * wj;
+            mass_h += h[j] * md * wj;
+            mass_s_h += h[j] * (md * sj) * wj;
+            added_h += h[j] * added[j] * wj;
+            added_hs += hs[j] * added[j] * wj;
+            added_s_hs += hs[j] * (added[j] * sj) * wj;
+        }
         let body = BodyIntegrals {
-            mass: [
-                grid.integrate(&mass_dist),
-                grid.integrate(&weighted(&mass_dist, &grid.s, 1)),
-                grid.integrate(&weighted(&mass_dist, &grid.s, 2)),
-            ],
-            added_mass: grid.integrate(&added),
+            mass: mass_moments,
+            added_mass: added_total,
             added_mass_tail: added[last],
         };
-        let mut buf = vec![C64::default(); n];
-        let mut integral = |f: &dyn Fn(usize) -> C64| -> C64 {
-            for (j, b) in buf.iter_mut().enumerate() {
-                *b = f(j);
-            }
-            grid.integrate(&buf)
-        };
         let motion_int = MotionIntegrals {
-            mass_h: integral(&|j| h[j] * mass_dist[j]),
-            mass_s_h: integral(&|j| h[j] * (mass_dist[j] * grid.s[j])),
-            added_h: integral(&|j| h[j] * added[j]),
-            added_hs: integral(&|j| hs[j] * added[j]),
-            added_s_hs: integral(&|j| hs[j] * (added[j] * grid.s[j])),
+            mass_h,
+            mass_s_h,
+            added_h,
+            added_hs,
+            added_s_hs,
             tail: h[last],
             tail_slope: hs[last],
         };
@@ -428,9 +441,10 @@ impl Model {
             v_max: c.v_max,
             g: c.hill_g,
         };
+        let rate_scale = omega / length;
         let station = |m_hat: C64, curv: C64, sec: &Section| Station {
             moment: m_hat,
-            curvature_rate: C64::new(0.0, omega) * curv / length,
+            curvature_rate: C64::new(-curv.im * rate_scale, curv.re * rate_scale),
             half_width: 0.5 * sec.b * length,
             muscle_area: 0.5 * c.mu0 * sec.area * length * length,
         };
@@ -442,10 +456,10 @@ impl Model {
         let mut scratch = vec![0.0; 2 * self.phases.len()];
         for j in 1..last {
             let st = station(moment[j], hss[j], &sections[j]);
-            // P_mech and max|v_r| are exact in t and cheap: every node.
-            p_mech_node[j] = 0.5 * (st.moment * st.curvature_rate.conj()).re;
-            vr_node[j] = st.half_width * st.curvature_rate.norm_sqr().sqrt() / c.v_max;
             let sm = sample_station(&st, &hill, &self.phases, &mut scratch);
+            // P_mech and max|v_r| are exact in t (C15).
+            p_mech_node[j] = sm.p_mech;
+            vr_node[j] = sm.vr_max;
             mu_node[j] = sm.mu_max;
             p_musc_node[j] = sm.p_musc;
             if sm.p_musc > 0.0 {
@@ -608,9 +622,10 @@ impl Model {
                 }
                 let [m_hat, curv] =
                     barycentric_pair(&grid.sigma, &grid.barycentric, moment, hss, sg);
+                let rate_scale = omega / length;
                 let st = Station {
                     moment: m_hat,
-                    curvature_rate: C64::new(0.0, omega) * curv / length,
+                    curvature_rate: C64::new(-curv.im * rate_scale, curv.re * rate_scale),
                     half_width: 0.5 * sec.b * length,
                     muscle_area: 0.5 * self.constants.mu0 * sec.area * length * length,
                 };
@@ -671,11 +686,6 @@ pub enum MuSearch {
 enum Stage {
     Steady(SteadySwimming),
     Done(Outputs, Option<Fields>),
-}
-
-/// `v_j s_j^p`.
-fn weighted(v: &[f64], s: &[f64], p: i32) -> Vec<f64> {
-    v.iter().zip(s).map(|(a, b)| a * b.powi(p)).collect()
 }
 
 /// Maximum of node values refined by a parabola through the three nodes around the discrete

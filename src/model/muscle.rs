@@ -303,6 +303,40 @@ fn lane_max(v: &[f64]) -> f64 {
     acc[0].max(acc[1]).max(acc[2].max(acc[3]))
 }
 
+/// Index of the first maximum of `v` (0 if empty), by [`LANES`] running maxima with their
+/// indices (as f64, so the selects vectorise): `position(max)` mispredicts its exit at a
+/// random place on every call, and a single running argmax is a serial chain.
+#[inline(always)]
+fn lane_argmax(v: &[f64]) -> usize {
+    let mut best = [f64::NEG_INFINITY; LANES];
+    let mut index = [0.0f64; LANES];
+    let chunks = v.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for (c, chunk) in chunks.enumerate() {
+        for l in 0..LANES {
+            let k = (c * LANES + l) as f64;
+            let better = chunk[l] > best[l];
+            best[l] = if better { chunk[l] } else { best[l] };
+            index[l] = if better { k } else { index[l] };
+        }
+    }
+    let full = v.len() - rest.len();
+    for (l, &x) in rest.iter().enumerate() {
+        if x > best[l] {
+            best[l] = x;
+            index[l] = (full + l) as f64;
+        }
+    }
+    // Largest value; on ties the smallest index (the first occurrence).
+    let mut k = 0;
+    for l in 1..LANES {
+        if best[l] > best[k] || (best[l] == best[k] && index[l] < index[k]) {
+            k = l;
+        }
+    }
+    index[k] as usize
+}
+
 /// The per-phase kernel over a table: `mu[i]`, `power[i]` ([`kernel`]), `(Σ power, max mu)`.
 #[inline(always)]
 fn phase_loop_kernel(
@@ -442,13 +476,9 @@ pub fn sample_station(
     );
     let coeffs = [mr, mi, vr, vi, kv, hc.g];
     let (power_sum, sampled_max) = phase_loop(&phases.cos, &phases.sin, coeffs, mu, power_buf);
-    // The first sample holding the maximum (a branch-free scan: the exit of `position`
-    // mispredicts at a random place every call).
-    let best_k = mu.iter().enumerate().fold(
-        n,
-        |b, (k, &v)| if v == sampled_max && k < b { k } else { b },
-    );
-    let best_k = if best_k == n { 0 } else { best_k };
+    // The first sample holding the maximum.
+    let best_k = lane_argmax(mu);
+    debug_assert!(mu.is_empty() || mu[best_k] == sampled_max);
     let mut mu_max = mu[best_k].max(kink_moment(st));
     if n >= 3 {
         // Neighbours across the wrap: the samples repeat after half a period with the rate
@@ -567,6 +597,25 @@ mod tests {
             let d = mu_loop_kernel(&table.cos, &table.sin, k, &mut mu_b);
             assert_eq!(c.to_bits(), d.to_bits());
             assert_eq!(c.to_bits(), a.1.to_bits(), "mu-only kernel = full kernel");
+        }
+    }
+
+    #[test]
+    fn lane_argmax_is_the_first_maximum() {
+        let cases: [&[f64]; 6] = [
+            &[],
+            &[3.0],
+            &[1.0, 5.0, 2.0, 5.0, 0.0],
+            &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0],
+            &[9.0, 1.0, 1.0, 1.0, 9.0, 9.0, 1.0, 1.0],
+        ];
+        for v in cases {
+            let expected = v
+                .iter()
+                .position(|&x| x == v.iter().cloned().fold(f64::NEG_INFINITY, f64::max))
+                .unwrap_or(0);
+            assert_eq!(lane_argmax(v), expected, "{v:?}");
         }
     }
 

@@ -387,9 +387,11 @@ fn use_avx2() -> bool {
     }
 }
 
-/// The per-phase loop of [`sample_station`]; an AVX2 build of the same code is used where the
+/// The per-phase loop of [`sample_station`] on its own (for the bit-identity test; the model
+/// runs it inside [`sample_stations`]); an AVX2 build of the same code is used where the
 /// CPU has it. No fused multiply–adds are formed and the sums are in source order, so both
 /// paths give identical bits.
+#[cfg(test)]
 fn phase_loop(
     cos: &[f64],
     sin: &[f64],
@@ -405,7 +407,7 @@ fn phase_loop(
     phase_loop_kernel(cos, sin, k, mu, power)
 }
 
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(test, target_arch = "x86_64"))]
 #[target_feature(enable = "avx2")]
 unsafe fn phase_loop_avx2(
     cos: &[f64],
@@ -464,6 +466,62 @@ pub fn sample_station(
     phases: &PhaseTable,
     scratch: &mut [f64],
 ) -> StationMuscle {
+    let mut out = [StationMuscle::default()];
+    sample_stations(std::slice::from_ref(st), hc, phases, scratch, &mut out);
+    out[0]
+}
+
+/// [`sample_station`] for every station of `stations` into `out`. One call covers the whole
+/// body, so the AVX2 build (chosen at run time, as for [`phase_loop`]) sets up its constants
+/// once and the processor overlaps neighbouring stations.
+pub fn sample_stations(
+    stations: &[Station],
+    hc: &HillConstants,
+    phases: &PhaseTable,
+    scratch: &mut [f64],
+    out: &mut [StationMuscle],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if use_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        unsafe { sample_stations_avx2(stations, hc, phases, scratch, out) };
+        return;
+    }
+    sample_stations_kernel(stations, hc, phases, scratch, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn sample_stations_avx2(
+    stations: &[Station],
+    hc: &HillConstants,
+    phases: &PhaseTable,
+    scratch: &mut [f64],
+    out: &mut [StationMuscle],
+) {
+    sample_stations_kernel(stations, hc, phases, scratch, out);
+}
+
+#[inline(always)]
+fn sample_stations_kernel(
+    stations: &[Station],
+    hc: &HillConstants,
+    phases: &PhaseTable,
+    scratch: &mut [f64],
+    out: &mut [StationMuscle],
+) {
+    for (st, o) in stations.iter().zip(out.iter_mut()) {
+        *o = sample_station_kernel(st, hc, phases, scratch);
+    }
+}
+
+#[inline(always)]
+fn sample_station_kernel(
+    st: &Station,
+    hc: &HillConstants,
+    phases: &PhaseTable,
+    scratch: &mut [f64],
+) -> StationMuscle {
     let n = phases.len();
     let (mu, rest) = scratch.split_at_mut(n);
     let power_buf = &mut rest[..n];
@@ -475,7 +533,8 @@ pub fn sample_station(
         st.curvature_rate.im,
     );
     let coeffs = [mr, mi, vr, vi, kv, hc.g];
-    let (power_sum, sampled_max) = phase_loop(&phases.cos, &phases.sin, coeffs, mu, power_buf);
+    let (power_sum, sampled_max) =
+        phase_loop_kernel(&phases.cos, &phases.sin, coeffs, mu, power_buf);
     // The first sample holding the maximum.
     let best_k = lane_argmax(mu);
     debug_assert!(mu.is_empty() || mu[best_k] == sampled_max);
@@ -593,6 +652,31 @@ mod tests {
                 .iter()
                 .zip(&mu_b)
                 .all(|(x, y)| x.to_bits() == y.to_bits()));
+            // The whole station sampling, dispatched against the baseline build.
+            let hc = HillConstants {
+                f0: 150e3,
+                v_max: 5.0,
+                g: 4.0,
+            };
+            let st = Station {
+                moment: C64::new(k[0], k[1]),
+                curvature_rate: C64::new(k[2], k[3]),
+                half_width: 0.01 + k[4].abs(),
+                muscle_area: 1e-4,
+            };
+            let mut scratch = vec![0.0; 2 * n];
+            let mut out_a = [StationMuscle::default()];
+            let mut out_b = [StationMuscle::default()];
+            sample_stations(&[st], &hc, &table, &mut scratch, &mut out_a);
+            sample_stations_kernel(&[st], &hc, &table, &mut scratch, &mut out_b);
+            for (x, y) in [
+                (out_a[0].mu_max, out_b[0].mu_max),
+                (out_a[0].p_musc, out_b[0].p_musc),
+                (out_a[0].p_mech, out_b[0].p_mech),
+                (out_a[0].vr_max, out_b[0].vr_max),
+            ] {
+                assert_eq!(x.to_bits(), y.to_bits());
+            }
             let c = mu_loop(&table.cos, &table.sin, k, &mut mu_a);
             let d = mu_loop_kernel(&table.cos, &table.sin, k, &mut mu_b);
             assert_eq!(c.to_bits(), d.to_bits());

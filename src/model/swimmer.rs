@@ -17,7 +17,9 @@ use super::hydro::{self, BodyIntegrals, MotionIntegrals, RecoilSystem, SteadySwi
 use super::motion::{
     envelope, envelope_coefficients, envelope_minimum, MotionBasis, MotionSettings,
 };
-use super::muscle::{sample_station, station_mu_max_dense, HillConstants, PhaseTable, Station};
+use super::muscle::{
+    sample_stations, station_mu_max_dense, HillConstants, PhaseTable, Station, StationMuscle,
+};
 use super::outputs::Outputs;
 use super::shape::{ellipse_perimeter, Section, ShapeBasis, ShapeParams, UniformGrid};
 use nalgebra::Complex;
@@ -454,9 +456,12 @@ impl Model {
         let mut p_mech_node = vec![0.0; n];
         let mut eta_local_max = 0.0f64;
         let mut scratch = vec![0.0; 2 * self.phases.len()];
-        for j in 1..last {
-            let st = station(moment[j], hss[j], &sections[j]);
-            let sm = sample_station(&st, &hill, &self.phases, &mut scratch);
+        let stations: Vec<Station> = (1..last)
+            .map(|j| station(moment[j], hss[j], &sections[j]))
+            .collect();
+        let mut sampled = vec![StationMuscle::default(); stations.len()];
+        sample_stations(&stations, &hill, &self.phases, &mut scratch, &mut sampled);
+        for (j, sm) in (1..last).zip(&sampled) {
             // P_mech and max|v_r| are exact in t (C15).
             p_mech_node[j] = sm.p_mech;
             vr_node[j] = sm.vr_max;

@@ -7,6 +7,7 @@
 //! roots as roots of even multiplicity) without eigenvalues.
 
 use nalgebra::Complex;
+use smallvec::SmallVec;
 
 type C64 = Complex<f64>;
 
@@ -117,7 +118,12 @@ pub fn fujiwara_bound(p: &[f64]) -> f64 {
     for k in 1..=n {
         let c = p[n - k].abs() / lead;
         let c = if k == n { 0.5 * c } else { c };
-        bound = bound.max(c.powf(1.0 / k as f64));
+        let root = match k {
+            1 => c,
+            2 => c.sqrt(),
+            _ => c.powf(1.0 / k as f64),
+        };
+        bound = bound.max(root);
     }
     2.0 * bound
 }
@@ -172,30 +178,45 @@ fn bracketed_root(p: &[f64], mut a: f64, mut b: f64) -> f64 {
 /// of even multiplicity (a touching point, which has measure zero) is not a crossing and is not
 /// reported.
 pub fn real_roots_in(p: &[f64], lo: f64, hi: f64) -> Vec<f64> {
-    let p = trim(p.to_vec(), 1e-300);
-    match p.len() {
-        0 | 1 => return Vec::new(),
+    roots_in(p, lo, hi).into_vec()
+}
+
+/// Coefficients and roots on the stack for the low degrees the model has (≤ 8 here).
+type Small = SmallVec<[f64; 16]>;
+
+/// [`real_roots_in`] without heap allocations for degrees below 16 (it recurses through
+/// every derivative, and one evaluation solves a sextic).
+fn roots_in(p: &[f64], lo: f64, hi: f64) -> Small {
+    // `trim(p, 1e-300)`.
+    let scale = p.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    let mut len = p.len();
+    while len > 1 && p[len - 1].abs() <= 1e-300 * scale {
+        len -= 1;
+    }
+    let p = &p[..len];
+    let mut roots = Small::new();
+    match len {
+        0 | 1 => return roots,
         2 => {
             let r = -p[0] / p[1];
-            return if r >= lo && r <= hi {
-                vec![r]
-            } else {
-                Vec::new()
-            };
+            if r >= lo && r <= hi {
+                roots.push(r);
+            }
+            return roots;
         }
         _ => {}
     }
-    let crit = real_roots_in(&derivative(&p), lo, hi);
-    let mut knots = Vec::with_capacity(crit.len() + 2);
+    let derivative: Small = (1..len).map(|k| k as f64 * p[k]).collect();
+    let crit = roots_in(&derivative, lo, hi);
+    let mut knots = Small::new();
     knots.push(lo);
     knots.extend(crit.iter().copied().filter(|&c| c > lo && c < hi));
     knots.push(hi);
-    let mut roots: Vec<f64> = Vec::new();
     for w in knots.windows(2) {
         let (a, b) = (w[0], w[1]);
-        let (fa, fb) = (eval(&p, a), eval(&p, b));
+        let (fa, fb) = (eval(p, a), eval(p, b));
         if fa == 0.0 || fb == 0.0 || (fa < 0.0) != (fb < 0.0) {
-            let r = bracketed_root(&p, a, b);
+            let r = bracketed_root(p, a, b);
             if roots
                 .last()
                 .is_none_or(|&last| r - last > 1e-14 * r.abs().max(1.0))

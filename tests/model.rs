@@ -439,3 +439,26 @@ fn fast_muscle_sampling_matches_c15() {
         cases.len()
     );
 }
+
+/// The AVX2 build of the evaluation (used where the CPU has it) and the baseline build give the
+/// same bits for every output (no fused multiply–adds, sums in source order), so a study is
+/// bit-identical across machines.
+#[test]
+fn vector_and_baseline_builds_agree_bit_for_bit() {
+    let fast = Model::paper();
+    let mut baseline = Model::paper();
+    baseline.vector_build = false;
+    let mut cases = optimised_swimmers();
+    cases.extend(
+        evaluable_swimmers(&fast, 21, 200)
+            .into_iter()
+            .map(|(m, xi, _)| (m, xi.to_vec())),
+    );
+    for (m, xi) in &cases {
+        let a = fast.evaluate(*m, xi).unwrap();
+        let b = baseline.evaluate(*m, xi).unwrap();
+        for ((name, x), y) in OUTPUT_NAMES.iter().zip(a.values()).zip(b.values()) {
+            assert_eq!(x.to_bits(), y.to_bits(), "m = {m}: {name} {x} vs {y}");
+        }
+    }
+}

@@ -166,6 +166,9 @@ pub struct Model {
     uniform: UniformGrid,
     /// The shape basis at the body grid's nodes.
     body_basis: Vec<ShapeBasis>,
+    /// Use the AVX2 build of the evaluation where the CPU has it (true; false only to test
+    /// that both builds agree).
+    pub vector_build: bool,
 }
 
 /// Number of points in σ at which a local maximum of |μ| is refined, and the phases per period
@@ -192,6 +195,7 @@ impl Model {
 
         let body_basis = grid.sigma.iter().map(|&sg| ShapeBasis::at(sg)).collect();
         Ok(Self {
+            vector_build: true,
             body_basis,
             constants,
             grid,
@@ -263,7 +267,42 @@ impl Model {
         }
     }
 
+    /// The evaluation, in an AVX2 build where the CPU has it. Neither build forms fused
+    /// multiply–adds and LLVM does not reorder floating-point sums, so both give the same bits
+    /// (`tests/model.rs` checks it on the golden swimmers).
     fn evaluate_stage(
+        &self,
+        mass: f64,
+        xi: &[f64],
+        want_fields: bool,
+        stop_at_steady: bool,
+        search: MuSearch,
+    ) -> Result<Stage, EvalError> {
+        #[cfg(target_arch = "x86_64")]
+        if self.vector_build && std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe {
+                self.evaluate_stage_avx2(mass, xi, want_fields, stop_at_steady, search)
+            };
+        }
+        self.evaluate_stage_kernel(mass, xi, want_fields, stop_at_steady, search)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn evaluate_stage_avx2(
+        &self,
+        mass: f64,
+        xi: &[f64],
+        want_fields: bool,
+        stop_at_steady: bool,
+        search: MuSearch,
+    ) -> Result<Stage, EvalError> {
+        self.evaluate_stage_kernel(mass, xi, want_fields, stop_at_steady, search)
+    }
+
+    #[inline(always)]
+    fn evaluate_stage_kernel(
         &self,
         mass: f64,
         xi: &[f64],

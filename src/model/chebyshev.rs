@@ -230,6 +230,7 @@ where
 
 /// Barycentric interpolation of two complex node-value sets at the same point (the weights
 /// `w_j/(y − y_j)` are shared).
+#[inline(always)]
 pub fn barycentric_pair(
     nodes: &[f64],
     weights: &[f64],

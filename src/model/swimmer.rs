@@ -631,6 +631,7 @@ impl Model {
     /// the best so far), which finds the same grid maximum whenever the values along the grid
     /// are unimodal (docs/model.md; `tests/model.rs` measures the difference).
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn refine_mu(
         &self,
         shape: &ShapeParams,

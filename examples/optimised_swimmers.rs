@@ -7,22 +7,14 @@
 //! them in U.
 use serde_json::{json, Value};
 use swimopt::pipeline::store::read_parquet;
+use swimopt::stages::common::variable_columns;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (record, store) = (&args[1], &args[2]);
     let run: Value = serde_json::from_str(&std::fs::read_to_string(record).unwrap()).unwrap();
-    let columns = [
-        "log10_Re",
-        "hT_over_L",
-        "R0",
-        "R1",
-        "D_over_L",
-        "B_over_L",
-        "C0",
-        "C1",
-        "C2",
-    ];
+    // The nine variable columns of a front (Re as log10_Re).
+    let columns = variable_columns();
     let mut cases = Vec::new();
     for inst in run["instances"].as_array().unwrap() {
         if inst["kind"] != "front" {

@@ -73,22 +73,23 @@ impl ShapeParams {
         // Points 1.. in chunks of four (the uniform grid has 257 points: 1 + 64 × 4).
         let n = (g.sigma.len() - 1) / 4 * 4;
         let range = 1..1 + n;
-        let (sg, b0, b1, b2, naca, d0) = (
+        // D_n(s_i) and the minimum height d0(s_i)/D of S.10.
+        let (sg, dn0, dn1, dn2, naca, d_min) = (
             &g.sigma[range.clone()],
-            &g.d0[range.clone()],
-            &g.d1[range.clone()],
-            &g.d2[range.clone()],
+            &g.shape_fn[0][range.clone()],
+            &g.shape_fn[1][range.clone()],
+            &g.shape_fn[2][range.clone()],
             &g.naca[range.clone()],
             &grid.d0[range],
         );
         for c in 0..n / 4 {
             for l in 0..4 {
                 let i = 4 * c + l;
-                let shape = sg[i] + c0 * b0[i] + c1 * b1[i] + c2 * b2[i];
+                let shape = sg[i] + c0 * dn0[i] + c1 * dn1[i] + c2 * dn2[i];
                 let d = self.tail_height * shape;
                 let b = width * naca[i];
                 dl_max[l] = larger(larger(dl_max[l], d), b);
-                viol_d[l] = larger(viol_d[l], d0[i] - d * inv_tail);
+                viol_d[l] = larger(viol_d[l], d_min[i] - d * inv_tail);
             }
         }
         for i in 1 + n..grid.basis.len() {
@@ -119,10 +120,11 @@ pub struct ShapeBasis {
 /// [`ShapeBasis`] values at a set of points, one vector per factor.
 #[derive(Debug, Clone, Default)]
 pub struct BasisColumns {
+    /// σ.
     pub sigma: Vec<f64>,
-    pub d0: Vec<f64>,
-    pub d1: Vec<f64>,
-    pub d2: Vec<f64>,
+    /// The shape functions D_0, D_1, D_2 of eq. (9).
+    pub shape_fn: [Vec<f64>; 3],
+    /// The NACA-00 polynomial for `B/L = 0.1`.
     pub naca: Vec<f64>,
 }
 
@@ -130,9 +132,7 @@ impl BasisColumns {
     pub fn new(basis: &[ShapeBasis]) -> Self {
         Self {
             sigma: basis.iter().map(|p| p.sigma).collect(),
-            d0: basis.iter().map(|p| p.d[0]).collect(),
-            d1: basis.iter().map(|p| p.d[1]).collect(),
-            d2: basis.iter().map(|p| p.d[2]).collect(),
+            shape_fn: [0, 1, 2].map(|n| basis.iter().map(|p| p.d[n]).collect()),
             naca: basis.iter().map(|p| p.naca).collect(),
         }
     }

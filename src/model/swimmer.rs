@@ -269,7 +269,7 @@ impl Model {
 
     /// The evaluation, in an AVX2 build where the CPU has it. Neither build forms fused
     /// multiply–adds and LLVM does not reorder floating-point sums, so both give the same bits
-    /// (`tests/model.rs` checks it on the golden swimmers).
+    /// (`tests/model.rs` checks every output on 400 swimmers).
     fn evaluate_stage(
         &self,
         mass: f64,
@@ -321,8 +321,8 @@ impl Model {
             coefficients: [xi[6], xi[7], xi[8]],
         };
 
-        // Geometry (C4, C5, C6), with the volume and wetted-surface integrals (in node order,
-        // as `BodyGrid::integrate`).
+        // Geometry (C4, C5, C6), with the volume integral (in node order, as
+        // `BodyGrid::integrate`).
         let mut sections: Vec<Section> = Vec::with_capacity(n);
         let mut area: Vec<f64> = Vec::with_capacity(n);
         let mut added: Vec<f64> = Vec::with_capacity(n);

@@ -337,7 +337,8 @@ fn lane_argmax(v: &[f64]) -> usize {
     index[k] as usize
 }
 
-/// The per-phase kernel over a table: `mu[i]`, `power[i]` ([`kernel`]), `(Σ power, max mu)`.
+/// The per-phase kernel over a table: `mu[i]`, `power[i]` ([`kernel`]) and `Σ power` (the
+/// maximum comes from [`lane_argmax`] over `mu`).
 #[inline(always)]
 fn phase_loop_kernel(
     cos: &[f64],
@@ -345,7 +346,7 @@ fn phase_loop_kernel(
     k: [f64; 6],
     mu: &mut [f64],
     power: &mut [f64],
-) -> (f64, f64) {
+) -> f64 {
     let [mr, mi, vr, vi, kv, g] = k;
     let n = mu.len();
     let (cos, sin, power) = (&cos[..n], &sin[..n], &mut power[..n]);
@@ -357,7 +358,7 @@ fn phase_loop_kernel(
         mu[i] = a;
         power[i] = p;
     }
-    (lane_sum(power), lane_max(mu))
+    lane_sum(power)
 }
 
 /// `max_i |μ|` over a table ([`kernel_mu`]), `mu` as scratch.
@@ -387,39 +388,7 @@ fn use_avx2() -> bool {
     }
 }
 
-/// The per-phase loop of [`sample_station`] on its own (for the bit-identity test; the model
-/// runs it inside [`sample_stations`]); an AVX2 build of the same code is used where the
-/// CPU has it. No fused multiply–adds are formed and the sums are in source order, so both
-/// paths give identical bits.
-#[cfg(test)]
-fn phase_loop(
-    cos: &[f64],
-    sin: &[f64],
-    k: [f64; 6],
-    mu: &mut [f64],
-    power: &mut [f64],
-) -> (f64, f64) {
-    #[cfg(target_arch = "x86_64")]
-    if use_avx2() {
-        // SAFETY: the CPU supports AVX2 (checked just above).
-        return unsafe { phase_loop_avx2(cos, sin, k, mu, power) };
-    }
-    phase_loop_kernel(cos, sin, k, mu, power)
-}
-
-#[cfg(all(test, target_arch = "x86_64"))]
-#[target_feature(enable = "avx2")]
-unsafe fn phase_loop_avx2(
-    cos: &[f64],
-    sin: &[f64],
-    k: [f64; 6],
-    mu: &mut [f64],
-    power: &mut [f64],
-) -> (f64, f64) {
-    phase_loop_kernel(cos, sin, k, mu, power)
-}
-
-/// The loop of [`station_mu_max_dense`], dispatched like [`phase_loop`].
+/// The loop of [`station_mu_max_dense`], dispatched like [`sample_stations`].
 fn mu_loop(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 {
     #[cfg(target_arch = "x86_64")]
     if use_avx2() {
@@ -471,9 +440,10 @@ pub fn sample_station(
     out[0]
 }
 
-/// [`sample_station`] for every station of `stations` into `out`. One call covers the whole
-/// body, so the AVX2 build (chosen at run time, as for [`phase_loop`]) sets up its constants
-/// once and the processor overlaps neighbouring stations.
+/// [`sample_station`] for every station of `stations` into `out`. An AVX2 build of the same
+/// code is chosen at run time where the CPU has it; no fused multiply–adds are formed and sums
+/// are in source order, so both give identical bits. One call covers the whole body, so that
+/// build sets up its constants once and the processor overlaps neighbouring stations.
 pub fn sample_stations(
     stations: &[Station],
     hc: &HillConstants,
@@ -533,11 +503,9 @@ fn sample_station_kernel(
         st.curvature_rate.im,
     );
     let coeffs = [mr, mi, vr, vi, kv, hc.g];
-    let (power_sum, sampled_max) =
-        phase_loop_kernel(&phases.cos, &phases.sin, coeffs, mu, power_buf);
+    let power_sum = phase_loop_kernel(&phases.cos, &phases.sin, coeffs, mu, power_buf);
     // The first sample holding the maximum.
     let best_k = lane_argmax(mu);
-    debug_assert!(mu.is_empty() || mu[best_k] == sampled_max);
     let mut mu_max = mu[best_k].max(kink_moment(st));
     if n >= 3 {
         // Neighbours across the wrap: the samples repeat after half a period with the rate
@@ -642,16 +610,9 @@ mod tests {
         };
         for _ in 0..500 {
             let k = [next(), next(), next(), next(), 0.3 * next().abs(), 4.0];
-            let (mut mu_a, mut p_a) = (vec![0.0; n], vec![0.0; n]);
-            let (mut mu_b, mut p_b) = (vec![0.0; n], vec![0.0; n]);
-            let a = phase_loop(&table.cos, &table.sin, k, &mut mu_a, &mut p_a);
-            let b = phase_loop_kernel(&table.cos, &table.sin, k, &mut mu_b, &mut p_b);
-            assert_eq!(a.0.to_bits(), b.0.to_bits());
-            assert_eq!(a.1.to_bits(), b.1.to_bits());
-            assert!(mu_a
-                .iter()
-                .zip(&mu_b)
-                .all(|(x, y)| x.to_bits() == y.to_bits()));
+            let (mut mu_a, mut mu_b, mut p_b) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            phase_loop_kernel(&table.cos, &table.sin, k, &mut mu_b, &mut p_b);
+            let full_max = lane_max(&mu_b);
             // The whole station sampling, dispatched against the baseline build.
             let hc = HillConstants {
                 f0: 150e3,
@@ -680,7 +641,11 @@ mod tests {
             let c = mu_loop(&table.cos, &table.sin, k, &mut mu_a);
             let d = mu_loop_kernel(&table.cos, &table.sin, k, &mut mu_b);
             assert_eq!(c.to_bits(), d.to_bits());
-            assert_eq!(c.to_bits(), a.1.to_bits(), "mu-only kernel = full kernel");
+            assert_eq!(
+                c.to_bits(),
+                full_max.to_bits(),
+                "mu-only kernel = full kernel"
+            );
         }
     }
 

@@ -81,24 +81,29 @@ pub fn eval_with_derivative(p: &[f64], x: f64) -> (f64, f64) {
 
 /// Derivative coefficients.
 pub fn derivative(p: &[f64]) -> RealPoly {
-    p.iter()
-        .enumerate()
-        .skip(1)
-        .map(|(k, &c)| k as f64 * c)
-        .collect()
+    derivative_terms(p).collect()
+}
+
+/// The coefficients of `p'`, lowest first (collected into whatever container the caller uses).
+fn derivative_terms(p: &[f64]) -> impl Iterator<Item = f64> + '_ {
+    p.iter().enumerate().skip(1).map(|(k, &c)| k as f64 * c)
 }
 
 /// Drop leading coefficients that are zero relative to the largest one (`tol` relative).
 pub fn trim(mut p: RealPoly, tol: f64) -> RealPoly {
-    let scale = p.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-    while let Some(&last) = p.last() {
-        if last.abs() <= tol * scale && p.len() > 1 {
-            p.pop();
-        } else {
-            break;
-        }
-    }
+    p.truncate(trimmed_len(&p, tol));
     p
+}
+
+/// The length of `p` without its leading coefficients that are zero relative to the largest
+/// one (`tol` relative); at least 1 for a non-empty `p`.
+fn trimmed_len(p: &[f64], tol: f64) -> usize {
+    let scale = p.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    let mut len = p.len();
+    while len > 1 && p[len - 1].abs() <= tol * scale {
+        len -= 1;
+    }
+    len
 }
 
 /// Cauchy's bound: every root satisfies `|x| ≤ 1 + max_k |c_k/c_n|`.
@@ -187,12 +192,7 @@ type Small = SmallVec<[f64; 16]>;
 /// [`real_roots_in`] without heap allocations for degrees below 16 (it recurses through
 /// every derivative, and one evaluation solves a sextic).
 fn roots_in(p: &[f64], lo: f64, hi: f64) -> Small {
-    // `trim(p, 1e-300)`.
-    let scale = p.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-    let mut len = p.len();
-    while len > 1 && p[len - 1].abs() <= 1e-300 * scale {
-        len -= 1;
-    }
+    let len = trimmed_len(p, 1e-300);
     let p = &p[..len];
     let mut roots = Small::new();
     match len {
@@ -206,8 +206,7 @@ fn roots_in(p: &[f64], lo: f64, hi: f64) -> Small {
         }
         _ => {}
     }
-    let derivative: Small = (1..len).map(|k| k as f64 * p[k]).collect();
-    let crit = roots_in(&derivative, lo, hi);
+    let crit = roots_in(&derivative_terms(p).collect::<Small>(), lo, hi);
     let mut knots = Small::new();
     knots.push(lo);
     knots.extend(crit.iter().copied().filter(|&c| c > lo && c < hi));

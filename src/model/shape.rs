@@ -92,14 +92,20 @@ impl ShapeParams {
                 viol_d[l] = larger(viol_d[l], d_min[i] - d * inv_tail);
             }
         }
-        for i in 1 + n..grid.basis.len() {
-            let d = self.height_from(&grid.basis[i]);
-            dl_max[0] = larger(larger(dl_max[0], d), self.width_from(&grid.basis[i]));
+        // d and b at point i (the operations of `height_from`, `width_from`).
+        let at = |i: usize| {
+            let shape =
+                g.sigma[i] + c0 * g.shape_fn[0][i] + c1 * g.shape_fn[1][i] + c2 * g.shape_fn[2][i];
+            (self.tail_height * shape, width * g.naca[i])
+        };
+        for i in 1 + n..g.sigma.len() {
+            let (d, b) = at(i);
+            dl_max[0] = larger(larger(dl_max[0], d), b);
             viol_d[0] = larger(viol_d[0], grid.d0[i] - d * inv_tail);
         }
         // The nose (i = 0) counts for D_L only.
-        let p0 = &grid.basis[0];
-        dl_max[0] = larger(larger(dl_max[0], self.height_from(p0)), self.width_from(p0));
+        let (d, b) = at(0);
+        dl_max[0] = larger(larger(dl_max[0], d), b);
         let max4 = |v: [f64; 4]| larger(larger(v[0], v[1]), larger(v[2], v[3]));
         (max4(dl_max), max4(viol_d))
     }
@@ -161,11 +167,8 @@ impl ShapeBasis {
 /// The uniform grid in s of C13/C18 with the minimum height `d0(s)/D` of S.10 precomputed.
 #[derive(Debug, Clone)]
 pub struct UniformGrid {
-    /// `√s_i`, `s_i = i/256`.
-    pub sigma: Vec<f64>,
-    /// The shape basis at `σ_i`.
-    pub basis: Vec<ShapeBasis>,
-    /// The same, one vector per factor (for vectorised loops).
+    /// The shape basis at `σ_i = √s_i`, `s_i = i/256`, one vector per factor (for vectorised
+    /// loops).
     pub columns: BasisColumns,
     /// `d0(s_i)/D = d0_fraction (1 − e^{−d0_decay s_i})`.
     pub d0: Vec<f64>,
@@ -179,8 +182,6 @@ impl UniformGrid {
         let basis: Vec<ShapeBasis> = sigma.iter().map(|&v| ShapeBasis::at(v)).collect();
         Self {
             columns: BasisColumns::new(&basis),
-            basis,
-            sigma,
             d0: s
                 .iter()
                 .map(|&v| d0_fraction * (1.0 - (-d0_decay * v).exp()))
@@ -196,20 +197,15 @@ pub fn shape_function(n: usize, s: f64) -> f64 {
 }
 
 /// Perimeter of an ellipse with full axes `d` and `b` (Ramanujan's second formula, C5).
-#[inline]
 pub fn ellipse_perimeter(d: f64, b: f64) -> f64 {
     let a = 0.5 * d.abs();
     let c = 0.5 * b.abs();
     let sum = a + c;
-    // Branch-free (so that loops over stations vectorise): 0 for a point section.
-    let safe = if sum == 0.0 { 1.0 } else { sum };
-    let h = ((a - c) / safe).powi(2);
-    let p = PI * sum * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
     if sum == 0.0 {
-        0.0
-    } else {
-        p
+        return 0.0;
     }
+    let h = ((a - c) / sum).powi(2);
+    PI * sum * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()))
 }
 
 /// Dimensionless sectional quantities at one station (lengths in units of L).

@@ -342,8 +342,6 @@ impl Model {
             ));
         }
         let length = (mass / (c.rho * volume_factor)).cbrt();
-        // The perimeters in their own pass (its square roots and divisions are independent
-        // and vectorise), then the sum in node order.
         let perimeter: Vec<f64> = sections
             .iter()
             .map(|s| ellipse_perimeter(s.d, s.b))
@@ -482,12 +480,8 @@ impl Model {
             v_max: c.v_max,
             g: c.hill_g,
         };
-        let rate_scale = omega / length;
-        let station = |m_hat: C64, curv: C64, sec: &Section| Station {
-            moment: m_hat,
-            curvature_rate: C64::new(-curv.im * rate_scale, curv.re * rate_scale),
-            half_width: 0.5 * sec.b * length,
-            muscle_area: 0.5 * c.mu0 * sec.area * length * length,
+        let station = |m_hat: C64, curv: C64, sec: &Section| {
+            muscle_station(m_hat, curv, sec, omega, length, c.mu0)
         };
         let mut mu_node = vec![0.0; n];
         let mut vr_node = vec![0.0; n];
@@ -661,19 +655,14 @@ impl Model {
                 if sg <= 0.0 || sg >= 1.0 {
                     return 0.0;
                 }
-                let sec = Section::new(shape.height(sg), shape.width_at(sg));
+                let basis = ShapeBasis::at(sg);
+                let sec = Section::new(shape.height_from(&basis), shape.width_from(&basis));
                 if sec.b <= 0.0 || sec.area <= 0.0 {
                     return 0.0;
                 }
                 let [m_hat, curv] =
                     barycentric_pair(&grid.sigma, &grid.barycentric, moment, hss, sg);
-                let rate_scale = omega / length;
-                let st = Station {
-                    moment: m_hat,
-                    curvature_rate: C64::new(-curv.im * rate_scale, curv.re * rate_scale),
-                    half_width: 0.5 * sec.b * length,
-                    muscle_area: 0.5 * self.constants.mu0 * sec.area * length * length,
-                };
+                let st = muscle_station(m_hat, curv, &sec, omega, length, self.constants.mu0);
                 station_mu_max_dense(&st, hill, &self.refine_phases, &mut scratch)
             };
             match search {
@@ -731,6 +720,27 @@ pub enum MuSearch {
 enum Stage {
     Steady(SteadySwimming),
     Done(Outputs, Option<Fields>),
+}
+
+/// The muscle station at a section (C7): bending moment `m_hat` [N m], curvature rate
+/// `iω H''/L` from the curvature `curv` = H''·L of the motion over L [1/(m s)], half width
+/// `b/2` [m] and muscle area `A_m = μ0 A/2` [m²].
+#[inline(always)]
+fn muscle_station(
+    m_hat: C64,
+    curv: C64,
+    sec: &Section,
+    omega: f64,
+    length: f64,
+    mu0: f64,
+) -> Station {
+    let rate_scale = omega / length;
+    Station {
+        moment: m_hat,
+        curvature_rate: C64::new(-curv.im * rate_scale, curv.re * rate_scale),
+        half_width: 0.5 * sec.b * length,
+        muscle_area: 0.5 * mu0 * sec.area * length * length,
+    }
 }
 
 /// Maximum of node values refined by a parabola through the three nodes around the discrete

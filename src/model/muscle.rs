@@ -105,6 +105,16 @@ pub struct Station {
     pub muscle_area: f64,
 }
 
+impl Station {
+    /// No moment, no motion: pads a short block of stations (its lanes compute zeros).
+    const ZERO: Station = Station {
+        moment: C64::new(0.0, 0.0),
+        curvature_rate: C64::new(0.0, 0.0),
+        half_width: 0.0,
+        muscle_area: 0.0,
+    };
+}
+
 /// Constants of the Hill model used in the sampling.
 #[derive(Debug, Clone, Copy)]
 pub struct HillConstants {
@@ -166,9 +176,8 @@ impl PhaseTable {
 }
 
 /// `exp(x)` for `x ≤ 0`, written without branches so that loops over phases vectorise:
-/// `x = n ln 2 + r`, `|r| ≤ ln 2/2`, a degree-13 Taylor polynomial for `e^r` (truncation error
-/// below 2e-17 relative, evaluated by Estrin's scheme) and `2^n` from the exponent bits. Agrees with the C library's `exp` to a
-/// few ulp; arguments below −708 are clamped (the result is then ~1e-308, negligible here).
+/// `x = n ln 2 + r`, `|r| ≤ ln 2/2`, a degree-11 polynomial for `e^r` and `2^n` from the
+/// exponent bits. Agrees with the C library's `exp` to a few ulp (tested); arguments below −708 are clamped (the result is then ~1e-308, negligible here).
 #[inline(always)]
 pub fn exp_nonpositive(x: f64) -> f64 {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
@@ -176,47 +185,76 @@ pub fn exp_nonpositive(x: f64) -> f64 {
     const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
     const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
     const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
-    let x = x.max(-708.0);
-    let t = x * LOG2E + SHIFT;
+    let x = at_least(x, -708.0);
+    let t = x.mul_add(LOG2E, SHIFT);
     let n = t - SHIFT;
-    let r = (x - n * LN2_HI) - n * LN2_LO;
-    // Σ r^k/k!, k ≤ 13, by Estrin's scheme: the same terms as Horner's rule but a dependency
-    // chain of depth ~8 instead of 26, which is what limits the vectorised phase loop.
-    const C: [f64; 14] = [
+    let r = n.mul_add(-LN2_LO, n.mul_add(-LN2_HI, x));
+    // e^r on |r| ≤ ln 2/2 by a degree-11 polynomial: the Chebyshev interpolant (near-minimax,
+    // error 3e-18 relative; mpmath `chebyfit` at 50 digits, coefficients rounded to f64),
+    // evaluated by Estrin's scheme (a dependency chain of depth 5 instead of 11).
+    const C: [f64; 12] = [
         1.0,
         1.0,
-        0.5,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5_040.0,
-        1.0 / 40_320.0,
-        1.0 / 362_880.0,
-        1.0 / 3_628_800.0,
-        1.0 / 39_916_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 6_227_020_800.0,
+        0.5000000000000019,
+        0.1666666666666668,
+        0.0416666666664881,
+        0.008333333333319601,
+        0.0013888888952314775,
+        0.00019841269890047113,
+        2.4801485482328494e-5,
+        2.755724091857897e-6,
+        2.763263963904103e-7,
+        2.5110037605963777e-8,
     ];
     let r2 = r * r;
     let r4 = r2 * r2;
     let r8 = r4 * r4;
-    let q0 = (C[0] + C[1] * r) + (C[2] + C[3] * r) * r2;
-    let q1 = (C[4] + C[5] * r) + (C[6] + C[7] * r) * r2;
-    let q2 = (C[8] + C[9] * r) + (C[10] + C[11] * r) * r2;
-    let q3 = C[12] + C[13] * r;
-    let p = (q0 + q1 * r4) + (q2 + q3 * r4) * r8;
+    let pair = |a: f64, b: f64| b.mul_add(r, a);
+    let q0 = pair(C[2], C[3]).mul_add(r2, pair(C[0], C[1]));
+    let q1 = pair(C[6], C[7]).mul_add(r2, pair(C[4], C[5]));
+    let q2 = pair(C[10], C[11]).mul_add(r2, pair(C[8], C[9]));
+    let p = q2.mul_add(r8, q1.mul_add(r4, q0));
     // 2^n: n is an integer in [−1022, 0]; the low bits of t hold n + 1.5·2^52.
     let bits = ((t.to_bits() as i64 - SHIFT.to_bits() as i64 + 1023) as u64) << 52;
     p * f64::from_bits(bits)
 }
 
-/// Per-phase muscle kernel: `(|M|/F_fib·F0, |M| P_fib/(F_fib v_max))` with the two Hill branches
-/// as one rational function each, `F0/F_fib = (1 + p v)/(1 + q v)` (S.12 rearranged; the floor
-/// of C8 becomes a cap of 1e12), selected without branches.
+/// `Re((a + ib) e^{iφ}) = a cos φ − b sin φ`, as one fused multiply–add (the same bits wherever
+/// a phase value is computed: the loops and the recomputed neighbours of a maximum).
 #[inline(always)]
-fn kernel(m: f64, rate: f64, kv: f64, g: f64) -> (f64, f64) {
-    let v = if m >= 0.0 { kv * rate } else { -kv * rate };
+fn at_phase(a: f64, b: f64, cos: f64, sin: f64) -> f64 {
+    a.mul_add(cos, -(b * sin))
+}
+
+/// `max(x, lo)` as one instruction (x86 `maxpd`): `lo` if `x` is NaN.
+#[inline(always)]
+fn at_least(x: f64, lo: f64) -> f64 {
+    if x > lo {
+        x
+    } else {
+        lo
+    }
+}
+
+/// `min(x, hi)` as one instruction (x86 `minpd`): `hi` if `x` is NaN.
+#[inline(always)]
+fn at_most(x: f64, hi: f64) -> f64 {
+    if x < hi {
+        x
+    } else {
+        hi
+    }
+}
+
+/// The shared first half of [`kernel`] and [`kernel_mu`]: `v = sgn(M)(b/2)∂t h''/v_max`,
+/// whether it is shortening, and `F0/F_fib = (1 + p v)/(1 + q v)` (S.12 rearranged, both
+/// branches as one rational function; the floor of C8 becomes a cap of 1e12, which also
+/// covers `1 + q v ≤ 0`, i.e. `v_r ≥ 1`).
+#[inline(always)]
+fn force_ratio(m: f64, rate: f64, kv: f64, g: f64) -> (f64, bool, f64) {
+    // sgn(M) by the sign bit: at M = ±0 both outputs of the kernel are 0 either way.
+    const SIGN: u64 = 1 << 63;
+    let v = f64::from_bits((kv * rate).to_bits() ^ (m.to_bits() & SIGN));
     let shortening = v >= 0.0;
     let p = if shortening { g } else { -7.56 * g };
     let q = if shortening {
@@ -224,45 +262,33 @@ fn kernel(m: f64, rate: f64, kv: f64, g: f64) -> (f64, f64) {
     } else {
         -(13.608 * g + 0.8)
     };
-    let den = 1.0 + q * v;
-    let inv_f = if den > 0.0 {
-        ((1.0 + p * v) / den).min(1e12)
-    } else {
-        1e12
-    };
-    // One exp for both branches: e^{−8 v} when shortening, e^{23 v} = e^{−23 |v|} when
-    // lengthening. The rate is 15.5 ∓ 7.5 by the sign bit (at v = ±0 both give e^0): a
-    // select of the two arguments lets the compiler evaluate both exponentials and pick one.
-    let decay = 15.5 - 7.5f64.copysign(v);
-    let e = exp_nonpositive(-decay * v.abs());
+    let den = q.mul_add(v, 1.0);
+    let inv_f = at_most(p.mul_add(v, 1.0) / at_least(den, 1e-300), 1e12);
+    (v, shortening, inv_f)
+}
+
+/// Per-phase muscle kernel: `(|M|/F_fib·F0, |M| P_fib/(F_fib v_max))`, selected without
+/// branches.
+#[inline(always)]
+fn kernel(m: f64, rate: f64, kv: f64, g: f64) -> (f64, f64) {
+    let (v, shortening, inv_f) = force_ratio(m, rate, kv, g);
+    // One exp for both branches: e^{−8 v} when shortening, e^{23 v} when lengthening, i.e.
+    // e^{v (7.5 − 15.5 sgn v)} (at v = ±0 both give e^0).
+    let e = exp_nonpositive(v * (7.5 - 15.5f64.copysign(v)));
     let power = if shortening {
-        0.23 - 0.16 * e
+        (-0.16f64).mul_add(e, 0.23)
     } else {
-        0.01 - 0.11 * v + 0.06 * e
+        0.06f64.mul_add(e, (-0.11f64).mul_add(v, 0.01))
     };
-    let am = m.abs();
-    (am * inv_f, am * power * inv_f)
+    let mu = m.abs() * inv_f;
+    (mu, mu * power)
 }
 
 /// `|M|/F_fib·F0` alone: the first half of [`kernel`] (no exp), with the same operations so that
 /// both give the same bits.
 #[inline(always)]
 fn kernel_mu(m: f64, rate: f64, kv: f64, g: f64) -> f64 {
-    let v = if m >= 0.0 { kv * rate } else { -kv * rate };
-    let shortening = v >= 0.0;
-    let p = if shortening { g } else { -7.56 * g };
-    let q = if shortening {
-        -1.0
-    } else {
-        -(13.608 * g + 0.8)
-    };
-    let den = 1.0 + q * v;
-    let inv_f = if den > 0.0 {
-        ((1.0 + p * v) / den).min(1e12)
-    } else {
-        1e12
-    };
-    m.abs() * inv_f
+    m.abs() * force_ratio(m, rate, kv, g).2
 }
 
 /// Number of independent partial sums/maxima: fixed in the source (not left to the vectoriser),
@@ -270,6 +296,7 @@ fn kernel_mu(m: f64, rate: f64, kv: f64, g: f64) -> f64 {
 const LANES: usize = 4;
 
 /// `Σ v` as [`LANES`] interleaved partial sums, combined pairwise.
+#[cfg(test)]
 #[inline(always)]
 fn lane_sum(v: &[f64]) -> f64 {
     let mut acc = [0.0; LANES];
@@ -306,6 +333,7 @@ fn lane_max(v: &[f64]) -> f64 {
 /// Index of the first maximum of `v` (0 if empty), by [`LANES`] running maxima with their
 /// indices (as f64, so the selects vectorise): `position(max)` mispredicts its exit at a
 /// random place on every call, and a single running argmax is a serial chain.
+#[cfg(test)]
 #[inline(always)]
 fn lane_argmax(v: &[f64]) -> usize {
     let mut best = [f64::NEG_INFINITY; LANES];
@@ -339,6 +367,7 @@ fn lane_argmax(v: &[f64]) -> usize {
 
 /// The per-phase kernel over a table: `mu[i]`, `power[i]` ([`kernel`]) and `Σ power` (the
 /// maximum comes from [`lane_argmax`] over `mu`).
+#[cfg(test)]
 #[inline(always)]
 fn phase_loop_kernel(
     cos: &[f64],
@@ -352,8 +381,8 @@ fn phase_loop_kernel(
     let (cos, sin, power) = (&cos[..n], &sin[..n], &mut power[..n]);
     for i in 0..n {
         let (c, s) = (cos[i], sin[i]);
-        let m = mr * c - mi * s;
-        let r = vr * c - vi * s;
+        let m = at_phase(mr, mi, c, s);
+        let r = at_phase(vr, vi, c, s);
         let (a, p) = kernel(m, r, kv, g);
         mu[i] = a;
         power[i] = p;
@@ -369,7 +398,7 @@ fn mu_loop_kernel(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 
     let (cos, sin) = (&cos[..n], &sin[..n]);
     for i in 0..n {
         let (c, s) = (cos[i], sin[i]);
-        mu[i] = kernel_mu(mr * c - mi * s, vr * c - vi * s, kv, g);
+        mu[i] = kernel_mu(at_phase(mr, mi, c, s), at_phase(vr, vi, c, s), kv, g);
     }
     lane_max(mu)
 }
@@ -380,7 +409,7 @@ fn mu_loop_kernel(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 
 fn use_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::is_x86_feature_detected!("avx2")
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -399,7 +428,7 @@ fn mu_loop(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn mu_loop_avx2(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 {
     mu_loop_kernel(cos, sin, k, mu)
 }
@@ -428,7 +457,7 @@ fn kink_moment(st: &Station) -> f64 {
 
 /// Sample one station (C15): max |μ| (samples, the exact kink, and a parabola through the
 /// three samples around the sampled maximum when no kink lies between them) and the mean
-/// powers. `scratch` holds at least `2 × phases` values.
+/// powers. `scratch` holds at least [`STATION_BLOCK`] × `phases.len()` values.
 pub fn sample_station(
     st: &Station,
     hc: &HillConstants,
@@ -461,7 +490,7 @@ pub fn sample_stations(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn sample_stations_avx2(
     stations: &[Station],
     hc: &HillConstants,
@@ -472,6 +501,9 @@ unsafe fn sample_stations_avx2(
     sample_stations_kernel(stations, hc, phases, scratch, out);
 }
 
+/// Stations sampled together, one per lane ([`sample_stations`]).
+pub const STATION_BLOCK: usize = 4;
+
 #[inline(always)]
 fn sample_stations_kernel(
     stations: &[Station],
@@ -480,13 +512,124 @@ fn sample_stations_kernel(
     scratch: &mut [f64],
     out: &mut [StationMuscle],
 ) {
-    for (st, o) in stations.iter().zip(out.iter_mut()) {
-        *o = sample_station_kernel(st, hc, phases, scratch);
+    for (block, o) in stations
+        .chunks(STATION_BLOCK)
+        .zip(out.chunks_mut(STATION_BLOCK))
+    {
+        sample_block(block, hc, phases, scratch, o);
     }
 }
 
+/// [`STATION_BLOCK`] stations at once, a station per lane, phases in the outer loop: the
+/// same operations in the same order as one station at a time (the phase sums in four
+/// interleaved partial sums, the first maximum), so the bits are those of the per-station
+/// form (tested), but no scalar tail or branch sits between the stations' phase loops.
 #[inline(always)]
-fn sample_station_kernel(
+fn sample_block(
+    block: &[Station],
+    hc: &HillConstants,
+    phases: &PhaseTable,
+    scratch: &mut [f64],
+    out: &mut [StationMuscle],
+) {
+    const B: usize = STATION_BLOCK;
+    let n = phases.len();
+    // A short block (the last) is padded with a zero station: its lanes compute zeros.
+    let at = |l: usize| block.get(l).copied().unwrap_or(Station::ZERO);
+    let lanes = |f: &dyn Fn(&Station) -> f64| -> [f64; B] { std::array::from_fn(|l| f(&at(l))) };
+    let mr = lanes(&|s| s.moment.re);
+    let mi = lanes(&|s| s.moment.im);
+    let vr = lanes(&|s| s.curvature_rate.re);
+    let vi = lanes(&|s| s.curvature_rate.im);
+    let kv = lanes(&|s| s.half_width / hc.v_max);
+    let g = hc.g;
+    // mu[k·B + l]: |μ|·(scale) of lane l at phase k.
+    let mu = &mut scratch[..n * B];
+    let mut acc = [[0.0f64; B]; LANES];
+    let (cos, sin) = (&phases.cos[..n], &phases.sin[..n]);
+    for k in 0..n {
+        let (c, s) = (cos[k], sin[k]);
+        let row = &mut mu[k * B..k * B + B];
+        let a = &mut acc[k % LANES];
+        for l in 0..B {
+            let m = at_phase(mr[l], mi[l], c, s);
+            let r = at_phase(vr[l], vi[l], c, s);
+            let (value, power) = kernel(m, r, kv[l], g);
+            row[l] = value;
+            a[l] += power;
+        }
+    }
+    // The first maximum, in a second pass: a running select inside the loop above is kept in
+    // memory and compiled to a masked store, which stalls the next phase's load.
+    let mut best = [f64::NEG_INFINITY; B];
+    let mut best_k = [0usize; B];
+    for (k, row) in mu.chunks_exact(B).enumerate() {
+        for l in 0..B {
+            let better = row[l] > best[l];
+            best[l] = if better { row[l] } else { best[l] };
+            best_k[l] = if better { k } else { best_k[l] };
+        }
+    }
+    let wrap = phases.is_half();
+    for (l, o) in out.iter_mut().enumerate() {
+        let st = &block[l];
+        let power_sum = (acc[0][l] + acc[1][l]) + (acc[2][l] + acc[3][l]);
+        let bk = best_k[l];
+        let mut mu_max = mu[bk * B + l].max(kink_moment(st));
+        if n >= 3 {
+            // Neighbours across the wrap: the samples repeat after half a period with the rate
+            // negated (the moment too), so |μ| repeats and the rate changes sign. The rate is
+            // recomputed with the kernel's expression (same bits) for the three samples only.
+            let (km, kp) = ((bk + n - 1) % n, (bk + 1) % n);
+            let rate_at = |k: usize, across: bool| {
+                let r = at_phase(vr[l], vi[l], cos[k], sin[k]);
+                if across && wrap {
+                    -r
+                } else {
+                    r
+                }
+            };
+            let r_m = rate_at(km, bk == 0);
+            let r_0 = rate_at(bk, false);
+            let r_p = rate_at(kp, bk + 1 == n);
+            let kink_between = (r_m <= 0.0) != (r_0 <= 0.0) || (r_0 <= 0.0) != (r_p <= 0.0);
+            let (ym, y0, yp) = (mu[km * B + l], mu[bk * B + l], mu[kp * B + l]);
+            let denom = ym - 2.0 * y0 + yp;
+            let p = 0.5 * (ym - yp) / denom;
+            let vertex = y0 - 0.25 * (ym - yp) * p;
+            let use_vertex = !kink_between && denom < 0.0 && p.abs() <= 1.0;
+            mu_max = if use_vertex {
+                mu_max.max(vertex)
+            } else {
+                mu_max
+            };
+        }
+        *o = station_result(st, hc, mu_max, power_sum, n);
+    }
+}
+
+/// The scaled outputs of one station from its sampled maximum and power sum.
+#[inline(always)]
+fn station_result(
+    st: &Station,
+    hc: &HillConstants,
+    mu_max: f64,
+    power_sum: f64,
+    n: usize,
+) -> StationMuscle {
+    let kv = st.half_width / hc.v_max;
+    let mu_scale = 1.0 / (st.half_width * hc.f0 * st.muscle_area);
+    StationMuscle {
+        mu_max: mu_max * mu_scale,
+        p_musc: power_sum / n as f64 * (hc.v_max / st.half_width),
+        p_mech: 0.5 * (st.moment * st.curvature_rate.conj()).re,
+        vr_max: kv * st.curvature_rate.norm_sqr().sqrt(),
+    }
+}
+
+/// One station at a time (the form the block sampling must reproduce bit for bit).
+#[cfg(test)]
+fn sample_station_reference(
     st: &Station,
     hc: &HillConstants,
     phases: &PhaseTable,
@@ -514,7 +657,7 @@ fn sample_station_kernel(
         let (km, kp) = ((best_k + n - 1) % n, (best_k + 1) % n);
         let wrap = phases.is_half();
         let rate_at = |k: usize, across: bool| {
-            let r = vr * phases.cos[k] - vi * phases.sin[k];
+            let r = at_phase(vr, vi, phases.cos[k], phases.sin[k]);
             if across && wrap {
                 -r
             } else {
@@ -536,13 +679,7 @@ fn sample_station_kernel(
             }
         }
     }
-    let mu_scale = 1.0 / (st.half_width * hc.f0 * st.muscle_area);
-    StationMuscle {
-        mu_max: mu_max * mu_scale,
-        p_musc: power_sum / n as f64 * (hc.v_max / st.half_width),
-        p_mech: 0.5 * (st.moment * st.curvature_rate.conj()).re,
-        vr_max: kv * st.curvature_rate.norm_sqr().sqrt(),
-    }
+    station_result(st, hc, mu_max, power_sum, n)
 }
 
 /// max_t |μ| at a station from the phases of `table` plus the exact kink (the refinement of
@@ -625,7 +762,7 @@ mod tests {
                 half_width: 0.01 + k[4].abs(),
                 muscle_area: 1e-4,
             };
-            let mut scratch = vec![0.0; 2 * n];
+            let mut scratch = vec![0.0; STATION_BLOCK * n];
             let mut out_a = [StationMuscle::default()];
             let mut out_b = [StationMuscle::default()];
             sample_stations(&[st], &hc, &table, &mut scratch, &mut out_a);
@@ -646,6 +783,51 @@ mod tests {
                 full_max.to_bits(),
                 "mu-only kernel = full kernel"
             );
+        }
+    }
+
+    #[test]
+    fn block_sampling_equals_one_station_at_a_time() {
+        // Stations in lanes (with a padded last block) against the per-station form, bit for
+        // bit, for whole-period and half-period tables.
+        let hc = HillConstants {
+            f0: 150e3,
+            v_max: 5.0,
+            g: 4.0,
+        };
+        let mut state = 0x5eedu64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for nt in [64, 63, 8, 3] {
+            let table = PhaseTable::new(nt);
+            for count in [1, 3, 4, 5, 11, 127] {
+                let stations: Vec<Station> = (0..count)
+                    .map(|_| Station {
+                        moment: C64::new(next(), next()),
+                        curvature_rate: C64::new(3.0 * next(), 3.0 * next()),
+                        half_width: 0.5 + 0.45 * next(),
+                        muscle_area: 1e-4 * (1.5 + next()),
+                    })
+                    .collect();
+                let mut scratch = vec![0.0; STATION_BLOCK * table.len()];
+                let mut out = vec![StationMuscle::default(); count];
+                sample_stations(&stations, &hc, &table, &mut scratch, &mut out);
+                for (st, o) in stations.iter().zip(&out) {
+                    let r = sample_station_reference(st, &hc, &table, &mut scratch);
+                    for (x, y) in [
+                        (o.mu_max, r.mu_max),
+                        (o.p_musc, r.p_musc),
+                        (o.p_mech, r.p_mech),
+                        (o.vr_max, r.vr_max),
+                    ] {
+                        assert_eq!(x.to_bits(), y.to_bits(), "Nt = {nt}, {count} stations");
+                    }
+                }
+            }
         }
     }
 
@@ -681,7 +863,7 @@ mod tests {
             v_max: 5.0,
             g: 4.0,
         };
-        let mut scratch = vec![0.0; 2 * 32];
+        let mut scratch = vec![0.0; STATION_BLOCK * 32];
         let half = sample_station(&st, &hc, &PhaseTable::new(64), &mut scratch);
         // Full period by brute force.
         let mut p = 0.0;

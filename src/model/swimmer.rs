@@ -19,6 +19,7 @@ use super::motion::{
 };
 use super::muscle::{
     sample_stations, station_mu_max_dense, HillConstants, PhaseTable, Station, StationMuscle,
+    STATION_BLOCK,
 };
 use super::outputs::Outputs;
 use super::shape::{ellipse_perimeter, Section, ShapeBasis, ShapeParams, UniformGrid};
@@ -488,7 +489,7 @@ impl Model {
         let mut p_musc_node = vec![0.0; n];
         let mut p_mech_node = vec![0.0; n];
         let mut eta_local_max = 0.0f64;
-        let mut scratch = vec![0.0; 2 * self.phases.len()];
+        let mut scratch = vec![0.0; STATION_BLOCK * self.phases.len()];
         let stations: Vec<Station> = (1..last)
             .map(|j| station(moment[j], hss[j], &sections[j]))
             .collect();

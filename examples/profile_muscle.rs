@@ -1,0 +1,43 @@
+//! Time `muscle::sample_stations` alone on 127 random stations: `profile_muscle [REPS]`.
+use nalgebra::Complex;
+use swimopt::model::muscle::{
+    sample_stations, HillConstants, PhaseTable, Station, StationMuscle, STATION_BLOCK,
+};
+
+fn main() {
+    let reps: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20000);
+    let mut state = 0x2012u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let hc = HillConstants {
+        f0: 150e3,
+        v_max: 5.0,
+        g: 4.0,
+    };
+    let stations: Vec<Station> = (0..127)
+        .map(|_| Station {
+            moment: Complex::new(next(), next()),
+            curvature_rate: Complex::new(3.0 * next(), 3.0 * next()),
+            half_width: 0.5 + 0.4 * next(),
+            muscle_area: 1e-4,
+        })
+        .collect();
+    let phases = PhaseTable::new(64);
+    let mut scratch = vec![0.0; STATION_BLOCK * phases.len()];
+    let mut out = vec![StationMuscle::default(); stations.len()];
+    let mut acc = 0.0;
+    let t = std::time::Instant::now();
+    for _ in 0..reps {
+        sample_stations(&stations, &hc, &phases, &mut scratch, &mut out);
+        acc += out.iter().map(|o| o.p_musc + o.mu_max).sum::<f64>();
+    }
+    let per = t.elapsed().as_secs_f64() / reps as f64;
+    println!("{acc} {:.3} us/call", per * 1e6);
+}

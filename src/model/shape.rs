@@ -201,10 +201,15 @@ pub fn ellipse_perimeter(d: f64, b: f64) -> f64 {
     let a = 0.5 * d.abs();
     let c = 0.5 * b.abs();
     let sum = a + c;
-    if sum == 0.0 {
-        return 0.0;
-    }
-    let h = ((a - c) / sum).powi(2);
+    // At sum = 0 (a = c = 0) the formula gives π·0·(1 + 0) = 0 with any nonzero divisor: a
+    // floored divisor (one `maxsd`) instead of an early return keeps loops over stations free
+    // of branches, so that they vectorise.
+    let divisor = if sum > f64::MIN_POSITIVE {
+        sum
+    } else {
+        f64::MIN_POSITIVE
+    };
+    let h = ((a - c) / divisor).powi(2);
     PI * sum * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()))
 }
 

@@ -324,29 +324,25 @@ impl Model {
 
         // Geometry (C4, C5, C6), with the volume integral (in node order, as
         // `BodyGrid::integrate`).
-        let mut sections: Vec<Section> = Vec::with_capacity(n);
-        let mut area: Vec<f64> = Vec::with_capacity(n);
-        let mut added: Vec<f64> = Vec::with_capacity(n);
-        let mut inertia: Vec<f64> = Vec::with_capacity(n);
-        let mut volume_factor = 0.0;
-        for (p, &w) in self.body_basis.iter().zip(&grid.weight) {
-            let sec = Section::new(shape.height_from(p), shape.width_from(p));
-            volume_factor += sec.area * w;
-            area.push(sec.area);
-            added.push(sec.added_mass);
-            inertia.push(sec.inertia);
-            sections.push(sec);
-        }
+        let sections: Vec<Section> = self
+            .body_basis
+            .iter()
+            .map(|p| Section::new(shape.height_from(p), shape.width_from(p)))
+            .collect();
+        let area: Vec<f64> = sections.iter().map(|s| s.area).collect();
+        let added: Vec<f64> = sections.iter().map(|s| s.added_mass).collect();
+        let inertia: Vec<f64> = sections.iter().map(|s| s.inertia).collect();
+        let perimeter: Vec<f64> = sections
+            .iter()
+            .map(|s| ellipse_perimeter(s.d, s.b))
+            .collect();
+        let volume_factor = grid.integrate(&area);
         if !(volume_factor.is_finite() && volume_factor > 0.0) {
             return Err(EvalError::DegenerateShape(
                 "the body volume ∫A dx is not positive",
             ));
         }
         let length = (mass / (c.rho * volume_factor)).cbrt();
-        let perimeter: Vec<f64> = sections
-            .iter()
-            .map(|s| ellipse_perimeter(s.d, s.b))
-            .collect();
         let surface_factor = grid.integrate(&perimeter);
         let (dl_max, viol_d) = shape.grid_measures(&self.uniform);
 
@@ -650,52 +646,58 @@ impl Model {
                 continue;
             }
             let (a, b) = (grid.sigma[j - 1], grid.sigma[j + 1]);
-            // max_t |μ| at grid point i (0 where b = 0 or outside the body).
-            let mut at = |i: usize| -> f64 {
-                let sg = a + (b - a) * i as f64 / (REFINE_POINTS - 1) as f64;
-                if sg <= 0.0 || sg >= 1.0 {
-                    return 0.0;
-                }
-                let basis = ShapeBasis::at(sg);
-                let sec = Section::new(shape.height_from(&basis), shape.width_from(&basis));
-                if sec.b <= 0.0 || sec.area <= 0.0 {
-                    return 0.0;
-                }
-                let [m_hat, curv] =
-                    barycentric_pair(&grid.sigma, &grid.barycentric, moment, hss, sg);
-                let st = muscle_station(m_hat, curv, &sec, omega, length, self.constants.mu0);
-                station_mu_max_dense(&st, hill, &self.refine_phases, &mut scratch)
-            };
+            let sigma_at = |i: usize| a + (b - a) * i as f64 / (REFINE_POINTS - 1) as f64;
             match search {
                 MuSearch::Exhaustive => {
                     for i in 0..REFINE_POINTS {
-                        result = result.max(at(i));
+                        let v = self.refine_point(
+                            shape,
+                            moment,
+                            hss,
+                            sigma_at(i),
+                            omega,
+                            length,
+                            hill,
+                            &mut scratch,
+                        );
+                        result = result.max(v);
                     }
                 }
                 MuSearch::Hierarchical => {
                     // Every fourth point, then ±2 and ±1 around the best so far; ties keep
-                    // the first (lowest i), as a scan would.
+                    // the first (lowest i), as a scan would. One call site, so that the
+                    // point's evaluation is inlined into the vector build.
                     let mut values = [f64::NAN; REFINE_POINTS];
-                    let mut best_i = 0;
-                    let mut visit = |i: usize, best_i: &mut usize| {
-                        if values[i].is_nan() {
-                            values[i] = at(i);
+                    let mut best_i: usize = 0;
+                    const COARSE: usize = REFINE_POINTS.div_ceil(4);
+                    for stage in 0..3 {
+                        let mut points = [None; COARSE];
+                        if stage == 0 {
+                            for (k, p) in points.iter_mut().enumerate() {
+                                *p = Some(4 * k).filter(|&i| i < REFINE_POINTS);
+                            }
+                        } else {
+                            let (centre, step) = (best_i, [2, 1][stage - 1]);
+                            points[0] = centre.checked_sub(step);
+                            points[1] = Some(centre + step).filter(|&i| i < REFINE_POINTS);
                         }
-                        let (v, b) = (values[i], values[*best_i]);
-                        if b.is_nan() || v > b || (v == b && i < *best_i) {
-                            *best_i = i;
-                        }
-                    };
-                    for i in (0..REFINE_POINTS).step_by(4) {
-                        visit(i, &mut best_i);
-                    }
-                    for step in [2, 1] {
-                        let centre = best_i;
-                        if centre >= step {
-                            visit(centre - step, &mut best_i);
-                        }
-                        if centre + step < REFINE_POINTS {
-                            visit(centre + step, &mut best_i);
+                        for i in points.into_iter().flatten() {
+                            if values[i].is_nan() {
+                                values[i] = self.refine_point(
+                                    shape,
+                                    moment,
+                                    hss,
+                                    sigma_at(i),
+                                    omega,
+                                    length,
+                                    hill,
+                                    &mut scratch,
+                                );
+                            }
+                            let (v, b) = (values[i], values[best_i]);
+                            if b.is_nan() || v > b || (v == b && i < best_i) {
+                                best_i = i;
+                            }
                         }
                     }
                     result = result.max(values[best_i]);
@@ -703,6 +705,36 @@ impl Model {
             }
         }
         result
+    }
+}
+
+impl Model {
+    /// max_t |μ| at σ = `sg` of the refinement grid (0 where b = 0 or outside the body).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn refine_point(
+        &self,
+        shape: &ShapeParams,
+        moment: &[C64],
+        hss: &[C64],
+        sg: f64,
+        omega: f64,
+        length: f64,
+        hill: &HillConstants,
+        scratch: &mut [f64],
+    ) -> f64 {
+        if sg <= 0.0 || sg >= 1.0 {
+            return 0.0;
+        }
+        let grid = &self.grid;
+        let basis = ShapeBasis::at(sg);
+        let sec = Section::new(shape.height_from(&basis), shape.width_from(&basis));
+        if sec.b <= 0.0 || sec.area <= 0.0 {
+            return 0.0;
+        }
+        let [m_hat, curv] = barycentric_pair(&grid.sigma, &grid.barycentric, moment, hss, sg);
+        let st = muscle_station(m_hat, curv, &sec, omega, length, self.constants.mu0);
+        station_mu_max_dense(&st, hill, &self.refine_phases, scratch)
     }
 }
 

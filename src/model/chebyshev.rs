@@ -229,7 +229,7 @@ where
 }
 
 /// Barycentric interpolation of two complex node-value sets at the same point (the weights
-/// `w_j/(y − y_j)` are shared).
+/// `w_j/(y − y_j)` are shared); `nodes` ascending.
 #[inline(always)]
 pub fn barycentric_pair(
     nodes: &[f64],
@@ -238,7 +238,9 @@ pub fn barycentric_pair(
     b: &[Complex<f64>],
     y: f64,
 ) -> [Complex<f64>; 2] {
-    if let Some(j) = nodes.iter().position(|&x| x == y) {
+    // At a node the formula is 0/0: the node's values. The nodes ascend, so a binary search
+    // finds an exact match (a linear scan cost as much as a quarter of the sum below).
+    if let Ok(j) = nodes.binary_search_by(|x| x.total_cmp(&y)) {
         return [a[j], b[j]];
     }
     // Four interleaved partial sums, fixed in the source (not left to the vectoriser): the
@@ -423,26 +425,24 @@ impl ChebyshevTransform {
         Self { k, fft }
     }
 
-    /// Cosine sum `F_j = Σ_{n=0}^{K} e_n cos(nπj/K)` for `j = 0..=K` (`e` has K+1 entries).
-    fn cosine_sum(&self, e: &[Complex<f64>], buf: &mut Vec<Complex<f64>>) -> Vec<Complex<f64>> {
-        let k = self.k;
-        // `buf` holds the 2K-point even extension and the FFT's scratch; it only grows, so a
-        // reused buffer is not zeroed again (every entry of the extension is written below,
-        // and the scratch needs no initial value).
-        let needed = 2 * k + self.fft.get_inplace_scratch_len();
+    /// The 2K-point buffer of the even extension (the first 2K entries of `buf`, followed by
+    /// the FFT's scratch). `buf` only grows, so a reused buffer is not zeroed again: callers
+    /// write every entry of the extension, and the scratch needs no initial value.
+    fn extension<'b>(&self, buf: &'b mut Vec<Complex<f64>>) -> &'b mut [Complex<f64>] {
+        let needed = 2 * self.k + self.fft.get_inplace_scratch_len();
         if buf.len() < needed {
             buf.resize(needed, Complex::default());
         }
-        let (data, scratch) = buf.split_at_mut(2 * k);
-        data[0] = e[0];
-        data[k] = e[k];
-        for n in 1..k {
-            let half = e[n] * 0.5;
-            data[n] = half;
-            data[2 * k - n] = half;
-        }
+        &mut buf[..2 * self.k]
+    }
+
+    /// Cosine sums `F_j = Σ_{n=0}^{K} e_n cos(nπj/K)`, `j = 0..=K`, of the `e_n` whose even
+    /// extension (`e_0`, `e_n/2` at n and 2K − n, `e_K`) [`Self::extension`] holds: the DFT of
+    /// the extension, in place; the sums are its first K+1 entries.
+    fn cosine_sums<'b>(&self, buf: &'b mut [Complex<f64>]) -> &'b [Complex<f64>] {
+        let (data, scratch) = buf.split_at_mut(2 * self.k);
         self.fft.process_with_scratch(data, scratch);
-        data[..=k].to_vec()
+        &data[..=self.k]
     }
 
     /// Chebyshev coefficients (in u = 2y − 1) of the degree-K interpolant of node values.
@@ -453,14 +453,18 @@ impl ChebyshevTransform {
     ) -> Vec<Complex<f64>> {
         let k = self.k;
         // Ascending nodes u_j = −cos(πj/K): T_n(u_j) = (−1)^n cos(nπj/K). The DFT of the even
-        // extension gives 2 Σ''_j f_j cos(nπj/K).
-        let mut e = values[..=k].to_vec();
-        for v in e.iter_mut().skip(1).take(k - 1) {
-            *v *= 2.0;
+        // extension of e = (f_0, 2f_1, …, 2f_{K−1}, f_K) gives 2 Σ''_j f_j cos(nπj/K); the
+        // extension holds e_n/2 = f_n in the middle.
+        let data = self.extension(buf);
+        data[0] = values[0];
+        data[k] = values[k];
+        for n in 1..k {
+            data[n] = values[n];
+            data[2 * k - n] = values[n];
         }
-        let sums = self.cosine_sum(&e, buf);
         let kf = k as f64;
-        sums.iter()
+        self.cosine_sums(buf)
+            .iter()
             .enumerate()
             .map(|(n, &g)| {
                 let c = if n == 0 || n == k { 2.0 } else { 1.0 };
@@ -478,27 +482,33 @@ impl ChebyshevTransform {
         buf: &mut Vec<Complex<f64>>,
     ) -> Vec<Complex<f64>> {
         let k = self.k;
-        let mut b = vec![Complex::default(); k + 1];
+        let data = self.extension(buf);
+        data[..=k].fill(Complex::default());
         for (n, &c) in coeffs.iter().enumerate() {
             let idx = if n <= k { n } else { 2 * k - n };
-            b[idx] += c;
+            data[idx] += c;
         }
-        for (n, v) in b.iter_mut().enumerate() {
+        for (n, v) in data[..=k].iter_mut().enumerate() {
             if n % 2 == 1 {
                 *v = -*v;
             }
         }
-        self.cosine_sum(&b, buf)
+        for n in 1..k {
+            let half = data[n] * 0.5;
+            data[n] = half;
+            data[2 * k - n] = half;
+        }
+        self.cosine_sums(buf).to_vec()
     }
 }
 
 /// `∫₀^y p dy'` for a Chebyshev series in u = 2y − 1 on [0, 1] (dy = du/2): one degree higher,
 /// zero at y = 0.
 pub fn integral_from_start(coeffs: &[Complex<f64>]) -> Vec<Complex<f64>> {
-    let mut b: Vec<Complex<f64>> = integral_coefficients(coeffs)
-        .into_iter()
-        .map(|v| v * 0.5)
-        .collect();
+    let mut b = integral_coefficients(coeffs);
+    for v in b.iter_mut() {
+        *v = *v * 0.5;
+    }
     let at_start = b
         .iter()
         .enumerate()

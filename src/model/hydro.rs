@@ -110,7 +110,7 @@ impl RecoilSystem {
 #[derive(Debug, Clone)]
 pub struct SteadySwimming {
     /// `Δ₂(σ̃) = det(S.9)/σ̃²`.
-    pub delta2: Vec<C64>,
+    pub delta2: poly::ComplexPoly,
     /// `F_T/(ρU²L²) = thrust_num(σ̃)/(σ̃²|Δ₂|²)` before the σ̃² division (degree 8).
     pub thrust_num: RealPoly,
     /// `G(σ̃)` of degree ≤ 6: `(F_T − F_D)/(ρU²L²) = G/|Δ₂|²`.
@@ -133,7 +133,7 @@ impl SteadySwimming {
             &poly::mul(&sys.f_one, &sys.m_x),
             &poly::mul(&sys.f_x, &sys.m_one),
         );
-        let delta2: Vec<C64> = det[2..].to_vec();
+        let delta2 = poly::ComplexPoly::from_slice(&det[2..]);
         let ny = poly::sub(
             &poly::mul(&sys.f_x, &sys.m_v),
             &poly::mul(&sys.f_v, &sys.m_x),
@@ -143,13 +143,12 @@ impl SteadySwimming {
             &poly::mul(&sys.f_one, &sys.m_v),
         );
         // σ̃²Δ₂·H(1) = det·Ĥ(1) + NY + NΨ; σ̃²Δ₂·H'(1) = det·Ĥ'(1) + NΨ (divisible by σ̃).
-        let scale = |p: &[C64], z: C64| -> Vec<C64> { p.iter().map(|&c| c * z).collect() };
+        let scale = |p: &[C64], z: C64| -> poly::ComplexPoly { p.iter().map(|&c| c * z).collect() };
         let p1 = poly::add(&poly::add(&scale(&det, tail), &ny), &npsi);
         let p2 = poly::add(&scale(&det, tail_slope), &npsi);
-        let p2_over_sigma: Vec<C64> = p2[1..].to_vec();
         // F_T/(ρU²L²) = ¼ m̃(1) (|P1|² − |P2/σ̃|²)/(σ̃²|Δ₂|²).
         let mut q = poly::abs_squared(&p1);
-        let q2 = poly::abs_squared(&p2_over_sigma);
+        let q2 = poly::abs_squared(&p2[1..]);
         for (k, v) in q2.iter().enumerate() {
             q[k] -= v;
         }
@@ -159,7 +158,7 @@ impl SteadySwimming {
             .fold(0.0f64, |m, c| m.max(c.abs()))
             .max(1e-300);
         let division_remainder = thrust_num[0].abs().max(thrust_num[1].abs()) / mag;
-        let mut g: RealPoly = thrust_num[2..].to_vec();
+        let mut g = RealPoly::from_slice(&thrust_num[2..]);
         let d2 = poly::abs_squared(&delta2);
         for (k, v) in d2.iter().enumerate() {
             g[k] -= drag * v;
@@ -184,8 +183,7 @@ impl SteadySwimming {
 
     /// Thrust log-slope `σ̃ F_T'/F_T` at σ̃ (C14: a stability indicator).
     pub fn thrust_log_slope(&self, sigma: f64) -> f64 {
-        let q: RealPoly = self.thrust_num[2..].to_vec();
-        let (qv, qd) = poly::eval_with_derivative(&q, sigma);
+        let (qv, qd) = poly::eval_with_derivative(&self.thrust_num[2..], sigma);
         let d2 = poly::abs_squared(&self.delta2);
         let (dv, dd) = poly::eval_with_derivative(&d2, sigma);
         sigma * (qd / qv - dd / dv)

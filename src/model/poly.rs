@@ -11,15 +11,19 @@ use smallvec::SmallVec;
 
 type C64 = Complex<f64>;
 
-/// Coefficients `[c0, c1, …]` of `p(x) = Σ c_k x^k`.
-pub type RealPoly = Vec<f64>;
+/// Coefficients `[c0, c1, …]` of `p(x) = Σ c_k x^k`, inline up to degree 15 (the
+/// steady-swimming polynomials have degree ≤ 8: no heap allocation per evaluation).
+pub type RealPoly = SmallVec<[f64; 16]>;
+
+/// A complex polynomial, stored like [`RealPoly`].
+pub type ComplexPoly = SmallVec<[C64; 16]>;
 
 /// Product of two complex polynomials.
-pub fn mul(a: &[C64], b: &[C64]) -> Vec<C64> {
+pub fn mul(a: &[C64], b: &[C64]) -> ComplexPoly {
     if a.is_empty() || b.is_empty() {
-        return Vec::new();
+        return ComplexPoly::new();
     }
-    let mut out = vec![C64::default(); a.len() + b.len() - 1];
+    let mut out = smallvec::smallvec![C64::default(); a.len() + b.len() - 1];
     for (i, &x) in a.iter().enumerate() {
         for (j, &y) in b.iter().enumerate() {
             out[i + j] += x * y;
@@ -29,7 +33,7 @@ pub fn mul(a: &[C64], b: &[C64]) -> Vec<C64> {
 }
 
 /// `a − b` for complex polynomials of any lengths.
-pub fn sub(a: &[C64], b: &[C64]) -> Vec<C64> {
+pub fn sub(a: &[C64], b: &[C64]) -> ComplexPoly {
     let n = a.len().max(b.len());
     (0..n)
         .map(|k| a.get(k).copied().unwrap_or_default() - b.get(k).copied().unwrap_or_default())
@@ -37,7 +41,7 @@ pub fn sub(a: &[C64], b: &[C64]) -> Vec<C64> {
 }
 
 /// `a + b` for complex polynomials of any lengths.
-pub fn add(a: &[C64], b: &[C64]) -> Vec<C64> {
+pub fn add(a: &[C64], b: &[C64]) -> ComplexPoly {
     let n = a.len().max(b.len());
     (0..n)
         .map(|k| a.get(k).copied().unwrap_or_default() + b.get(k).copied().unwrap_or_default())
@@ -47,9 +51,9 @@ pub fn add(a: &[C64], b: &[C64]) -> Vec<C64> {
 /// `|p(x)|²` for real x, as a real polynomial: `p(x) conj(p(x))`.
 pub fn abs_squared(p: &[C64]) -> RealPoly {
     if p.is_empty() {
-        return Vec::new();
+        return RealPoly::new();
     }
-    let mut out = vec![0.0; 2 * p.len() - 1];
+    let mut out = smallvec::smallvec![0.0; 2 * p.len() - 1];
     for (i, &x) in p.iter().enumerate() {
         for (j, &y) in p.iter().enumerate() {
             out[i + j] += (x * y.conj()).re;
@@ -233,14 +237,16 @@ mod tests {
     use super::*;
 
     fn from_roots(roots: &[f64]) -> RealPoly {
-        roots.iter().fold(vec![1.0], |p, &r| {
-            let mut out = vec![0.0; p.len() + 1];
-            for (k, &c) in p.iter().enumerate() {
-                out[k + 1] += c;
-                out[k] -= r * c;
-            }
-            out
-        })
+        roots
+            .iter()
+            .fold(smallvec::smallvec![1.0], |p: RealPoly, &r| {
+                let mut out: RealPoly = smallvec::smallvec![0.0; p.len() + 1];
+                for (k, &c) in p.iter().enumerate() {
+                    out[k + 1] += c;
+                    out[k] -= r * c;
+                }
+                out
+            })
     }
 
     #[test]

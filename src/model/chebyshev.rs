@@ -507,7 +507,7 @@ impl ChebyshevTransform {
 pub fn integral_from_start(coeffs: &[Complex<f64>]) -> Vec<Complex<f64>> {
     let mut b = integral_coefficients(coeffs);
     for v in b.iter_mut() {
-        *v = *v * 0.5;
+        *v *= 0.5;
     }
     let at_start = b
         .iter()

@@ -469,10 +469,11 @@ pub fn sample_station(
     out[0]
 }
 
-/// [`sample_station`] for every station of `stations` into `out`. An AVX2 build of the same
-/// code is chosen at run time where the CPU has it; no fused multiply–adds are formed and sums
-/// are in source order, so both give identical bits. One call covers the whole body, so that
-/// build sets up its constants once and the processor overlaps neighbouring stations.
+/// [`sample_station`] for every station of `stations` into `out`. An AVX2+FMA build of the
+/// same code is chosen at run time where the CPU has it; every fused multiply–add is an
+/// explicit `mul_add` (correctly rounded in both builds) and sums are in source order, so both
+/// give identical bits. One call covers the whole body, so that build sets up its constants
+/// once.
 pub fn sample_stations(
     stations: &[Station],
     hc: &HillConstants,

@@ -269,7 +269,8 @@ impl Model {
     }
 
     /// The evaluation, in an AVX2 build where the CPU has it. Neither build forms fused
-    /// multiply–adds and LLVM does not reorder floating-point sums, so both give the same bits
+    /// multiply–adds (the muscle kernels' explicit `mul_add`s are correctly rounded in both)
+    /// and LLVM does not reorder floating-point sums, so both give the same bits
     /// (`tests/model.rs` checks every output on 400 swimmers).
     fn evaluate_stage(
         &self,

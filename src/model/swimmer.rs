@@ -640,6 +640,14 @@ impl Model {
         let best = mu_node[1..last].iter().fold(0.0f64, |m, &v| m.max(v));
         let mut result = best;
         let mut scratch = vec![0.0; self.refine_phases.len()];
+        let at = RefineInputs {
+            shape,
+            moment,
+            hss,
+            omega,
+            length,
+            hill,
+        };
         for j in 1..last {
             let v = mu_node[j];
             let is_local_max = v >= mu_node[j - 1] && v >= mu_node[j + 1];
@@ -651,16 +659,7 @@ impl Model {
             match search {
                 MuSearch::Exhaustive => {
                     for i in 0..REFINE_POINTS {
-                        let v = self.refine_point(
-                            shape,
-                            moment,
-                            hss,
-                            sigma_at(i),
-                            omega,
-                            length,
-                            hill,
-                            &mut scratch,
-                        );
+                        let v = self.refine_point(&at, sigma_at(i), &mut scratch);
                         result = result.max(v);
                     }
                 }
@@ -684,16 +683,7 @@ impl Model {
                         }
                         for i in points.into_iter().flatten() {
                             if values[i].is_nan() {
-                                values[i] = self.refine_point(
-                                    shape,
-                                    moment,
-                                    hss,
-                                    sigma_at(i),
-                                    omega,
-                                    length,
-                                    hill,
-                                    &mut scratch,
-                                );
+                                values[i] = self.refine_point(&at, sigma_at(i), &mut scratch);
                             }
                             let (v, b) = (values[i], values[best_i]);
                             if b.is_nan() || v > b || (v == b && i < best_i) {
@@ -711,19 +701,16 @@ impl Model {
 
 impl Model {
     /// max_t |μ| at σ = `sg` of the refinement grid (0 where b = 0 or outside the body).
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn refine_point(
-        &self,
-        shape: &ShapeParams,
-        moment: &[C64],
-        hss: &[C64],
-        sg: f64,
-        omega: f64,
-        length: f64,
-        hill: &HillConstants,
-        scratch: &mut [f64],
-    ) -> f64 {
+    fn refine_point(&self, at: &RefineInputs<'_>, sg: f64, scratch: &mut [f64]) -> f64 {
+        let RefineInputs {
+            shape,
+            moment,
+            hss,
+            omega,
+            length,
+            hill,
+        } = *at;
         if sg <= 0.0 || sg >= 1.0 {
             return 0.0;
         }
@@ -737,6 +724,18 @@ impl Model {
         let st = muscle_station(m_hat, curv, &sec, omega, length, self.constants.mu0);
         station_mu_max_dense(&st, hill, &self.refine_phases, scratch)
     }
+}
+
+/// What [`Model::refine_point`] needs of one evaluation: the shape, the bending moment M̂ [N m]
+/// and curvature H''·L at the nodes, ω [1/s], L [m] and the Hill constants.
+#[derive(Clone, Copy)]
+struct RefineInputs<'a> {
+    shape: &'a ShapeParams,
+    moment: &'a [C64],
+    hss: &'a [C64],
+    omega: f64,
+    length: f64,
+    hill: &'a HillConstants,
 }
 
 /// How the refinement of max|μ| searches its grid (C15; see [`Model::refine_mu`]).

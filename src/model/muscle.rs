@@ -177,7 +177,8 @@ impl PhaseTable {
 
 /// `exp(x)` for `x ≤ 0`, written without branches so that loops over phases vectorise:
 /// `x = n ln 2 + r`, `|r| ≤ ln 2/2`, a degree-11 polynomial for `e^r` and `2^n` from the
-/// exponent bits. Agrees with the C library's `exp` to a few ulp (tested); arguments below −708 are clamped (the result is then ~1e-308, negligible here).
+/// exponent bits. Agrees with the C library's `exp` to a few ulp (tested); arguments below
+/// −708 are clamped (the result is then ~1e-308, negligible here).
 #[inline(always)]
 pub fn exp_nonpositive(x: f64) -> f64 {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
@@ -544,7 +545,7 @@ fn sample_block(
     let vi = lanes(&|s| s.curvature_rate.im);
     let kv = lanes(&|s| s.half_width / hc.v_max);
     let g = hc.g;
-    // mu[k·B + l]: |μ|·(scale) of lane l at phase k.
+    // mu[k·B + l]: |M| F0/F_fib of lane l at phase k (|μ| before its scale).
     let mu = &mut scratch[..n * B];
     let mut acc = [[0.0f64; B]; LANES];
     let (cos, sin) = (&phases.cos[..n], &phases.sin[..n]);

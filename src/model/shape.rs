@@ -202,7 +202,7 @@ pub fn ellipse_perimeter(d: f64, b: f64) -> f64 {
     let c = 0.5 * b.abs();
     let sum = a + c;
     // At sum = 0 (a = c = 0) the formula gives π·0·(1 + 0) = 0 with any nonzero divisor: a
-    // floored divisor (one `maxsd`) instead of an early return keeps loops over stations free
+    // floored divisor (one `maxsd`) instead of an early return keeps loops over the nodes free
     // of branches, so that they vectorise.
     let divisor = if sum > f64::MIN_POSITIVE {
         sum

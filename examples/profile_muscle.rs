@@ -1,5 +1,7 @@
 //! Time `muscle::sample_stations` alone on 127 random stations: `profile_muscle [REPS]`.
 use nalgebra::Complex;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use swimopt::model::muscle::{
     sample_stations, HillConstants, PhaseTable, Station, StationMuscle, STATION_BLOCK,
 };
@@ -9,13 +11,8 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(20000);
-    let mut state = 0x2012u64;
-    let mut next = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut rng = ChaCha8Rng::seed_from_u64(2012);
+    let mut next = || rng.random_range(-1.0..1.0);
     let hc = HillConstants {
         f0: 150e3,
         v_max: 5.0,

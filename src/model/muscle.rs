@@ -572,41 +572,57 @@ fn sample_block(
             best_k[l] = if better { k } else { best_k[l] };
         }
     }
-    let wrap = phases.is_half();
     for (l, o) in out.iter_mut().enumerate() {
         let st = &block[l];
         let power_sum = (acc[0][l] + acc[1][l]) + (acc[2][l] + acc[3][l]);
-        let bk = best_k[l];
-        let mut mu_max = mu[bk * B + l].max(kink_moment(st));
-        if n >= 3 {
-            // Neighbours across the wrap: the samples repeat after half a period with the rate
-            // negated (the moment too), so |μ| repeats and the rate changes sign. The rate is
-            // recomputed with the kernel's expression (same bits) for the three samples only.
-            let (km, kp) = ((bk + n - 1) % n, (bk + 1) % n);
-            let rate_at = |k: usize, across: bool| {
-                let r = at_phase(vr[l], vi[l], cos[k], sin[k]);
-                if across && wrap {
-                    -r
-                } else {
-                    r
-                }
-            };
-            let r_m = rate_at(km, bk == 0);
-            let r_0 = rate_at(bk, false);
-            let r_p = rate_at(kp, bk + 1 == n);
-            let kink_between = (r_m <= 0.0) != (r_0 <= 0.0) || (r_0 <= 0.0) != (r_p <= 0.0);
-            let (ym, y0, yp) = (mu[km * B + l], mu[bk * B + l], mu[kp * B + l]);
-            let denom = ym - 2.0 * y0 + yp;
-            let p = 0.5 * (ym - yp) / denom;
-            let vertex = y0 - 0.25 * (ym - yp) * p;
-            let use_vertex = !kink_between && denom < 0.0 && p.abs() <= 1.0;
-            mu_max = if use_vertex {
-                mu_max.max(vertex)
-            } else {
-                mu_max
-            };
-        }
+        let mu_max = sampled_maximum(st, phases, best_k[l], |k| mu[k * B + l]);
         *o = station_result(st, hc, mu_max, power_sum, n);
+    }
+}
+
+/// max_t |M|·F0/F_fib at a station (C15) from its samples (`sample(k)` at phase k, the first
+/// maximum at `best_k`): the largest sample, the exact kink, and a parabola through the three
+/// samples around the maximum when no kink lies between them.
+#[inline(always)]
+fn sampled_maximum(
+    st: &Station,
+    phases: &PhaseTable,
+    best_k: usize,
+    sample: impl Fn(usize) -> f64,
+) -> f64 {
+    let n = phases.len();
+    let mu_max = sample(best_k).max(kink_moment(st));
+    if n < 3 {
+        return mu_max;
+    }
+    // Neighbours across the wrap: the samples repeat after half a period with the rate negated
+    // (the moment too), so |μ| repeats and the rate changes sign. The rate is recomputed with
+    // the kernel's expression (same bits) for the three samples only.
+    let (km, kp) = ((best_k + n - 1) % n, (best_k + 1) % n);
+    let wrap = phases.is_half();
+    let v = st.curvature_rate;
+    let rate_at = |k: usize, across: bool| {
+        let r = at_phase(v.re, v.im, phases.cos[k], phases.sin[k]);
+        if across && wrap {
+            -r
+        } else {
+            r
+        }
+    };
+    let r_m = rate_at(km, best_k == 0);
+    let r_0 = rate_at(best_k, false);
+    let r_p = rate_at(kp, best_k + 1 == n);
+    let kink_between = (r_m <= 0.0) != (r_0 <= 0.0) || (r_0 <= 0.0) != (r_p <= 0.0);
+    let (ym, y0, yp) = (sample(km), sample(best_k), sample(kp));
+    let denom = ym - 2.0 * y0 + yp;
+    let p = 0.5 * (ym - yp) / denom;
+    let vertex = y0 - 0.25 * (ym - yp) * p;
+    // Selects, not branches: the parabola's conditions are random from station to station.
+    let use_vertex = !kink_between && denom < 0.0 && p.abs() <= 1.0;
+    if use_vertex {
+        mu_max.max(vertex)
+    } else {
+        mu_max
     }
 }
 
@@ -629,7 +645,8 @@ fn station_result(
     }
 }
 
-/// One station at a time (the form the block sampling must reproduce bit for bit).
+/// The phase loop one station at a time (the form the block sampling must reproduce bit for
+/// bit; the maximum's refinement, [`sampled_maximum`], is shared).
 #[cfg(test)]
 fn sample_station_reference(
     st: &Station,
@@ -649,38 +666,7 @@ fn sample_station_reference(
     );
     let coeffs = [mr, mi, vr, vi, kv, hc.g];
     let power_sum = phase_loop_kernel(&phases.cos, &phases.sin, coeffs, mu, power_buf);
-    // The first sample holding the maximum.
-    let best_k = lane_argmax(mu);
-    let mut mu_max = mu[best_k].max(kink_moment(st));
-    if n >= 3 {
-        // Neighbours across the wrap: the samples repeat after half a period with the rate
-        // negated (the moment too), so |μ| repeats and the rate changes sign. The rate is
-        // recomputed with the kernel's expression (same bits) for the three samples only.
-        let (km, kp) = ((best_k + n - 1) % n, (best_k + 1) % n);
-        let wrap = phases.is_half();
-        let rate_at = |k: usize, across: bool| {
-            let r = at_phase(vr, vi, phases.cos[k], phases.sin[k]);
-            if across && wrap {
-                -r
-            } else {
-                r
-            }
-        };
-        let r_m = rate_at(km, best_k == 0);
-        let r_0 = rate_at(best_k, false);
-        let r_p = rate_at(kp, best_k + 1 == n);
-        let kink_between = (r_m <= 0.0) != (r_0 <= 0.0) || (r_0 <= 0.0) != (r_p <= 0.0);
-        if !kink_between {
-            let (ym, y0, yp) = (mu[km], mu[best_k], mu[kp]);
-            let denom = ym - 2.0 * y0 + yp;
-            if denom < 0.0 {
-                let p = 0.5 * (ym - yp) / denom;
-                if p.abs() <= 1.0 {
-                    mu_max = mu_max.max(y0 - 0.25 * (ym - yp) * p);
-                }
-            }
-        }
-    }
+    let mu_max = sampled_maximum(st, phases, lane_argmax(mu), |k| mu[k]);
     station_result(st, hc, mu_max, power_sum, n)
 }
 

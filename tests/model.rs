@@ -462,3 +462,31 @@ fn vector_and_baseline_builds_agree_bit_for_bit() {
         }
     }
 }
+
+/// An evaluation reuses the buffers of earlier ones (`Model` keeps them): the same bits as
+/// with fresh buffers, whatever was evaluated before, including evaluations that stopped
+/// part-way (no admissible root, invalid input).
+#[test]
+fn reused_buffers_give_the_bits_of_fresh_ones() {
+    let shared = Model::paper();
+    let mut rng = ChaCha8Rng::seed_from_u64(33);
+    let mut compared = 0;
+    while compared < 150 {
+        let (m, xi) = random_swimmer(&mut rng);
+        // A fresh model (a clone starts with no buffers) for the reference.
+        let fresh = shared.clone().evaluate(m, &xi);
+        let reused = shared.evaluate(m, &xi);
+        match (fresh, reused) {
+            (Ok(a), Ok(b)) => {
+                for ((name, x), y) in OUTPUT_NAMES.iter().zip(a.values()).zip(b.values()) {
+                    assert_eq!(x.to_bits(), y.to_bits(), "m = {m}: {name} {x} vs {y}");
+                }
+                compared += 1;
+            }
+            (a, b) => assert_eq!(a.err(), b.err(), "m = {m}, xi = {xi:?}"),
+        }
+        // Leave the buffers as an invalid input and a half-finished evaluation left them.
+        let _ = shared.evaluate(-1.0, &xi);
+        let _ = shared.evaluate(m, &[1e-3, 0.1, 0.3, 0.4, 0.1, 0.1, 0.0, 0.0, 0.0]);
+    }
+}

@@ -12,7 +12,7 @@
 //! `∫₀ˢ(s−s')f ds' = C[C[f]]`). `M(L) = 0` and `M'(L) = 0` are not imposed: they hold iff the
 //! recoil satisfies (2), since `I(L) = I'(L) = 0` (C10), and are reported as residuals.
 
-use super::chebyshev::{integral_from_start, times_u_plus_one, BodyGrid};
+use super::chebyshev::{times_u_plus_one_into, BodyGrid};
 use nalgebra::Complex;
 
 type C64 = Complex<f64>;
@@ -37,45 +37,72 @@ pub struct BeamInput<'a> {
     pub dynamic: f64,
 }
 
-/// Bending moment amplitudes at the nodes [N m] and the end residuals of the nose integration
-/// `(|M(L)|, L|M'(L)|)` [N m].
+/// Buffers of [`bending_moment`], reused between evaluations (they only grow).
+#[derive(Debug, Default, Clone)]
+pub struct BeamWork {
+    /// G̃ at the nodes.
+    gt: Vec<C64>,
+    /// 2σ f at the nodes.
+    f: Vec<C64>,
+    /// Chebyshev coefficients of the latest transform.
+    coeffs: Vec<C64>,
+    /// C[f], then C[f] + G̃.
+    first: Vec<C64>,
+    /// (u + 1)(C[f] + G̃).
+    inner: Vec<C64>,
+    /// C[C[f] + G̃].
+    second: Vec<C64>,
+    /// Its node values.
+    dynamic: Vec<C64>,
+    /// The FFT's buffer.
+    fft: Vec<C64>,
+}
+
+/// Bending moment amplitudes at the nodes [N m], written into `moment`, and the end residuals
+/// of the nose integration `(|M(L)|, L|M'(L)|)` [N m].
 pub fn bending_moment(
     grid: &BodyGrid,
     inp: &BeamInput<'_>,
-    work: &mut Vec<C64>,
-) -> (Vec<C64>, f64, f64) {
+    work: &mut BeamWork,
+    moment: &mut Vec<C64>,
+) -> (f64, f64) {
     let n = grid.k + 1;
     let i_sigma = C64::new(0.0, inp.reduced_frequency);
     let s2 = inp.reduced_frequency * inp.reduced_frequency;
-    // G̃ and f at the nodes.
-    let mut gt = vec![C64::default(); n];
-    let mut f = vec![C64::default(); n];
-    for j in 0..n {
-        gt[j] = (i_sigma * inp.h[j] + inp.hs[j]) * inp.added_mass[j];
-        f[j] = inp.h[j] * (-s2 * inp.area[j]) + i_sigma * gt[j];
-    }
-    // In Chebyshev coefficients of σ (C5): ∫₀ˢ g ds = ∫₀^σ g 2σ' dσ'. First C[f], then
-    // C[C[f] + G̃], by FFT (O(K log K)); the series are not truncated between the two.
+    let BeamWork {
+        gt,
+        f,
+        coeffs,
+        first,
+        inner,
+        second,
+        dynamic,
+        fft,
+    } = work;
+    // G̃ and f at the nodes; f times 2σ, since in Chebyshev coefficients of σ (C5)
+    // ∫₀ˢ g ds = ∫₀^σ g 2σ' dσ'.
+    gt.clear();
+    gt.extend((0..n).map(|j| (i_sigma * inp.h[j] + inp.hs[j]) * inp.added_mass[j]));
+    f.clear();
+    f.extend(
+        (0..n).map(|j| (inp.h[j] * (-s2 * inp.area[j]) + i_sigma * gt[j]) * (2.0 * grid.sigma[j])),
+    );
+    // First C[f], then C[C[f] + G̃], by FFT (O(K log K)); the series are not truncated between
+    // the two.
     let t = &grid.transform;
-    let mut buf = std::mem::take(work);
-    for (fj, &sg) in f.iter_mut().zip(&grid.sigma) {
-        *fj *= 2.0 * sg;
-    }
-    let first = integral_from_start(&t.coefficients(&f, &mut buf));
+    t.coefficients_into(f, fft, coeffs);
+    t.integral_from_start_into(coeffs, first);
     // Shear at the tail: ∫₀¹ f + G̃(1) (over ρU²L²); every T_n is 1 at the tail.
     let shear_tail = first.iter().fold(C64::default(), |a, &v| a + v) + gt[n - 1];
-    let g_coeffs = t.coefficients(&gt, &mut buf);
-    let mut inner = first;
-    for (a, b) in inner.iter_mut().zip(&g_coeffs) {
+    t.coefficients_into(gt, fft, coeffs);
+    for (a, b) in first.iter_mut().zip(coeffs.iter()) {
         *a += b;
     }
-    let second = integral_from_start(&times_u_plus_one(&inner));
-    let dynamic = t.values(&second, &mut buf);
-    *work = buf;
-    let mut m: Vec<C64> = (0..n)
-        .map(|j| inp.stiffness * (inp.hss[j] * inp.inertia[j]) + dynamic[j] * inp.dynamic)
-        .collect();
-    let end = m[n - 1];
+    times_u_plus_one_into(first, inner);
+    t.integral_from_start_into(inner, second);
+    t.values_into(second, fft, dynamic);
+    let at = |j: usize| inp.stiffness * (inp.hss[j] * inp.inertia[j]) + dynamic[j] * inp.dynamic;
+    let end = at(n - 1);
     let shear = shear_tail * inp.dynamic;
     // Conditioning near the tail: M → 0 there like (L − x)², but the nose integral carries the
     // absolute round-off of everything integrated before it. Subtracting the linear function
@@ -83,8 +110,7 @@ pub fn bending_moment(
     // integral into the equivalent integral from the tail for x → L, so the muscle activity at
     // the last stations keeps its relative accuracy. It changes M elsewhere only at round-off.
     // The residuals are reported from the raw nose integration.
-    for (mj, &s) in m.iter_mut().zip(&grid.s) {
-        *mj -= end + shear * (s - 1.0);
-    }
-    (m, end.norm(), shear.norm())
+    moment.clear();
+    moment.extend((0..n).map(|j| at(j) - (end + shear * (grid.s[j] - 1.0))));
+    (end.norm(), shear.norm())
 }

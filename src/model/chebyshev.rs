@@ -133,14 +133,29 @@ where
         + std::ops::Mul<f64, Output = T>
         + Default,
 {
-    let n = coeffs.len();
-    let mut b = vec![T::default(); n + 1];
-    let c = |k: usize| if k < n { coeffs[k] } else { T::default() };
-    for (k, bk) in b.iter_mut().enumerate().skip(1) {
-        let prev = if k == 1 { c(0) * 2.0 } else { c(k - 1) };
-        *bk = (prev - c(k + 1)) * (1.0 / (2.0 * k as f64));
-    }
+    let mut b = Vec::new();
+    integral_coefficients_with(coeffs, |k| 1.0 / (2.0 * k as f64), &mut b);
     b
+}
+
+/// [`integral_coefficients`] into `out`, with `1/(2k)` from `reciprocal(k)`.
+#[inline(always)]
+fn integral_coefficients_with<T>(coeffs: &[T], reciprocal: impl Fn(usize) -> f64, out: &mut Vec<T>)
+where
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::Sub<Output = T>
+        + std::ops::Mul<f64, Output = T>
+        + Default,
+{
+    let n = coeffs.len();
+    let c = |k: usize| if k < n { coeffs[k] } else { T::default() };
+    out.clear();
+    out.push(T::default());
+    out.extend((1..=n).map(|k| {
+        let prev = if k == 1 { c(0) * 2.0 } else { c(k - 1) };
+        (prev - c(k + 1)) * reciprocal(k)
+    }));
 }
 
 /// Cumulative integration matrix on [`lobatto_unit`]`(K)`: `(Q f)_j = ∫₀^{y_j} p(y) dy`, where
@@ -409,6 +424,10 @@ mod tests {
 pub struct ChebyshevTransform {
     k: usize,
     fft: std::sync::Arc<dyn rustfft::Fft<f64>>,
+    /// `(−1)^n/(K c_n)` (`c_0 = c_K = 2`, else 1): cosine sums to coefficients.
+    coefficient_scale: Vec<f64>,
+    /// `1/(2k)`, `k ≥ 1` (entry 0 unused), for integrals of series up to degree K + 4.
+    half_reciprocal: Vec<f64>,
 }
 
 impl std::fmt::Debug for ChebyshevTransform {
@@ -422,7 +441,21 @@ impl std::fmt::Debug for ChebyshevTransform {
 impl ChebyshevTransform {
     pub fn new(k: usize) -> Self {
         let fft = rustfft::FftPlanner::new().plan_fft_forward(2 * k);
-        Self { k, fft }
+        let kf = k as f64;
+        let coefficient_scale = (0..=k)
+            .map(|n| {
+                let c = if n == 0 || n == k { 2.0 } else { 1.0 };
+                let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+                sign / (kf * c)
+            })
+            .collect();
+        let half_reciprocal = (0..k + 6).map(|n| 1.0 / (2.0 * n as f64)).collect();
+        Self {
+            k,
+            fft,
+            coefficient_scale,
+            half_reciprocal,
+        }
     }
 
     /// The 2K-point buffer of the even extension (the first 2K entries of `buf`, followed by
@@ -451,6 +484,18 @@ impl ChebyshevTransform {
         values: &[Complex<f64>],
         buf: &mut Vec<Complex<f64>>,
     ) -> Vec<Complex<f64>> {
+        let mut out = Vec::new();
+        self.coefficients_into(values, buf, &mut out);
+        out
+    }
+
+    /// [`Self::coefficients`] into `out` (its previous contents are dropped).
+    pub fn coefficients_into(
+        &self,
+        values: &[Complex<f64>],
+        buf: &mut Vec<Complex<f64>>,
+        out: &mut Vec<Complex<f64>>,
+    ) {
         let k = self.k;
         // Ascending nodes u_j = −cos(πj/K): T_n(u_j) = (−1)^n cos(nπj/K). The DFT of the even
         // extension of e = (f_0, 2f_1, …, 2f_{K−1}, f_K) gives 2 Σ''_j f_j cos(nπj/K); the
@@ -462,16 +507,13 @@ impl ChebyshevTransform {
             data[n] = values[n];
             data[2 * k - n] = values[n];
         }
-        let kf = k as f64;
-        self.cosine_sums(buf)
-            .iter()
-            .enumerate()
-            .map(|(n, &g)| {
-                let c = if n == 0 || n == k { 2.0 } else { 1.0 };
-                let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
-                g * (sign / (kf * c))
-            })
-            .collect()
+        let sums = self.cosine_sums(buf);
+        out.clear();
+        out.extend(
+            sums.iter()
+                .zip(&self.coefficient_scale)
+                .map(|(&g, &scale)| g * scale),
+        );
     }
 
     /// Node values of a series of any degree: coefficients above K are folded back
@@ -481,6 +523,18 @@ impl ChebyshevTransform {
         coeffs: &[Complex<f64>],
         buf: &mut Vec<Complex<f64>>,
     ) -> Vec<Complex<f64>> {
+        let mut out = Vec::new();
+        self.values_into(coeffs, buf, &mut out);
+        out
+    }
+
+    /// [`Self::values`] into `out` (its previous contents are dropped).
+    pub fn values_into(
+        &self,
+        coeffs: &[Complex<f64>],
+        buf: &mut Vec<Complex<f64>>,
+        out: &mut Vec<Complex<f64>>,
+    ) {
         let k = self.k;
         let data = self.extension(buf);
         data[..=k].fill(Complex::default());
@@ -498,14 +552,37 @@ impl ChebyshevTransform {
             data[n] = half;
             data[2 * k - n] = half;
         }
-        self.cosine_sums(buf).to_vec()
+        out.clear();
+        out.extend_from_slice(self.cosine_sums(buf));
+    }
+
+    /// [`integral_from_start`] into `out`, for series of degree up to K + 4 (the reciprocals
+    /// come from a table; the same values and operations, so the same bits).
+    pub fn integral_from_start_into(&self, coeffs: &[Complex<f64>], out: &mut Vec<Complex<f64>>) {
+        let table = &self.half_reciprocal;
+        if coeffs.len() < table.len() {
+            integral_from_start_with(coeffs, |k| table[k], out);
+        } else {
+            integral_from_start_with(coeffs, |k| 1.0 / (2.0 * k as f64), out);
+        }
     }
 }
 
 /// `∫₀^y p dy'` for a Chebyshev series in u = 2y − 1 on [0, 1] (dy = du/2): one degree higher,
 /// zero at y = 0.
 pub fn integral_from_start(coeffs: &[Complex<f64>]) -> Vec<Complex<f64>> {
-    let mut b = integral_coefficients(coeffs);
+    let mut b = Vec::new();
+    integral_from_start_with(coeffs, |k| 1.0 / (2.0 * k as f64), &mut b);
+    b
+}
+
+#[inline(always)]
+fn integral_from_start_with(
+    coeffs: &[Complex<f64>],
+    reciprocal: impl Fn(usize) -> f64,
+    b: &mut Vec<Complex<f64>>,
+) {
+    integral_coefficients_with(coeffs, reciprocal, b);
     for v in b.iter_mut() {
         *v *= 0.5;
     }
@@ -520,12 +597,19 @@ pub fn integral_from_start(coeffs: &[Complex<f64>]) -> Vec<Complex<f64>> {
             }
         });
     b[0] -= at_start;
-    b
 }
 
 /// The series times `(u + 1)` (= 2y on [0, 1]): one degree higher.
 pub fn times_u_plus_one(c: &[Complex<f64>]) -> Vec<Complex<f64>> {
-    let mut out = vec![Complex::default(); c.len() + 1];
+    let mut out = Vec::new();
+    times_u_plus_one_into(c, &mut out);
+    out
+}
+
+/// [`times_u_plus_one`] into `out` (its previous contents are dropped).
+pub fn times_u_plus_one_into(c: &[Complex<f64>], out: &mut Vec<Complex<f64>>) {
+    out.clear();
+    out.resize(c.len() + 1, Complex::default());
     for (n, &v) in c.iter().enumerate() {
         out[n] += v;
         if n == 0 {
@@ -535,7 +619,6 @@ pub fn times_u_plus_one(c: &[Complex<f64>]) -> Vec<Complex<f64>> {
             out[n - 1] += v * 0.5;
         }
     }
-    out
 }
 
 /// The body discretisation of C5: K+1 Chebyshev–Lobatto points in `σ = √s`, with the

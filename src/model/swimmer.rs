@@ -7,9 +7,10 @@
 //! C7, C8, C15), powers, COT (eq. 8), power coefficients and the constraints (7), S.10 (C18).
 //!
 //! [`Model`] holds everything that depends only on the constants (grid, corrected basis
-//! motions, phase tables); [`Model::evaluate`] is pure and allocation-light.
+//! motions, phase tables); [`Model::evaluate`] is a pure function of its inputs. The model also
+//! keeps the buffers of finished evaluations and lends them to the next ones (memory only).
 
-use super::beam::{bending_moment, BeamInput};
+use super::beam::{bending_moment, BeamInput, BeamWork};
 use super::chebyshev::{barycentric_pair, BodyGrid};
 use super::constants::{ModelConstants, RootChoice, TailAmplitudeUnits};
 use super::drag::{drag_coefficient, friction_coefficient};
@@ -25,6 +26,7 @@ use super::outputs::Outputs;
 use super::shape::{ellipse_perimeter, Section, ShapeBasis, ShapeParams, UniformGrid};
 use nalgebra::Complex;
 use std::f64::consts::PI;
+use std::sync::Mutex;
 
 type C64 = Complex<f64>;
 
@@ -170,6 +172,58 @@ pub struct Model {
     /// Use the AVX2 build of the evaluation where the CPU has it (true; false only to test
     /// that both builds agree).
     pub vector_build: bool,
+    /// Buffers of finished evaluations, lent to the next ones.
+    workspaces: WorkspacePool,
+}
+
+/// The buffers of one evaluation (node distributions, the beam's, the muscle sampling's). They
+/// only grow, and every entry an evaluation reads it has written first, so a reused workspace
+/// gives the same bits as a fresh one (tested).
+#[derive(Debug, Default, Clone)]
+struct Workspace {
+    sections: Vec<Section>,
+    area: Vec<f64>,
+    added: Vec<f64>,
+    inertia: Vec<f64>,
+    perimeter: Vec<f64>,
+    h: Vec<C64>,
+    hs: Vec<C64>,
+    hss: Vec<C64>,
+    beam: BeamWork,
+    moment: Vec<C64>,
+    stations: Vec<Station>,
+    sampled: Vec<StationMuscle>,
+    muscle_scratch: Vec<f64>,
+    refine_scratch: Vec<f64>,
+    mu_node: Vec<f64>,
+    vr_node: Vec<f64>,
+    p_musc_node: Vec<f64>,
+    p_mech_node: Vec<f64>,
+    visc: Vec<f64>,
+}
+
+/// Workspaces not in use. An evaluation takes one (or makes a new one) and gives it back, so
+/// concurrent evaluations never share one; only the memory is reused, never a value.
+#[derive(Debug, Default)]
+struct WorkspacePool(Mutex<Vec<Workspace>>);
+
+impl WorkspacePool {
+    fn take(&self) -> Workspace {
+        let mut free = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        free.pop().unwrap_or_default()
+    }
+
+    fn give(&self, ws: Workspace) {
+        let mut free = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        free.push(ws);
+    }
+}
+
+impl Clone for WorkspacePool {
+    /// A clone starts empty: buffers are not worth copying.
+    fn clone(&self) -> Self {
+        Self::default()
+    }
 }
 
 /// Number of points in σ at which a local maximum of |μ| is refined, and the phases per period
@@ -197,6 +251,7 @@ impl Model {
         let body_basis = grid.sigma.iter().map(|&sg| ShapeBasis::at(sg)).collect();
         Ok(Self {
             vector_build: true,
+            workspaces: WorkspacePool::default(),
             body_basis,
             constants,
             grid,
@@ -280,32 +335,49 @@ impl Model {
         stop_at_steady: bool,
         search: MuSearch,
     ) -> Result<Stage, EvalError> {
-        #[cfg(target_arch = "x86_64")]
-        if self.vector_build && std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe {
-                self.evaluate_stage_avx2(mass, xi, want_fields, stop_at_steady, search)
-            };
-        }
-        self.evaluate_stage_kernel(mass, xi, want_fields, stop_at_steady, search)
+        let mut ws = self.workspaces.take();
+        let stage = self.evaluate_stage_in(&mut ws, mass, xi, want_fields, stop_at_steady, search);
+        self.workspaces.give(ws);
+        stage
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn evaluate_stage_avx2(
+    fn evaluate_stage_in(
         &self,
+        ws: &mut Workspace,
         mass: f64,
         xi: &[f64],
         want_fields: bool,
         stop_at_steady: bool,
         search: MuSearch,
     ) -> Result<Stage, EvalError> {
-        self.evaluate_stage_kernel(mass, xi, want_fields, stop_at_steady, search)
+        #[cfg(target_arch = "x86_64")]
+        if self.vector_build && std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe {
+                self.evaluate_stage_avx2(ws, mass, xi, want_fields, stop_at_steady, search)
+            };
+        }
+        self.evaluate_stage_kernel(ws, mass, xi, want_fields, stop_at_steady, search)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn evaluate_stage_avx2(
+        &self,
+        ws: &mut Workspace,
+        mass: f64,
+        xi: &[f64],
+        want_fields: bool,
+        stop_at_steady: bool,
+        search: MuSearch,
+    ) -> Result<Stage, EvalError> {
+        self.evaluate_stage_kernel(ws, mass, xi, want_fields, stop_at_steady, search)
     }
 
     #[inline(always)]
     fn evaluate_stage_kernel(
         &self,
+        ws: &mut Workspace,
         mass: f64,
         xi: &[f64],
         want_fields: bool,
@@ -313,6 +385,27 @@ impl Model {
         search: MuSearch,
     ) -> Result<Stage, EvalError> {
         validate_input(mass, xi)?;
+        let Workspace {
+            sections,
+            area,
+            added,
+            inertia,
+            perimeter,
+            h,
+            hs,
+            hss,
+            beam,
+            moment,
+            stations,
+            sampled,
+            muscle_scratch,
+            refine_scratch,
+            mu_node,
+            vr_node,
+            p_musc_node,
+            p_mech_node,
+            visc,
+        } = ws;
         let c = &self.constants;
         let grid = &self.grid;
         let n = grid.k + 1;
@@ -325,26 +418,28 @@ impl Model {
 
         // Geometry (C4, C5, C6), with the volume integral (in node order, as
         // `BodyGrid::integrate`).
-        let sections: Vec<Section> = self
-            .body_basis
-            .iter()
-            .map(|p| Section::new(shape.height_from(p), shape.width_from(p)))
-            .collect();
-        let area: Vec<f64> = sections.iter().map(|s| s.area).collect();
-        let added: Vec<f64> = sections.iter().map(|s| s.added_mass).collect();
-        let inertia: Vec<f64> = sections.iter().map(|s| s.inertia).collect();
-        let perimeter: Vec<f64> = sections
-            .iter()
-            .map(|s| ellipse_perimeter(s.d, s.b))
-            .collect();
-        let volume_factor = grid.integrate(&area);
+        refill(
+            sections,
+            self.body_basis
+                .iter()
+                .map(|p| Section::new(shape.height_from(p), shape.width_from(p))),
+        );
+        refill(area, sections.iter().map(|s| s.area));
+        refill(added, sections.iter().map(|s| s.added_mass));
+        refill(inertia, sections.iter().map(|s| s.inertia));
+        refill(
+            perimeter,
+            sections.iter().map(|s| ellipse_perimeter(s.d, s.b)),
+        );
+        let (area, added, inertia) = (&area[..], &added[..], &inertia[..]);
+        let volume_factor = grid.integrate(area);
         if !(volume_factor.is_finite() && volume_factor > 0.0) {
             return Err(EvalError::DegenerateShape(
                 "the body volume ∫A dx is not positive",
             ));
         }
         let length = (mass / (c.rho * volume_factor)).cbrt();
-        let surface_factor = grid.integrate(&perimeter);
+        let surface_factor = grid.integrate(perimeter);
         let (dl_max, viol_d) = shape.grid_measures(&self.uniform);
 
         // Kinematics from Re (C2) and drag (S.11, C13).
@@ -363,9 +458,10 @@ impl Model {
         let w = [ht * r[0], ht * r[1], ht * r[2]];
         let combine =
             |b: &[Vec<C64>; 3], j: usize| b[0][j] * w[0] + b[1][j] * w[1] + b[2][j] * w[2];
-        let mut h: Vec<C64> = (0..n).map(|j| combine(&self.motion.value, j)).collect();
-        let mut hs: Vec<C64> = (0..n).map(|j| combine(&self.motion.slope, j)).collect();
-        let hss: Vec<C64> = (0..n).map(|j| combine(&self.motion.curvature, j)).collect();
+        refill(h, (0..n).map(|j| combine(&self.motion.value, j)));
+        refill(hs, (0..n).map(|j| combine(&self.motion.slope, j)));
+        refill(hss, (0..n).map(|j| combine(&self.motion.curvature, j)));
+        let hss = &hss[..];
         let end = &self.motion.end_residuals;
         let max_curv = hss.iter().fold(0.0f64, |m, v| m.max(v.norm_sqr())).sqrt();
         let bc_residual = (0..4)
@@ -451,22 +547,23 @@ impl Model {
         let thrust_log_slope = steady.thrust_log_slope(sigma);
 
         // Bending moment (C10).
-        let mut work = Vec::new();
-        let (moment, m_end, shear_end) = bending_moment(
+        let (m_end, shear_end) = bending_moment(
             grid,
             &BeamInput {
-                area: &area,
-                added_mass: &added,
-                inertia: &inertia,
-                h: &h,
-                hs: &hs,
-                hss: &hss,
+                area,
+                added_mass: added,
+                inertia,
+                h,
+                hs,
+                hss,
                 reduced_frequency: sigma,
                 stiffness: C64::new(c.young_modulus, omega * c.nu_b) * length.powi(3),
                 dynamic: force_scale * length,
             },
-            &mut work,
+            beam,
+            moment,
         );
+        let moment = &moment[..];
         let moment_max = moment
             .iter()
             .fold(0.0f64, |m, v| m.max(v.norm_sqr()))
@@ -481,18 +578,20 @@ impl Model {
         let station = |m_hat: C64, curv: C64, sec: &Section| {
             muscle_station(m_hat, curv, sec, omega, length, c.mu0)
         };
-        let mut mu_node = vec![0.0; n];
-        let mut vr_node = vec![0.0; n];
-        let mut p_musc_node = vec![0.0; n];
-        let mut p_mech_node = vec![0.0; n];
+        for node in [&mut *mu_node, vr_node, p_musc_node, p_mech_node] {
+            node.clear();
+            node.resize(n, 0.0);
+        }
         let mut eta_local_max = 0.0f64;
-        let mut scratch = vec![0.0; STATION_BLOCK * self.phases.len()];
-        let stations: Vec<Station> = (1..last)
-            .map(|j| station(moment[j], hss[j], &sections[j]))
-            .collect();
-        let mut sampled = vec![StationMuscle::default(); stations.len()];
-        sample_stations(&stations, &hill, &self.phases, &mut scratch, &mut sampled);
-        for (j, sm) in (1..last).zip(&sampled) {
+        muscle_scratch.resize(STATION_BLOCK * self.phases.len(), 0.0);
+        refill(
+            stations,
+            (1..last).map(|j| station(moment[j], hss[j], &sections[j])),
+        );
+        sampled.clear();
+        sampled.resize(stations.len(), StationMuscle::default());
+        sample_stations(stations, &hill, &self.phases, muscle_scratch, sampled);
+        for (j, sm) in (1..last).zip(sampled.iter()) {
             // P_mech and max|v_r| are exact in t (C15).
             p_mech_node[j] = sm.p_mech;
             vr_node[j] = sm.vr_max;
@@ -502,16 +601,24 @@ impl Model {
                 eta_local_max = eta_local_max.max(sm.p_mech / sm.p_musc);
             }
         }
-        let vr_max = refine_parabola(&grid.sigma, &vr_node);
+        let vr_max = refine_parabola(&grid.sigma, vr_node);
         let mu_max = self.refine_mu(
-            &shape, &moment, &hss, &mu_node, omega, length, &hill, search,
+            &shape,
+            moment,
+            hss,
+            mu_node,
+            omega,
+            length,
+            &hill,
+            search,
+            refine_scratch,
         );
 
         // Powers (C16), over the length.
-        let p_musc = length * grid.integrate(&p_musc_node);
-        let p_mech = length * grid.integrate(&p_mech_node);
-        let visc: Vec<f64> = (0..n).map(|j| inertia[j] * hss[j].norm_sqr()).collect();
-        let p_visc = 0.5 * c.nu_b * omega * omega * length.powi(3) * grid.integrate(&visc);
+        let p_musc = length * grid.integrate(p_musc_node);
+        let p_mech = length * grid.integrate(p_mech_node);
+        refill(visc, (0..n).map(|j| inertia[j] * hss[j].norm_sqr()));
+        let p_visc = 0.5 * c.nu_b * omega * omega * length.powi(3) * grid.integrate(visc);
         let p_hydro =
             force_scale * speed * hydro::hydro_power(body.added_mass_tail, sigma, tail, tail_slope);
         let p_s = c.ps_coeff * mass.powf(c.ps_exponent);
@@ -634,12 +741,13 @@ impl Model {
         length: f64,
         hill: &HillConstants,
         search: MuSearch,
+        scratch: &mut Vec<f64>,
     ) -> f64 {
         let grid = &self.grid;
         let last = grid.k;
         let best = mu_node[1..last].iter().fold(0.0f64, |m, &v| m.max(v));
         let mut result = best;
-        let mut scratch = vec![0.0; self.refine_phases.len()];
+        scratch.resize(self.refine_phases.len(), 0.0);
         let at = RefineInputs {
             shape,
             moment,
@@ -659,7 +767,7 @@ impl Model {
             match search {
                 MuSearch::Exhaustive => {
                     for i in 0..REFINE_POINTS {
-                        let v = self.refine_point(&at, sigma_at(i), &mut scratch);
+                        let v = self.refine_point(&at, sigma_at(i), scratch);
                         result = result.max(v);
                     }
                 }
@@ -683,7 +791,7 @@ impl Model {
                         }
                         for i in points.into_iter().flatten() {
                             if values[i].is_nan() {
-                                values[i] = self.refine_point(&at, sigma_at(i), &mut scratch);
+                                values[i] = self.refine_point(&at, sigma_at(i), scratch);
                             }
                             let (v, b) = (values[i], values[best_i]);
                             if b.is_nan() || v > b || (v == b && i < best_i) {
@@ -774,6 +882,13 @@ fn muscle_station(
         half_width: 0.5 * sec.b * length,
         muscle_area: 0.5 * mu0 * sec.area * length * length,
     }
+}
+
+/// Replace the contents of `buf` by `values` (keeping its allocation).
+#[inline(always)]
+fn refill<T>(buf: &mut Vec<T>, values: impl Iterator<Item = T>) {
+    buf.clear();
+    buf.extend(values);
 }
 
 /// Maximum of node values refined by a parabola through the three nodes around the discrete

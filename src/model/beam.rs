@@ -81,12 +81,14 @@ pub fn bending_moment(
     } = work;
     // G̃ and f at the nodes; f times 2σ, since in Chebyshev coefficients of σ (C5)
     // ∫₀ˢ g ds = ∫₀^σ g 2σ' dσ'.
-    gt.clear();
-    gt.extend((0..n).map(|j| (i_sigma * inp.h[j] + inp.hs[j]) * inp.added_mass[j]));
-    f.clear();
-    f.extend(
-        (0..n).map(|j| (inp.h[j] * (-s2 * inp.area[j]) + i_sigma * gt[j]) * (2.0 * grid.sigma[j])),
-    );
+    for buf in [&mut *gt, &mut *f] {
+        buf.clear();
+        buf.resize(n, C64::default());
+    }
+    for j in 0..n {
+        gt[j] = (i_sigma * inp.h[j] + inp.hs[j]) * inp.added_mass[j];
+        f[j] = (inp.h[j] * (-s2 * inp.area[j]) + i_sigma * gt[j]) * (2.0 * grid.sigma[j]);
+    }
     // First C[f], then C[C[f] + G̃], by FFT (O(K log K)); the series are not truncated between
     // the two.
     let t = &grid.transform;
@@ -111,6 +113,9 @@ pub fn bending_moment(
     // the last stations keeps its relative accuracy. It changes M elsewhere only at round-off.
     // The residuals are reported from the raw nose integration.
     moment.clear();
-    moment.extend((0..n).map(|j| at(j) - (end + shear * (grid.s[j] - 1.0))));
+    moment.resize(n, C64::default());
+    for (j, mj) in moment.iter_mut().enumerate() {
+        *mj = at(j) - (end + shear * (grid.s[j] - 1.0));
+    }
     (end.norm(), shear.norm())
 }

@@ -138,7 +138,8 @@ where
     b
 }
 
-/// [`integral_coefficients`] into `out`, with `1/(2k)` from `reciprocal(k)`.
+/// [`integral_coefficients`] into `out`, with `1/(2k)` (or a multiple by a power of two)
+/// from `reciprocal(k)`.
 #[inline(always)]
 fn integral_coefficients_with<T>(coeffs: &[T], reciprocal: impl Fn(usize) -> f64, out: &mut Vec<T>)
 where
@@ -151,11 +152,28 @@ where
     let n = coeffs.len();
     let c = |k: usize| if k < n { coeffs[k] } else { T::default() };
     out.clear();
-    out.push(T::default());
-    out.extend((1..=n).map(|k| {
+    out.resize(n + 1, T::default());
+    let entry = |k: usize| {
         let prev = if k == 1 { c(0) * 2.0 } else { c(k - 1) };
         (prev - c(k + 1)) * reciprocal(k)
-    }));
+    };
+    if n < 4 {
+        for k in 1..=n {
+            out[k] = entry(k);
+        }
+        return;
+    }
+    // Both neighbours inside the series for 2 ≤ k ≤ n − 2 (no branches there).
+    for (k, (bk, (&prev, &next))) in out[2..n - 1]
+        .iter_mut()
+        .zip(coeffs[1..n - 2].iter().zip(&coeffs[3..]))
+        .enumerate()
+    {
+        *bk = (prev - next) * reciprocal(k + 2);
+    }
+    for k in [1, n - 1, n] {
+        out[k] = entry(k);
+    }
 }
 
 /// Cumulative integration matrix on [`lobatto_unit`]`(K)`: `(Q f)_j = ∫₀^{y_j} p(y) dy`, where
@@ -390,11 +408,38 @@ mod tests {
     }
 
     #[test]
+    fn times_u_plus_one_matches_the_term_by_term_product() {
+        let all: Vec<Complex<f64>> = (0..9)
+            .map(|n| Complex::new((n as f64 * 0.7).sin(), -0.1 * n as f64))
+            .collect();
+        for len in 0..=all.len() {
+            let c = &all[..len];
+            // Term by term: (u + 1) T_0 = T_0 + T_1, (u + 1) T_n = T_n + (T_{n+1} + T_{n-1})/2.
+            let mut naive = vec![Complex::default(); len + 1];
+            for (n, &v) in c.iter().enumerate() {
+                naive[n] += v;
+                if n == 0 {
+                    naive[1] += v;
+                } else {
+                    naive[n + 1] += v * 0.5;
+                    naive[n - 1] += v * 0.5;
+                }
+            }
+            assert_eq!(times_u_plus_one(c), naive, "length {len}");
+        }
+    }
+
+    #[test]
     fn coefficient_calculus_round_trips() {
-        let c = vec![0.3, -1.2, 0.7, 0.25, -0.1];
-        let d = derivative_coefficients(&integral_coefficients(&c));
-        for (a, b) in c.iter().zip(&d) {
-            assert!((a - b).abs() < 1e-14);
+        let all = [0.3, -1.2, 0.7, 0.25, -0.1, 0.05, 0.4];
+        // Every length: the short series and the edges of the long ones take other paths.
+        for len in 1..=all.len() {
+            let c = &all[..len];
+            let d = derivative_coefficients(&integral_coefficients(c));
+            assert_eq!(d.len(), len + 1);
+            for (a, b) in c.iter().zip(&d) {
+                assert!((a - b).abs() < 1e-14, "length {len}");
+            }
         }
         // d/du T_3 = 3 U_2 = 12u² − 3 ⇒ at u = 0.4: −1.08.
         let t3 = vec![0.0, 0.0, 0.0, 1.0];
@@ -426,7 +471,7 @@ pub struct ChebyshevTransform {
     fft: std::sync::Arc<dyn rustfft::Fft<f64>>,
     /// `(−1)^n/(K c_n)` (`c_0 = c_K = 2`, else 1): cosine sums to coefficients.
     coefficient_scale: Vec<f64>,
-    /// `1/(2k)`, `k ≥ 1` (entry 0 unused), for integrals of series up to degree K + 4.
+    /// `½·(1/(2k))`, `k ≥ 1` (entry 0 unused), for integrals of series up to degree K + 4.
     half_reciprocal: Vec<f64>,
 }
 
@@ -449,7 +494,7 @@ impl ChebyshevTransform {
                 sign / (kf * c)
             })
             .collect();
-        let half_reciprocal = (0..k + 6).map(|n| 1.0 / (2.0 * n as f64)).collect();
+        let half_reciprocal = (0..k + 6).map(|n| 0.5 * (1.0 / (2.0 * n as f64))).collect();
         Self {
             k,
             fft,
@@ -509,11 +554,10 @@ impl ChebyshevTransform {
         }
         let sums = self.cosine_sums(buf);
         out.clear();
-        out.extend(
-            sums.iter()
-                .zip(&self.coefficient_scale)
-                .map(|(&g, &scale)| g * scale),
-        );
+        out.resize(k + 1, Complex::default());
+        for ((o, &g), &scale) in out.iter_mut().zip(sums).zip(&self.coefficient_scale) {
+            *o = g * scale;
+        }
     }
 
     /// Node values of a series of any degree: coefficients above K are folded back
@@ -563,7 +607,7 @@ impl ChebyshevTransform {
         if coeffs.len() < table.len() {
             integral_from_start_with(coeffs, |k| table[k], out);
         } else {
-            integral_from_start_with(coeffs, |k| 1.0 / (2.0 * k as f64), out);
+            integral_from_start_with(coeffs, |k| 0.5 * (1.0 / (2.0 * k as f64)), out);
         }
     }
 }
@@ -572,20 +616,19 @@ impl ChebyshevTransform {
 /// zero at y = 0.
 pub fn integral_from_start(coeffs: &[Complex<f64>]) -> Vec<Complex<f64>> {
     let mut b = Vec::new();
-    integral_from_start_with(coeffs, |k| 1.0 / (2.0 * k as f64), &mut b);
+    integral_from_start_with(coeffs, |k| 0.5 * (1.0 / (2.0 * k as f64)), &mut b);
     b
 }
 
 #[inline(always)]
+/// `dy = du/2` halves the coefficients of [`integral_coefficients`]: `half_reciprocal(k)` is
+/// `½·(1/(2k))` (scaling by ½ is exact, so the same bits as halving afterwards).
 fn integral_from_start_with(
     coeffs: &[Complex<f64>],
-    reciprocal: impl Fn(usize) -> f64,
+    half_reciprocal: impl Fn(usize) -> f64,
     b: &mut Vec<Complex<f64>>,
 ) {
-    integral_coefficients_with(coeffs, reciprocal, b);
-    for v in b.iter_mut() {
-        *v *= 0.5;
-    }
+    integral_coefficients_with(coeffs, half_reciprocal, b);
     let at_start = b
         .iter()
         .enumerate()
@@ -608,16 +651,41 @@ pub fn times_u_plus_one(c: &[Complex<f64>]) -> Vec<Complex<f64>> {
 
 /// [`times_u_plus_one`] into `out` (its previous contents are dropped).
 pub fn times_u_plus_one_into(c: &[Complex<f64>], out: &mut Vec<Complex<f64>>) {
+    // (u + 1) T_0 = T_0 + T_1 and (u + 1) T_n = T_n + (T_{n+1} + T_{n−1})/2: entry m sums,
+    // in this order, the contributions of c_{m−1}, c_m and c_{m+1} (from zero, as a loop over
+    // n adding into the entries would).
+    let len = c.len();
     out.clear();
-    out.resize(c.len() + 1, Complex::default());
-    for (n, &v) in c.iter().enumerate() {
-        out[n] += v;
-        if n == 0 {
-            out[1] += v;
-        } else {
-            out[n + 1] += v * 0.5;
-            out[n - 1] += v * 0.5;
+    out.resize(len + 1, Complex::default());
+    let entry = |m: usize| {
+        let mut acc = Complex::default();
+        if m == 1 {
+            acc += c[0];
+        } else if m >= 2 {
+            acc += c[m - 1] * 0.5;
         }
+        if m < len {
+            acc += c[m];
+        }
+        if m + 1 < len {
+            acc += c[m + 1] * 0.5;
+        }
+        acc
+    };
+    if len < 4 {
+        for m in 0..=len {
+            out[m] = entry(m);
+        }
+        return;
+    }
+    for (o, ((&below, &at), &above)) in out[2..len - 1]
+        .iter_mut()
+        .zip(c[1..len - 2].iter().zip(&c[2..len - 1]).zip(&c[3..]))
+    {
+        *o = ((Complex::<f64>::default() + below * 0.5) + at) + above * 0.5;
+    }
+    for m in [0, 1, len - 1, len] {
+        out[m] = entry(m);
     }
 }
 

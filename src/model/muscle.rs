@@ -93,7 +93,7 @@ pub fn maximum_local_efficiency(g: f64) -> (f64, f64, f64) {
 }
 
 /// Per-station scales: everything the muscle sampling needs at one x.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct Station {
     /// Complex amplitude of the bending moment M̂ [N m].
     pub moment: C64,

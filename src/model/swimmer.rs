@@ -418,19 +418,14 @@ impl Model {
 
         // Geometry (C4, C5, C6), with the volume integral (in node order, as
         // `BodyGrid::integrate`).
-        refill(
-            sections,
-            self.body_basis
-                .iter()
-                .map(|p| Section::new(shape.height_from(p), shape.width_from(p))),
-        );
-        refill(area, sections.iter().map(|s| s.area));
-        refill(added, sections.iter().map(|s| s.added_mass));
-        refill(inertia, sections.iter().map(|s| s.inertia));
-        refill(
-            perimeter,
-            sections.iter().map(|s| ellipse_perimeter(s.d, s.b)),
-        );
+        let basis = &self.body_basis;
+        refill(sections, n, |j| {
+            Section::new(shape.height_from(&basis[j]), shape.width_from(&basis[j]))
+        });
+        refill(area, n, |j| sections[j].area);
+        refill(added, n, |j| sections[j].added_mass);
+        refill(inertia, n, |j| sections[j].inertia);
+        refill(perimeter, n, |j| ellipse_perimeter(sections[j].d, sections[j].b));
         let (area, added, inertia) = (&area[..], &added[..], &inertia[..]);
         let volume_factor = grid.integrate(area);
         if !(volume_factor.is_finite() && volume_factor > 0.0) {
@@ -458,9 +453,9 @@ impl Model {
         let w = [ht * r[0], ht * r[1], ht * r[2]];
         let combine =
             |b: &[Vec<C64>; 3], j: usize| b[0][j] * w[0] + b[1][j] * w[1] + b[2][j] * w[2];
-        refill(h, (0..n).map(|j| combine(&self.motion.value, j)));
-        refill(hs, (0..n).map(|j| combine(&self.motion.slope, j)));
-        refill(hss, (0..n).map(|j| combine(&self.motion.curvature, j)));
+        refill(h, n, |j| combine(&self.motion.value, j));
+        refill(hs, n, |j| combine(&self.motion.slope, j));
+        refill(hss, n, |j| combine(&self.motion.curvature, j));
         let hss = &hss[..];
         let end = &self.motion.end_residuals;
         let max_curv = hss.iter().fold(0.0f64, |m, v| m.max(v.norm_sqr())).sqrt();
@@ -584,10 +579,9 @@ impl Model {
         }
         let mut eta_local_max = 0.0f64;
         muscle_scratch.resize(STATION_BLOCK * self.phases.len(), 0.0);
-        refill(
-            stations,
-            (1..last).map(|j| station(moment[j], hss[j], &sections[j])),
-        );
+        refill(stations, last - 1, |i| {
+            station(moment[i + 1], hss[i + 1], &sections[i + 1])
+        });
         sampled.clear();
         sampled.resize(stations.len(), StationMuscle::default());
         sample_stations(stations, &hill, &self.phases, muscle_scratch, sampled);
@@ -617,7 +611,7 @@ impl Model {
         // Powers (C16), over the length.
         let p_musc = length * grid.integrate(p_musc_node);
         let p_mech = length * grid.integrate(p_mech_node);
-        refill(visc, (0..n).map(|j| inertia[j] * hss[j].norm_sqr()));
+        refill(visc, n, |j| inertia[j] * hss[j].norm_sqr());
         let p_visc = 0.5 * c.nu_b * omega * omega * length.powi(3) * grid.integrate(visc);
         let p_hydro =
             force_scale * speed * hydro::hydro_power(body.added_mass_tail, sigma, tail, tail_slope);
@@ -884,11 +878,15 @@ fn muscle_station(
     }
 }
 
-/// Replace the contents of `buf` by `values` (keeping its allocation).
+/// Make `buf` hold `value(j)`, `j < n` (keeping its allocation). A plain loop, so that it is
+/// compiled into the evaluation's AVX2 build (`Vec::extend` runs a separately compiled fold).
 #[inline(always)]
-fn refill<T>(buf: &mut Vec<T>, values: impl Iterator<Item = T>) {
+fn refill<T: Copy + Default>(buf: &mut Vec<T>, n: usize, value: impl Fn(usize) -> T) {
     buf.clear();
-    buf.extend(values);
+    buf.resize(n, T::default());
+    for (j, b) in buf.iter_mut().enumerate() {
+        *b = value(j);
+    }
 }
 
 /// Maximum of node values refined by a parabola through the three nodes around the discrete

@@ -81,10 +81,9 @@ pub fn bending_moment(
     } = work;
     // G̃ and f at the nodes; f times 2σ, since in Chebyshev coefficients of σ (C5)
     // ∫₀ˢ g ds = ∫₀^σ g 2σ' dσ'.
-    for buf in [&mut *gt, &mut *f] {
-        buf.clear();
-        buf.resize(n, C64::default());
-    }
+    // Reused buffers: every entry is written.
+    gt.resize(n, C64::default());
+    f.resize(n, C64::default());
     for j in 0..n {
         gt[j] = (i_sigma * inp.h[j] + inp.hs[j]) * inp.added_mass[j];
         f[j] = (inp.h[j] * (-s2 * inp.area[j]) + i_sigma * gt[j]) * (2.0 * grid.sigma[j]);
@@ -112,7 +111,6 @@ pub fn bending_moment(
     // integral into the equivalent integral from the tail for x → L, so the muscle activity at
     // the last stations keeps its relative accuracy. It changes M elsewhere only at round-off.
     // The residuals are reported from the raw nose integration.
-    moment.clear();
     moment.resize(n, C64::default());
     for (j, mj) in moment.iter_mut().enumerate() {
         *mj = at(j) - (end + shear * (grid.s[j] - 1.0));

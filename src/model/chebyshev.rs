@@ -151,8 +151,9 @@ where
 {
     let n = coeffs.len();
     let c = |k: usize| if k < n { coeffs[k] } else { T::default() };
-    out.clear();
+    // Every entry is written below, so a reused buffer needs no zeroing.
     out.resize(n + 1, T::default());
+    out[0] = T::default();
     let entry = |k: usize| {
         let prev = if k == 1 { c(0) * 2.0 } else { c(k - 1) };
         (prev - c(k + 1)) * reciprocal(k)
@@ -553,7 +554,6 @@ impl ChebyshevTransform {
             data[2 * k - n] = values[n];
         }
         let sums = self.cosine_sums(buf);
-        out.clear();
         out.resize(k + 1, Complex::default());
         for ((o, &g), &scale) in out.iter_mut().zip(sums).zip(&self.coefficient_scale) {
             *o = g * scale;
@@ -655,7 +655,6 @@ pub fn times_u_plus_one_into(c: &[Complex<f64>], out: &mut Vec<Complex<f64>>) {
     // in this order, the contributions of c_{m−1}, c_m and c_{m+1} (from zero, as a loop over
     // n adding into the entries would).
     let len = c.len();
-    out.clear();
     out.resize(len + 1, Complex::default());
     let entry = |m: usize| {
         let mut acc = Complex::default();

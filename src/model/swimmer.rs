@@ -425,7 +425,9 @@ impl Model {
         refill(area, n, |j| sections[j].area);
         refill(added, n, |j| sections[j].added_mass);
         refill(inertia, n, |j| sections[j].inertia);
-        refill(perimeter, n, |j| ellipse_perimeter(sections[j].d, sections[j].b));
+        refill(perimeter, n, |j| {
+            ellipse_perimeter(sections[j].d, sections[j].b)
+        });
         let (area, added, inertia) = (&area[..], &added[..], &inertia[..]);
         let volume_factor = grid.integrate(area);
         if !(volume_factor.is_finite() && volume_factor > 0.0) {
@@ -573,16 +575,17 @@ impl Model {
         let station = |m_hat: C64, curv: C64, sec: &Section| {
             muscle_station(m_hat, curv, sec, omega, length, c.mu0)
         };
+        // Reused buffers: the stations fill 1..last, the ends (b = 0) are zero.
         for node in [&mut *mu_node, vr_node, p_musc_node, p_mech_node] {
-            node.clear();
             node.resize(n, 0.0);
+            node[0] = 0.0;
+            node[last] = 0.0;
         }
         let mut eta_local_max = 0.0f64;
         muscle_scratch.resize(STATION_BLOCK * self.phases.len(), 0.0);
         refill(stations, last - 1, |i| {
             station(moment[i + 1], hss[i + 1], &sections[i + 1])
         });
-        sampled.clear();
         sampled.resize(stations.len(), StationMuscle::default());
         sample_stations(stations, &hill, &self.phases, muscle_scratch, sampled);
         for (j, sm) in (1..last).zip(sampled.iter()) {
@@ -882,7 +885,6 @@ fn muscle_station(
 /// compiled into the evaluation's AVX2 build (`Vec::extend` runs a separately compiled fold).
 #[inline(always)]
 fn refill<T: Copy + Default>(buf: &mut Vec<T>, n: usize, value: impl Fn(usize) -> T) {
-    buf.clear();
     buf.resize(n, T::default());
     for (j, b) in buf.iter_mut().enumerate() {
         *b = value(j);

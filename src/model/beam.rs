@@ -59,7 +59,9 @@ pub struct BeamWork {
 }
 
 /// Bending moment amplitudes at the nodes [N m], written into `moment`, and the end residuals
-/// of the nose integration `(|M(L)|, L|M'(L)|)` [N m].
+/// of the nose integration `(|M(L)|, L|M'(L)|)` [N m]. Inlined, so that its loops are
+/// compiled into the evaluation's AVX2 build.
+#[inline(always)]
 pub fn bending_moment(
     grid: &BodyGrid,
     inp: &BeamInput<'_>,

@@ -536,6 +536,7 @@ impl ChebyshevTransform {
     }
 
     /// [`Self::coefficients`] into `out` (its previous contents are dropped).
+    #[inline(always)]
     pub fn coefficients_into(
         &self,
         values: &[Complex<f64>],
@@ -573,6 +574,7 @@ impl ChebyshevTransform {
     }
 
     /// [`Self::values`] into `out` (its previous contents are dropped).
+    #[inline(always)]
     pub fn values_into(
         &self,
         coeffs: &[Complex<f64>],
@@ -602,6 +604,7 @@ impl ChebyshevTransform {
 
     /// [`integral_from_start`] into `out`, for series of degree up to K + 4 (the reciprocals
     /// come from a table; the same values and operations, so the same bits).
+    #[inline(always)]
     pub fn integral_from_start_into(&self, coeffs: &[Complex<f64>], out: &mut Vec<Complex<f64>>) {
         let table = &self.half_reciprocal;
         if coeffs.len() < table.len() {
@@ -650,6 +653,7 @@ pub fn times_u_plus_one(c: &[Complex<f64>]) -> Vec<Complex<f64>> {
 }
 
 /// [`times_u_plus_one`] into `out` (its previous contents are dropped).
+#[inline(always)]
 pub fn times_u_plus_one_into(c: &[Complex<f64>], out: &mut Vec<Complex<f64>>) {
     // (u + 1) T_0 = T_0 + T_1 and (u + 1) T_n = T_n + (T_{n+1} + T_{n−1})/2: entry m sums,
     // in this order, the contributions of c_{m−1}, c_m and c_{m+1} (from zero, as a loop over

@@ -53,6 +53,7 @@ impl ShapeParams {
 
     /// Largest lateral dimension `D_L = max_x max(d, b)/L` on the uniform grid (C13), and the
     /// shape-integrity violation `viol_d = max_{x>0} (d0 − d)/D` (S.10, C18).
+    #[inline(always)]
     pub fn grid_measures(&self, grid: &UniformGrid) -> (f64, f64) {
         // Plain comparisons instead of `f64::max` (the inputs are finite; `max`'s NaN rule
         // keeps the loop from vectorising), and multiplication by 1/D.

@@ -893,6 +893,7 @@ fn refill<T: Copy + Default>(buf: &mut Vec<T>, n: usize, value: impl Fn(usize) -
 
 /// Maximum of node values refined by a parabola through the three nodes around the discrete
 /// maximum (abscissa σ; C15).
+#[inline(always)]
 fn refine_parabola(x: &[f64], v: &[f64]) -> f64 {
     let (mut jm, mut best) = (0, f64::NEG_INFINITY);
     for (j, &val) in v.iter().enumerate().take(v.len() - 1).skip(1) {

@@ -598,7 +598,9 @@ fn sampled_maximum(
     // Neighbours across the wrap: the samples repeat after half a period with the rate negated
     // (the moment too), so |μ| repeats and the rate changes sign. The rate is recomputed with
     // the kernel's expression (same bits) for the three samples only.
-    let (km, kp) = ((best_k + n - 1) % n, (best_k + 1) % n);
+    // (Selects, not `%` by the run-time n: an integer division per station.)
+    let km = if best_k == 0 { n - 1 } else { best_k - 1 };
+    let kp = if best_k + 1 == n { 0 } else { best_k + 1 };
     let wrap = phases.is_half();
     let v = st.curvature_rate;
     let rate_at = |k: usize, across: bool| {

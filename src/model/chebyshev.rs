@@ -159,8 +159,8 @@ where
         (prev - c(k + 1)) * reciprocal(k)
     };
     if n < 4 {
-        for k in 1..=n {
-            out[k] = entry(k);
+        for (k, bk) in out.iter_mut().enumerate().skip(1) {
+            *bk = entry(k);
         }
         return;
     }
@@ -676,8 +676,8 @@ pub fn times_u_plus_one_into(c: &[Complex<f64>], out: &mut Vec<Complex<f64>>) {
         acc
     };
     if len < 4 {
-        for m in 0..=len {
-            out[m] = entry(m);
+        for (m, o) in out.iter_mut().enumerate() {
+            *o = entry(m);
         }
         return;
     }

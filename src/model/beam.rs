@@ -93,17 +93,17 @@ pub fn bending_moment(
     // First C[f], then C[C[f] + G̃], by FFT (O(K log K)); the series are not truncated between
     // the two.
     let t = &grid.transform;
-    t.coefficients_into(f, fft, coeffs);
+    t.coefficients(f, fft, coeffs);
     t.integral_from_start_into(coeffs, first);
     // Shear at the tail: ∫₀¹ f + G̃(1) (over ρU²L²); every T_n is 1 at the tail.
     let shear_tail = first.iter().fold(C64::default(), |a, &v| a + v) + gt[n - 1];
-    t.coefficients_into(gt, fft, coeffs);
+    t.coefficients(gt, fft, coeffs);
     for (a, b) in first.iter_mut().zip(coeffs.iter()) {
         *a += b;
     }
     times_u_plus_one_into(first, inner);
     t.integral_from_start_into(inner, second);
-    t.values_into(second, fft, dynamic);
+    t.values(second, fft, dynamic);
     let at = |j: usize| inp.stiffness * (inp.hss[j] * inp.inertia[j]) + dynamic[j] * inp.dynamic;
     let end = at(n - 1);
     let shear = shear_tail * inp.dynamic;

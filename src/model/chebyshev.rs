@@ -81,14 +81,29 @@ where
         .collect()
 }
 
-/// Evaluate `Σ c_k T_k(u)` by Clenshaw's recurrence.
-pub fn clenshaw<T>(coeffs: &[T], u: f64) -> T
-where
+/// A coefficient of a Chebyshev series: real or complex.
+pub trait Coefficient:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<f64, Output = Self>
+    + Default
+{
+}
+
+impl<T> Coefficient for T where
     T: Copy
         + std::ops::Add<Output = T>
         + std::ops::Sub<Output = T>
         + std::ops::Mul<f64, Output = T>
-        + Default,
+        + Default
+{
+}
+
+/// Evaluate `Σ c_k T_k(u)` by Clenshaw's recurrence.
+pub fn clenshaw<T>(coeffs: &[T], u: f64) -> T
+where
+    T: Coefficient,
 {
     let mut b1 = T::default();
     let mut b2 = T::default();
@@ -127,11 +142,7 @@ where
 /// one more entry); the constant term is left zero.
 pub fn integral_coefficients<T>(coeffs: &[T]) -> Vec<T>
 where
-    T: Copy
-        + std::ops::Add<Output = T>
-        + std::ops::Sub<Output = T>
-        + std::ops::Mul<f64, Output = T>
-        + Default,
+    T: Coefficient,
 {
     let mut b = Vec::new();
     integral_coefficients_with(coeffs, |k| 1.0 / (2.0 * k as f64), &mut b);
@@ -143,11 +154,7 @@ where
 #[inline(always)]
 fn integral_coefficients_with<T>(coeffs: &[T], reciprocal: impl Fn(usize) -> f64, out: &mut Vec<T>)
 where
-    T: Copy
-        + std::ops::Add<Output = T>
-        + std::ops::Sub<Output = T>
-        + std::ops::Mul<f64, Output = T>
-        + Default,
+    T: Coefficient,
 {
     let n = coeffs.len();
     let c = |k: usize| if k < n { coeffs[k] } else { T::default() };
@@ -378,19 +385,29 @@ mod tests {
             .map(|&y| Complex::new((3.0 * y).sin(), y * y - 0.2))
             .collect();
         let mut buf = Vec::new();
-        let c = t.coefficients(&f, &mut buf);
+        let transform = |f: &[Complex<f64>], buf: &mut Vec<Complex<f64>>| {
+            let mut out = Vec::new();
+            t.coefficients(f, buf, &mut out);
+            out
+        };
+        let values = |c: &[Complex<f64>], buf: &mut Vec<Complex<f64>>| {
+            let mut out = Vec::new();
+            t.values(c, buf, &mut out);
+            out
+        };
+        let c = transform(&f, &mut buf);
         let dense = interpolate_coefficients(&f);
         for (a, b) in c.iter().zip(&dense) {
             assert!((a - b).norm() < 1e-14);
         }
-        let back = t.values(&c, &mut buf);
+        let back = values(&c, &mut buf);
         for (a, b) in back.iter().zip(&f) {
             assert!((a - b).norm() < 1e-14);
         }
         // Folding: a series of degree K+2 evaluated at the nodes.
         let mut high = vec![Complex::default(); k + 3];
         high[k + 2] = Complex::new(1.0, 0.0);
-        let vals = t.values(&high, &mut buf);
+        let vals = values(&high, &mut buf);
         for (j, &yj) in y.iter().enumerate() {
             assert!((vals[j].re - chebyshev_t(k + 2, 2.0 * yj - 1.0)).abs() < 1e-12);
         }
@@ -399,8 +416,8 @@ mod tests {
         let mut dense_out = vec![Complex::default(); k + 1];
         grid.cumulative_into(&f, &mut dense_out);
         let w: Vec<Complex<f64>> = f.iter().zip(&y).map(|(v, &yy)| v * (2.0 * yy)).collect();
-        let cw = t.coefficients(&w, &mut buf);
-        let integ = t.values(&integral_from_start(&cw), &mut buf);
+        let cw = transform(&w, &mut buf);
+        let integ = values(&integral_from_start(&cw), &mut buf);
         for (a, b) in integ.iter().zip(&dense_out) {
             assert!((a - b).norm() < 1e-14);
         }
@@ -524,20 +541,10 @@ impl ChebyshevTransform {
         &data[..=self.k]
     }
 
-    /// Chebyshev coefficients (in u = 2y − 1) of the degree-K interpolant of node values.
-    pub fn coefficients(
-        &self,
-        values: &[Complex<f64>],
-        buf: &mut Vec<Complex<f64>>,
-    ) -> Vec<Complex<f64>> {
-        let mut out = Vec::new();
-        self.coefficients_into(values, buf, &mut out);
-        out
-    }
-
-    /// [`Self::coefficients`] into `out` (its previous contents are dropped).
+    /// Chebyshev coefficients (in u = 2y − 1) of the degree-K interpolant of node values, into
+    /// `out` (its previous contents are dropped; `buf` is the FFT's buffer).
     #[inline(always)]
-    pub fn coefficients_into(
+    pub fn coefficients(
         &self,
         values: &[Complex<f64>],
         buf: &mut Vec<Complex<f64>>,
@@ -561,21 +568,11 @@ impl ChebyshevTransform {
         }
     }
 
-    /// Node values of a series of any degree: coefficients above K are folded back
-    /// (T_{K+m} = T_{K−m} on the Lobatto points) and the cosine sum is taken.
-    pub fn values(
-        &self,
-        coeffs: &[Complex<f64>],
-        buf: &mut Vec<Complex<f64>>,
-    ) -> Vec<Complex<f64>> {
-        let mut out = Vec::new();
-        self.values_into(coeffs, buf, &mut out);
-        out
-    }
-
-    /// [`Self::values`] into `out` (its previous contents are dropped).
+    /// Node values of a series of any degree, into `out` (its previous contents are dropped):
+    /// coefficients above K are folded back (T_{K+m} = T_{K−m} on the Lobatto points) and the
+    /// cosine sum is taken.
     #[inline(always)]
-    pub fn values_into(
+    pub fn values(
         &self,
         coeffs: &[Complex<f64>],
         buf: &mut Vec<Complex<f64>>,

@@ -336,28 +336,19 @@ impl Model {
         search: MuSearch,
     ) -> Result<Stage, EvalError> {
         let mut ws = self.workspaces.take();
-        let stage = self.evaluate_stage_in(&mut ws, mass, xi, want_fields, stop_at_steady, search);
+        let run = |ws: &mut Workspace| {
+            #[cfg(target_arch = "x86_64")]
+            if self.vector_build && std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                return unsafe {
+                    self.evaluate_stage_avx2(ws, mass, xi, want_fields, stop_at_steady, search)
+                };
+            }
+            self.evaluate_stage_kernel(ws, mass, xi, want_fields, stop_at_steady, search)
+        };
+        let stage = run(&mut ws);
         self.workspaces.give(ws);
         stage
-    }
-
-    fn evaluate_stage_in(
-        &self,
-        ws: &mut Workspace,
-        mass: f64,
-        xi: &[f64],
-        want_fields: bool,
-        stop_at_steady: bool,
-        search: MuSearch,
-    ) -> Result<Stage, EvalError> {
-        #[cfg(target_arch = "x86_64")]
-        if self.vector_build && std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe {
-                self.evaluate_stage_avx2(ws, mass, xi, want_fields, stop_at_steady, search)
-            };
-        }
-        self.evaluate_stage_kernel(ws, mass, xi, want_fields, stop_at_steady, search)
     }
 
     #[cfg(target_arch = "x86_64")]

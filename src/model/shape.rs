@@ -198,6 +198,7 @@ pub fn shape_function(n: usize, s: f64) -> f64 {
 }
 
 /// Perimeter of an ellipse with full axes `d` and `b` (Ramanujan's second formula, C5).
+#[inline(always)]
 pub fn ellipse_perimeter(d: f64, b: f64) -> f64 {
     let a = 0.5 * d.abs();
     let c = 0.5 * b.abs();

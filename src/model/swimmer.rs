@@ -185,6 +185,8 @@ struct Workspace {
     area: Vec<f64>,
     added: Vec<f64>,
     inertia: Vec<f64>,
+    height: Vec<f64>,
+    width: Vec<f64>,
     perimeter: Vec<f64>,
     h: Vec<C64>,
     hs: Vec<C64>,
@@ -381,6 +383,8 @@ impl Model {
             area,
             added,
             inertia,
+            height,
+            width,
             perimeter,
             h,
             hs,
@@ -416,9 +420,14 @@ impl Model {
         refill(area, n, |j| sections[j].area);
         refill(added, n, |j| sections[j].added_mass);
         refill(inertia, n, |j| sections[j].inertia);
-        refill(perimeter, n, |j| {
-            ellipse_perimeter(sections[j].d, sections[j].b)
-        });
+        // The perimeter from height and width laid out as plain arrays, so that its division
+        // and square root vectorise (read from the sections directly, the loop stayed scalar).
+        refill(height, n, |j| sections[j].d);
+        refill(width, n, |j| sections[j].b);
+        perimeter.resize(n, 0.0);
+        for ((p, &d), &b) in perimeter.iter_mut().zip(height.iter()).zip(width.iter()) {
+            *p = ellipse_perimeter(d, b);
+        }
         let (area, added, inertia) = (&area[..], &added[..], &inertia[..]);
         let volume_factor = grid.integrate(area);
         if !(volume_factor.is_finite() && volume_factor > 0.0) {

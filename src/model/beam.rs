@@ -86,9 +86,17 @@ pub fn bending_moment(
     // Reused buffers: every entry is written.
     gt.resize(n, C64::default());
     f.resize(n, C64::default());
-    for j in 0..n {
-        gt[j] = (i_sigma * inp.h[j] + inp.hs[j]) * inp.added_mass[j];
-        f[j] = (inp.h[j] * (-s2 * inp.area[j]) + i_sigma * gt[j]) * (2.0 * grid.sigma[j]);
+    // Zipped slices, not indices: without bounds checks the loops vectorise.
+    let motion = inp.h[..n].iter().zip(&inp.hs[..n]);
+    for (g, ((&h, &hs), &m)) in gt.iter_mut().zip(motion.zip(&inp.added_mass[..n])) {
+        *g = (i_sigma * h + hs) * m;
+    }
+    let load = inp.h[..n]
+        .iter()
+        .zip(&inp.area[..n])
+        .zip(gt.iter().zip(&grid.sigma[..n]));
+    for (fj, ((&h, &a), (&g, &sg))) in f.iter_mut().zip(load) {
+        *fj = (h * (-s2 * a) + i_sigma * g) * (2.0 * sg);
     }
     // First C[f], then C[C[f] + G̃], by FFT (O(K log K)); the series are not truncated between
     // the two.
@@ -114,8 +122,13 @@ pub fn bending_moment(
     // the last stations keeps its relative accuracy. It changes M elsewhere only at round-off.
     // The residuals are reported from the raw nose integration.
     moment.resize(n, C64::default());
-    for (j, mj) in moment.iter_mut().enumerate() {
-        *mj = at(j) - (end + shear * (grid.s[j] - 1.0));
+    let parts = inp.hss[..n]
+        .iter()
+        .zip(&inp.inertia[..n])
+        .zip(&dynamic[..n]);
+    for (mj, (((&hss, &i), &dy), &s)) in moment.iter_mut().zip(parts.zip(&grid.s[..n])) {
+        let raw = inp.stiffness * (hss * i) + dy * inp.dynamic;
+        *mj = raw - (end + shear * (s - 1.0));
     }
     (end.norm(), shear.norm())
 }

@@ -413,17 +413,16 @@ impl Model {
 
         // Geometry (C4, C5, C6), with the volume integral (in node order, as
         // `BodyGrid::integrate`).
-        let basis = &self.body_basis;
-        refill(sections, n, |j| {
-            Section::new(shape.height_from(&basis[j]), shape.width_from(&basis[j]))
+        refill(sections, &self.body_basis, |p| {
+            Section::new(shape.height_from(p), shape.width_from(p))
         });
-        refill(area, n, |j| sections[j].area);
-        refill(added, n, |j| sections[j].added_mass);
-        refill(inertia, n, |j| sections[j].inertia);
+        refill(area, sections, |s| s.area);
+        refill(added, sections, |s| s.added_mass);
+        refill(inertia, sections, |s| s.inertia);
         // The perimeter from height and width laid out as plain arrays, so that its division
         // and square root vectorise (read from the sections directly, the loop stayed scalar).
-        refill(height, n, |j| sections[j].d);
-        refill(width, n, |j| sections[j].b);
+        refill(height, sections, |s| s.d);
+        refill(width, sections, |s| s.b);
         perimeter.resize(n, 0.0);
         for ((p, &d), &b) in perimeter.iter_mut().zip(height.iter()).zip(width.iter()) {
             *p = ellipse_perimeter(d, b);
@@ -453,11 +452,17 @@ impl Model {
         let r = envelope_coefficients(xi[2], xi[3]);
         let viol_r = -envelope_minimum(r);
         let w = [ht * r[0], ht * r[1], ht * r[2]];
-        let combine =
-            |b: &[Vec<C64>; 3], j: usize| b[0][j] * w[0] + b[1][j] * w[1] + b[2][j] * w[2];
-        refill(h, n, |j| combine(&self.motion.value, j));
-        refill(hs, n, |j| combine(&self.motion.slope, j));
-        refill(hss, n, |j| combine(&self.motion.curvature, j));
+        // Zipped slices, not indices: without bounds checks the loops vectorise.
+        let combine = |out: &mut Vec<C64>, b: &[Vec<C64>; 3]| {
+            out.resize(n, C64::default());
+            let basis = b[0][..n].iter().zip(&b[1][..n]).zip(&b[2][..n]);
+            for (o, ((&b0, &b1), &b2)) in out.iter_mut().zip(basis) {
+                *o = b0 * w[0] + b1 * w[1] + b2 * w[2];
+            }
+        };
+        combine(h, &self.motion.value);
+        combine(hs, &self.motion.slope);
+        combine(hss, &self.motion.curvature);
         let hss = &hss[..];
         let end = &self.motion.end_residuals;
         let max_curv = hss.iter().fold(0.0f64, |m, v| m.max(v.norm_sqr())).sqrt();
@@ -583,9 +588,14 @@ impl Model {
         }
         let mut eta_local_max = 0.0f64;
         muscle_scratch.resize(STATION_BLOCK * self.phases.len(), 0.0);
-        refill(stations, last - 1, |i| {
-            station(moment[i + 1], hss[i + 1], &sections[i + 1])
-        });
+        stations.resize(last - 1, Station::default());
+        let interior = moment[1..last]
+            .iter()
+            .zip(&hss[1..last])
+            .zip(&sections[1..last]);
+        for (st, ((&m_hat, &curv), sec)) in stations.iter_mut().zip(interior) {
+            *st = station(m_hat, curv, sec);
+        }
         sampled.resize(stations.len(), StationMuscle::default());
         sample_stations(stations, &hill, &self.phases, muscle_scratch, sampled);
         for (j, sm) in (1..last).zip(sampled.iter()) {
@@ -614,7 +624,10 @@ impl Model {
         // Powers (C16), over the length.
         let p_musc = length * grid.integrate(p_musc_node);
         let p_mech = length * grid.integrate(p_mech_node);
-        refill(visc, n, |j| inertia[j] * hss[j].norm_sqr());
+        visc.resize(n, 0.0);
+        for ((v, &i), c) in visc.iter_mut().zip(inertia).zip(hss) {
+            *v = i * c.norm_sqr();
+        }
         let p_visc = 0.5 * c.nu_b * omega * omega * length.powi(3) * grid.integrate(visc);
         let p_hydro =
             force_scale * speed * hydro::hydro_power(body.added_mass_tail, sigma, tail, tail_slope);
@@ -881,13 +894,14 @@ fn muscle_station(
     }
 }
 
-/// Make `buf` hold `value(j)`, `j < n` (keeping its allocation). A plain loop, so that it is
-/// compiled into the evaluation's AVX2 build (`Vec::extend` runs a separately compiled fold).
+/// Make `buf` hold `value(x)` for each `x` of `source` (keeping its allocation). A plain
+/// zipped loop: without bounds checks it can vectorise, and it is compiled into the
+/// evaluation's AVX2 build (`Vec::extend` runs a separately compiled fold).
 #[inline(always)]
-fn refill<T: Copy + Default>(buf: &mut Vec<T>, n: usize, value: impl Fn(usize) -> T) {
-    buf.resize(n, T::default());
-    for (j, b) in buf.iter_mut().enumerate() {
-        *b = value(j);
+fn refill<T: Copy + Default, S>(buf: &mut Vec<T>, source: &[S], value: impl Fn(&S) -> T) {
+    buf.resize(source.len(), T::default());
+    for (b, x) in buf.iter_mut().zip(source) {
+        *b = value(x);
     }
 }
 

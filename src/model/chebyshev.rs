@@ -555,11 +555,10 @@ impl ChebyshevTransform {
         // extension of e = (f_0, 2f_1, …, 2f_{K−1}, f_K) gives 2 Σ''_j f_j cos(nπj/K); the
         // extension holds e_n/2 = f_n in the middle.
         let data = self.extension(buf);
-        data[0] = values[0];
-        data[k] = values[k];
-        for n in 1..k {
-            data[n] = values[n];
-            data[2 * k - n] = values[n];
+        data[..=k].copy_from_slice(&values[..=k]);
+        let (head, tail) = data.split_at_mut(k + 1);
+        for (mirror, &v) in tail.iter_mut().zip(head[1..k].iter().rev()) {
+            *mirror = v;
         }
         let sums = self.cosine_sums(buf);
         out.resize(k + 1, Complex::default());
@@ -590,10 +589,12 @@ impl ChebyshevTransform {
                 *v = -*v;
             }
         }
-        for n in 1..k {
-            let half = data[n] * 0.5;
-            data[n] = half;
-            data[2 * k - n] = half;
+        let (head, tail) = data.split_at_mut(k + 1);
+        for v in head[1..k].iter_mut() {
+            *v = *v * 0.5;
+        }
+        for (mirror, &v) in tail.iter_mut().zip(head[1..k].iter().rev()) {
+            *mirror = v;
         }
         out.clear();
         out.extend_from_slice(self.cosine_sums(buf));

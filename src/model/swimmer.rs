@@ -477,18 +477,22 @@ impl Model {
         let mut mass_moments = [0.0; 3];
         let (mut added_total, mut mass_h, mut mass_s_h) = (0.0, zero, zero);
         let (mut added_h, mut added_hs, mut added_s_hs) = (zero, zero, zero);
-        for j in 0..n {
-            let (wj, sj) = (grid.weight[j], grid.s[j]);
-            let md = area[j] + added[j];
+        let nodes = grid.weight[..n].iter().zip(&grid.s[..n]);
+        let fields = area[..n]
+            .iter()
+            .zip(&added[..n])
+            .zip(h[..n].iter().zip(&hs[..n]));
+        for ((&wj, &sj), ((&a, &ma), (&hj, &hsj))) in nodes.zip(fields) {
+            let md = a + ma;
             mass_moments[0] += md * wj;
             mass_moments[1] += (md * sj) * wj;
             mass_moments[2] += (md * (sj * sj)) * wj;
-            added_total += added[j] * wj;
-            mass_h += h[j] * md * wj;
-            mass_s_h += h[j] * (md * sj) * wj;
-            added_h += h[j] * added[j] * wj;
-            added_hs += hs[j] * added[j] * wj;
-            added_s_hs += hs[j] * (added[j] * sj) * wj;
+            added_total += ma * wj;
+            mass_h += hj * md * wj;
+            mass_s_h += hj * (md * sj) * wj;
+            added_h += hj * ma * wj;
+            added_hs += hsj * ma * wj;
+            added_s_hs += hsj * (ma * sj) * wj;
         }
         let body = BodyIntegrals {
             mass: mass_moments,
@@ -537,9 +541,9 @@ impl Model {
         let (y0, phi) = system.solve(sigma);
         let recoil_residual = system.residual(sigma, y0, phi);
         let tail_imposed = h[last];
-        for j in 0..n {
-            h[j] += y0 + phi * grid.s[j];
-            hs[j] += phi;
+        for ((hj, hsj), &sj) in h.iter_mut().zip(hs.iter_mut()).zip(&grid.s[..n]) {
+            *hj += y0 + phi * sj;
+            *hsj += phi;
         }
         let tail = h[last];
         let tail_slope = hs[last];

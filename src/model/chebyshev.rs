@@ -591,7 +591,7 @@ impl ChebyshevTransform {
         }
         let (head, tail) = data.split_at_mut(k + 1);
         for v in head[1..k].iter_mut() {
-            *v = *v * 0.5;
+            *v *= 0.5;
         }
         for (mirror, &v) in tail.iter_mut().zip(head[1..k].iter().rev()) {
             *mirror = v;

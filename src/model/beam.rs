@@ -112,8 +112,9 @@ pub fn bending_moment(
     times_u_plus_one_into(first, inner);
     t.integral_from_start_into(inner, second);
     t.values(second, fft, dynamic);
-    let at = |j: usize| inp.stiffness * (inp.hss[j] * inp.inertia[j]) + dynamic[j] * inp.dynamic;
-    let end = at(n - 1);
+    // The raw nose integration at a node from its curvature, I and dynamic part.
+    let raw = |hss: C64, i: f64, dy: C64| inp.stiffness * (hss * i) + dy * inp.dynamic;
+    let end = raw(inp.hss[n - 1], inp.inertia[n - 1], dynamic[n - 1]);
     let shear = shear_tail * inp.dynamic;
     // Conditioning near the tail: M → 0 there like (L − x)², but the nose integral carries the
     // absolute round-off of everything integrated before it. Subtracting the linear function
@@ -127,8 +128,7 @@ pub fn bending_moment(
         .zip(&inp.inertia[..n])
         .zip(&dynamic[..n]);
     for (mj, (((&hss, &i), &dy), &s)) in moment.iter_mut().zip(parts.zip(&grid.s[..n])) {
-        let raw = inp.stiffness * (hss * i) + dy * inp.dynamic;
-        *mj = raw - (end + shear * (s - 1.0));
+        *mj = raw(hss, i, dy) - (end + shear * (s - 1.0));
     }
     (end.norm(), shear.norm())
 }

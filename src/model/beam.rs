@@ -38,7 +38,7 @@ pub struct BeamInput<'a> {
 }
 
 /// Buffers of [`bending_moment`], reused between evaluations (they only grow).
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Default)]
 pub struct BeamWork {
     /// G̃ at the nodes.
     gt: Vec<C64>,

@@ -179,7 +179,7 @@ pub struct Model {
 /// The buffers of one evaluation (node distributions, the beam's, the muscle sampling's). They
 /// only grow, and every entry an evaluation reads it has written first, so a reused workspace
 /// gives the same bits as a fresh one (tested).
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Default)]
 struct Workspace {
     sections: Vec<Section>,
     area: Vec<f64>,
@@ -825,26 +825,18 @@ impl Model {
     /// max_t |μ| at σ = `sg` of the refinement grid (0 where b = 0 or outside the body).
     #[inline(always)]
     fn refine_point(&self, at: &RefineInputs<'_>, sg: f64, scratch: &mut [f64]) -> f64 {
-        let RefineInputs {
-            shape,
-            moment,
-            hss,
-            omega,
-            length,
-            hill,
-        } = *at;
         if sg <= 0.0 || sg >= 1.0 {
             return 0.0;
         }
         let grid = &self.grid;
         let basis = ShapeBasis::at(sg);
-        let sec = Section::new(shape.height_from(&basis), shape.width_from(&basis));
+        let sec = Section::new(at.shape.height_from(&basis), at.shape.width_from(&basis));
         if sec.b <= 0.0 || sec.area <= 0.0 {
             return 0.0;
         }
-        let [m_hat, curv] = barycentric_pair(&grid.sigma, &grid.barycentric, moment, hss, sg);
-        let st = muscle_station(m_hat, curv, &sec, omega, length, self.constants.mu0);
-        station_mu_max_dense(&st, hill, &self.refine_phases, scratch)
+        let [m_hat, curv] = barycentric_pair(&grid.sigma, &grid.barycentric, at.moment, at.hss, sg);
+        let st = muscle_station(m_hat, curv, &sec, at.omega, at.length, self.constants.mu0);
+        station_mu_max_dense(&st, at.hill, &self.refine_phases, scratch)
     }
 }
 

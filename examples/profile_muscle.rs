@@ -2,9 +2,7 @@
 use nalgebra::Complex;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use swimopt::model::muscle::{
-    sample_stations, HillConstants, PhaseTable, Station, StationMuscle, STATION_BLOCK,
-};
+use swimopt::model::muscle::{sample_stations, HillConstants, PhaseTable, Station, StationMuscle};
 
 fn main() {
     let reps: usize = std::env::args()
@@ -27,7 +25,7 @@ fn main() {
         })
         .collect();
     let phases = PhaseTable::new(64);
-    let mut scratch = vec![0.0; STATION_BLOCK * phases.len()];
+    let mut scratch = vec![0.0; phases.scratch_len()];
     let mut out = vec![StationMuscle::default(); stations.len()];
     let mut acc = 0.0;
     let t = std::time::Instant::now();

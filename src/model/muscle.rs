@@ -106,6 +106,13 @@ pub struct Station {
 }
 
 impl Station {
+    /// `(b/2)·iωH''/v_max`: the amplitude of the contraction velocity over v_max before the sign
+    /// of M (eq. 5).
+    #[inline(always)]
+    pub fn velocity(&self, v_max: f64) -> C64 {
+        self.curvature_rate * (self.half_width / v_max)
+    }
+
     /// No moment, no motion: pads a short block of stations (its lanes compute zeros).
     const ZERO: Station = Station {
         moment: C64::new(0.0, 0.0),
@@ -169,52 +176,54 @@ impl PhaseTable {
         self.cos.is_empty()
     }
 
+    /// Length of the scratch buffer [`sample_stations`] needs with this table.
+    pub fn scratch_len(&self) -> usize {
+        STATION_BLOCK * (self.len() + 4)
+    }
+
     /// Whether only half a period is stored (Nt even).
     pub fn is_half(&self) -> bool {
         self.cos.len() < self.n_full
     }
 }
 
-/// `exp(x)` for `x ≤ 0`, written without branches so that loops over phases vectorise:
-/// `x = n ln 2 + r`, `|r| ≤ ln 2/2`, a degree-11 polynomial for `e^r` and `2^n` from the
-/// exponent bits. Agrees with the C library's `exp` to a few ulp (tested); arguments below
-/// −708 are clamped (the result is then ~1e-308, negligible here).
+/// `2^y` for `y ≤ 0`, written without branches so that loops over phases vectorise:
+/// `y = n + f` with `n` the nearest integer (so `f = y − n` is exact and `|f| ≤ 1/2`), a
+/// degree-11 polynomial for `2^f` and `2^n` from the exponent bits. Agrees with the C library's
+/// `exp2` to a few ulp (tested); arguments below −1022 are clamped (the result is then
+/// ~2e-308, negligible here). Taking `e^x` as `2^{x log₂e}` with `log₂e` folded into the
+/// caller's constants needs no Cody–Waite reduction: three fewer multiply–adds per sample.
 #[inline(always)]
-pub fn exp_nonpositive(x: f64) -> f64 {
-    const LOG2E: f64 = std::f64::consts::LOG2_E;
-    // ln 2 split so that n·LN2_HI is exact for |n| < 2^11 (Cody–Waite).
-    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
-    const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
-    let x = at_least(x, -708.0);
-    let t = x.mul_add(LOG2E, SHIFT);
+pub fn exp2_nonpositive(y: f64) -> f64 {
+    const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52: y + SHIFT rounds y to an integer
+    let y = at_least(y, -1022.0);
+    let t = y + SHIFT;
     let n = t - SHIFT;
-    let r = n.mul_add(-LN2_LO, n.mul_add(-LN2_HI, x));
-    // e^r on |r| ≤ ln 2/2 by a degree-11 polynomial: the Chebyshev interpolant (near-minimax,
-    // error 3e-18 relative; mpmath `chebyfit` at 50 digits, coefficients rounded to f64),
-    // evaluated by Estrin's scheme (a dependency chain of depth 5 instead of 11).
+    let f = y - n;
+    // 2^f on |f| ≤ 1/2 by the degree-11 Chebyshev interpolant (near-minimax, error 3e-18;
+    // mpmath `chebyfit` at 50 digits, coefficients rounded to f64), evaluated in pairs
+    // (a dependency chain of depth 5 instead of 11).
     const C: [f64; 12] = [
         1.0,
-        1.0,
-        0.5000000000000019,
-        0.1666666666666668,
-        0.0416666666664881,
-        0.008333333333319601,
-        0.0013888888952314775,
-        0.00019841269890047113,
-        2.4801485482328494e-5,
-        2.755724091857897e-6,
-        2.763263963904103e-7,
-        2.5110037605963777e-8,
+        std::f64::consts::LN_2, // the fit rounds to it
+        0.24022650695910158,
+        0.055504108664821625,
+        0.009618129107587256,
+        0.001333355814640647,
+        0.00015403530463724353,
+        1.5252733841556773e-5,
+        1.3215432535912375e-6,
+        1.0178057087733941e-7,
+        7.074194297288521e-9,
+        4.4558179083360645e-10,
     ];
-    let r2 = r * r;
-    let r4 = r2 * r2;
-    let r8 = r4 * r4;
-    let pair = |a: f64, b: f64| b.mul_add(r, a);
-    let q0 = pair(C[2], C[3]).mul_add(r2, pair(C[0], C[1]));
-    let q1 = pair(C[6], C[7]).mul_add(r2, pair(C[4], C[5]));
-    let q2 = pair(C[10], C[11]).mul_add(r2, pair(C[8], C[9]));
-    let p = q2.mul_add(r8, q1.mul_add(r4, q0));
+    let f2 = f * f;
+    let f4 = f2 * f2;
+    let pair = |a: f64, b: f64| b.mul_add(f, a);
+    let q0 = pair(C[2], C[3]).mul_add(f2, pair(C[0], C[1]));
+    let q1 = pair(C[6], C[7]).mul_add(f2, pair(C[4], C[5]));
+    let q2 = pair(C[10], C[11]).mul_add(f2, pair(C[8], C[9]));
+    let p = q2.mul_add(f4, q1).mul_add(f4, q0);
     // 2^n: n is an integer in [−1022, 0]; the low bits of t hold n + 1.5·2^52.
     let bits = ((t.to_bits() as i64 - SHIFT.to_bits() as i64 + 1023) as u64) << 52;
     p * f64::from_bits(bits)
@@ -247,15 +256,16 @@ fn at_most(x: f64, hi: f64) -> f64 {
     }
 }
 
-/// The shared first half of [`kernel`] and [`kernel_mu`]: `v = sgn(M)(b/2)∂t h''/v_max`,
-/// whether it is shortening, and `F0/F_fib = (1 + p v)/(1 + q v)` (S.12 rearranged, both
+/// The shared first half of [`kernel`] and [`kernel_mu`], from `M` and `w = (b/2)∂t h''/v_max`
+/// (the station's scale is folded into the rate's amplitude, [`Station::velocity`]):
+/// `v = sgn(M) w`, whether it is shortening, and `F0/F_fib = (1 + p v)/(1 + q v)` (S.12 rearranged, both
 /// branches as one rational function; the floor of C8 becomes a cap of 1e12, which also
 /// covers `1 + q v ≤ 0`, i.e. `v_r ≥ 1`).
 #[inline(always)]
-fn force_ratio(m: f64, rate: f64, kv: f64, g: f64) -> (f64, bool, f64) {
+fn force_ratio(m: f64, w: f64, g: f64) -> (f64, bool, f64) {
     // sgn(M) by the sign bit: at M = ±0 both outputs of the kernel are 0 either way.
     const SIGN: u64 = 1 << 63;
-    let v = f64::from_bits((kv * rate).to_bits() ^ (m.to_bits() & SIGN));
+    let v = f64::from_bits(w.to_bits() ^ (m.to_bits() & SIGN));
     let shortening = v >= 0.0;
     let p = if shortening { g } else { -7.56 * g };
     let q = if shortening {
@@ -271,11 +281,13 @@ fn force_ratio(m: f64, rate: f64, kv: f64, g: f64) -> (f64, bool, f64) {
 /// Per-phase muscle kernel: `(|M|/F_fib·F0, |M| P_fib/(F_fib v_max))`, selected without
 /// branches.
 #[inline(always)]
-fn kernel(m: f64, rate: f64, kv: f64, g: f64) -> (f64, f64) {
-    let (v, shortening, inv_f) = force_ratio(m, rate, kv, g);
+fn kernel(m: f64, w: f64, g: f64) -> (f64, f64) {
+    let (v, shortening, inv_f) = force_ratio(m, w, g);
     // One exp for both branches: e^{−8 v} when shortening, e^{23 v} when lengthening, i.e.
-    // e^{v (7.5 − 15.5 sgn v)} (at v = ±0 both give e^0).
-    let e = exp_nonpositive(v * (7.5 - 15.5f64.copysign(v)));
+    // 2^{v (7.5 − 15.5 sgn v) log₂e} (at v = ±0 both give 1).
+    const A: f64 = 7.5 * std::f64::consts::LOG2_E;
+    const B: f64 = 15.5 * std::f64::consts::LOG2_E;
+    let e = exp2_nonpositive(v * (A - B.copysign(v)));
     let power = if shortening {
         (-0.16f64).mul_add(e, 0.23)
     } else {
@@ -288,8 +300,8 @@ fn kernel(m: f64, rate: f64, kv: f64, g: f64) -> (f64, f64) {
 /// `|M|/F_fib·F0` alone: the first half of [`kernel`] (no exp), with the same operations so that
 /// both give the same bits.
 #[inline(always)]
-fn kernel_mu(m: f64, rate: f64, kv: f64, g: f64) -> f64 {
-    m.abs() * force_ratio(m, rate, kv, g).2
+fn kernel_mu(m: f64, w: f64, g: f64) -> f64 {
+    m.abs() * force_ratio(m, w, g).2
 }
 
 /// Number of independent partial sums/maxima: fixed in the source (not left to the vectoriser),
@@ -373,18 +385,18 @@ fn lane_argmax(v: &[f64]) -> usize {
 fn phase_loop_kernel(
     cos: &[f64],
     sin: &[f64],
-    k: [f64; 6],
+    k: [f64; 5],
     mu: &mut [f64],
     power: &mut [f64],
 ) -> f64 {
-    let [mr, mi, vr, vi, kv, g] = k;
+    let [mr, mi, wr, wi, g] = k;
     let n = mu.len();
     let (cos, sin, power) = (&cos[..n], &sin[..n], &mut power[..n]);
     for i in 0..n {
         let (c, s) = (cos[i], sin[i]);
         let m = at_phase(mr, mi, c, s);
-        let r = at_phase(vr, vi, c, s);
-        let (a, p) = kernel(m, r, kv, g);
+        let w = at_phase(wr, wi, c, s);
+        let (a, p) = kernel(m, w, g);
         mu[i] = a;
         power[i] = p;
     }
@@ -393,13 +405,13 @@ fn phase_loop_kernel(
 
 /// `max_i |μ|` over a table ([`kernel_mu`]), `mu` as scratch.
 #[inline(always)]
-fn mu_loop_kernel(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 {
-    let [mr, mi, vr, vi, kv, g] = k;
+fn mu_loop_kernel(cos: &[f64], sin: &[f64], k: [f64; 5], mu: &mut [f64]) -> f64 {
+    let [mr, mi, wr, wi, g] = k;
     let n = mu.len();
     let (cos, sin) = (&cos[..n], &sin[..n]);
     for i in 0..n {
         let (c, s) = (cos[i], sin[i]);
-        mu[i] = kernel_mu(at_phase(mr, mi, c, s), at_phase(vr, vi, c, s), kv, g);
+        mu[i] = kernel_mu(at_phase(mr, mi, c, s), at_phase(wr, wi, c, s), g);
     }
     lane_max(mu)
 }
@@ -419,7 +431,7 @@ fn use_avx2() -> bool {
 }
 
 /// The loop of [`station_mu_max_dense`], dispatched like [`sample_stations`].
-fn mu_loop(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 {
+fn mu_loop(cos: &[f64], sin: &[f64], k: [f64; 5], mu: &mut [f64]) -> f64 {
     #[cfg(target_arch = "x86_64")]
     if use_avx2() {
         // SAFETY: the CPU supports AVX2 (checked just above).
@@ -430,7 +442,7 @@ fn mu_loop(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn mu_loop_avx2(cos: &[f64], sin: &[f64], k: [f64; 6], mu: &mut [f64]) -> f64 {
+unsafe fn mu_loop_avx2(cos: &[f64], sin: &[f64], k: [f64; 5], mu: &mut [f64]) -> f64 {
     mu_loop_kernel(cos, sin, k, mu)
 }
 
@@ -458,7 +470,7 @@ fn kink_moment(st: &Station) -> f64 {
 
 /// Sample one station (C15): max |μ| (samples, the exact kink, and a parabola through the
 /// three samples around the sampled maximum when no kink lies between them) and the mean
-/// powers. `scratch` holds at least [`STATION_BLOCK`] × `phases.len()` values.
+/// powers. `scratch` holds at least [`PhaseTable::scratch_len`] values.
 pub fn sample_station(
     st: &Station,
     hc: &HillConstants,
@@ -538,15 +550,24 @@ fn sample_block(
     let n = phases.len();
     // A short block (the last) is padded with a zero station: its lanes compute zeros.
     let at = |l: usize| block.get(l).copied().unwrap_or(Station::ZERO);
-    let lanes = |f: &dyn Fn(&Station) -> f64| -> [f64; B] { std::array::from_fn(|l| f(&at(l))) };
-    let mr = lanes(&|s| s.moment.re);
-    let mi = lanes(&|s| s.moment.im);
-    let vr = lanes(&|s| s.curvature_rate.re);
-    let vi = lanes(&|s| s.curvature_rate.im);
-    let kv = lanes(&|s| s.half_width / hc.v_max);
+    // The lanes' amplitudes, laid out in memory as rows of B: read from there, each is one
+    // vector load (as values built lane by lane, LLVM kept some in scalar registers and
+    // assembled M in the loop from scalar products).
+    let (coef, mu) = scratch[..(n + 4) * B].split_at_mut(4 * B);
+    for l in 0..B {
+        let st = at(l);
+        let w = st.velocity(hc.v_max);
+        for (row, value) in [st.moment.re, st.moment.im, w.re, w.im]
+            .into_iter()
+            .enumerate()
+        {
+            coef[row * B + l] = value;
+        }
+    }
+    let row = |r: usize| -> &[f64; B] { coef[r * B..r * B + B].try_into().unwrap() };
+    let (mr, mi, wr, wi) = (row(0), row(1), row(2), row(3));
     let g = hc.g;
     // mu[k·B + l]: |M| F0/F_fib of lane l at phase k (|μ| before its scale).
-    let mu = &mut scratch[..n * B];
     let mut acc = [[0.0f64; B]; LANES];
     let (cos, sin) = (&phases.cos[..n], &phases.sin[..n]);
     for k in 0..n {
@@ -555,8 +576,8 @@ fn sample_block(
         let a = &mut acc[k % LANES];
         for l in 0..B {
             let m = at_phase(mr[l], mi[l], c, s);
-            let r = at_phase(vr[l], vi[l], c, s);
-            let (value, power) = kernel(m, r, kv[l], g);
+            let w = at_phase(wr[l], wi[l], c, s);
+            let (value, power) = kernel(m, w, g);
             row[l] = value;
             a[l] += power;
         }
@@ -659,17 +680,17 @@ fn sample_station_reference(
     let n = phases.len();
     let (mu, rest) = scratch.split_at_mut(n);
     let power_buf = &mut rest[..n];
-    let kv = st.half_width / hc.v_max;
-    let (mr, mi, vr, vi) = (
-        st.moment.re,
-        st.moment.im,
-        st.curvature_rate.re,
-        st.curvature_rate.im,
-    );
-    let coeffs = [mr, mi, vr, vi, kv, hc.g];
+    let coeffs = kernel_coefficients(st, hc);
     let power_sum = phase_loop_kernel(&phases.cos, &phases.sin, coeffs, mu, power_buf);
     let mu_max = sampled_maximum(st, phases, lane_argmax(mu), |k| mu[k]);
     station_result(st, hc, mu_max, power_sum, n)
+}
+
+/// `[Re M̂, Im M̂, Re ŵ, Im ŵ, G]` of a station for the one-station loops (ŵ: [`Station::velocity`]).
+#[inline(always)]
+fn kernel_coefficients(st: &Station, hc: &HillConstants) -> [f64; 5] {
+    let w = st.velocity(hc.v_max);
+    [st.moment.re, st.moment.im, w.re, w.im, hc.g]
 }
 
 /// max_t |μ| at a station from the phases of `table` plus the exact kink (the refinement of
@@ -680,15 +701,7 @@ pub fn station_mu_max_dense(
     table: &PhaseTable,
     scratch: &mut [f64],
 ) -> f64 {
-    let kv = st.half_width / hc.v_max;
-    let coeffs = [
-        st.moment.re,
-        st.moment.im,
-        st.curvature_rate.re,
-        st.curvature_rate.im,
-        kv,
-        hc.g,
-    ];
+    let coeffs = kernel_coefficients(st, hc);
     let sampled = mu_loop(&table.cos, &table.sin, coeffs, &mut scratch[..table.len()]);
     sampled.max(kink_moment(st)) / (st.half_width * hc.f0 * st.muscle_area)
 }
@@ -736,23 +749,23 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
         };
         for _ in 0..500 {
-            let k = [next(), next(), next(), next(), 0.3 * next().abs(), 4.0];
-            let (mut mu_a, mut mu_b, mut p_b) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-            phase_loop_kernel(&table.cos, &table.sin, k, &mut mu_b, &mut p_b);
-            let full_max = lane_max(&mu_b);
-            // The whole station sampling, dispatched against the baseline build.
             let hc = HillConstants {
                 f0: 150e3,
                 v_max: 5.0,
                 g: 4.0,
             };
             let st = Station {
-                moment: C64::new(k[0], k[1]),
-                curvature_rate: C64::new(k[2], k[3]),
-                half_width: 0.01 + k[4].abs(),
+                moment: C64::new(next(), next()),
+                curvature_rate: C64::new(next(), next()),
+                half_width: 0.01 + 1.5 * next().abs(),
                 muscle_area: 1e-4,
             };
-            let mut scratch = vec![0.0; STATION_BLOCK * n];
+            let k = kernel_coefficients(&st, &hc);
+            let (mut mu_a, mut mu_b, mut p_b) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            phase_loop_kernel(&table.cos, &table.sin, k, &mut mu_b, &mut p_b);
+            let full_max = lane_max(&mu_b);
+            // The whole station sampling, dispatched against the baseline build.
+            let mut scratch = vec![0.0; table.scratch_len()];
             let mut out_a = [StationMuscle::default()];
             let mut out_b = [StationMuscle::default()];
             sample_stations(&[st], &hc, &table, &mut scratch, &mut out_a);
@@ -803,7 +816,7 @@ mod tests {
                         muscle_area: 1e-4 * (1.5 + next()),
                     })
                     .collect();
-                let mut scratch = vec![0.0; STATION_BLOCK * table.len()];
+                let mut scratch = vec![0.0; table.scratch_len()];
                 let mut out = vec![StationMuscle::default(); count];
                 sample_stations(&stations, &hc, &table, &mut scratch, &mut out);
                 for (st, o) in stations.iter().zip(&out) {
@@ -853,7 +866,7 @@ mod tests {
             v_max: 5.0,
             g: 4.0,
         };
-        let mut scratch = vec![0.0; STATION_BLOCK * 32];
+        let mut scratch = vec![0.0; PhaseTable::new(64).scratch_len()];
         let half = sample_station(&st, &hc, &PhaseTable::new(64), &mut scratch);
         // Full period by brute force.
         let mut p = 0.0;
@@ -866,17 +879,21 @@ mod tests {
         // The rational form of the kernel and the fast exp agree with S.12/S.13 as written.
         for i in -2000..=2000 {
             let v = i as f64 / 1000.0;
-            let (a, b) = kernel(1.0, v, 1.0, 4.0);
+            let (a, b) = kernel(1.0, v, 4.0);
             let f = hill_force(v, 4.0);
             assert!((a - 1.0 / f).abs() <= 1e-14 * a, "v = {v}");
             assert!((b - hill_power(v) / f).abs() <= 1e-14 * b, "v = {v}");
         }
-        for i in 0..=7000 {
-            let x = -(i as f64) / 10.0;
-            assert!(
-                (exp_nonpositive(x) - x.exp()).abs() <= 5e-16 * x.exp(),
-                "x = {x}"
-            );
+        // 2^y to about an ulp (measured: 2.2e-16) on [−1000, 0]. e^x as the kernel takes it,
+        // 2^{x log₂e}, adds the roundings of log₂e and of the product: |x|·ε relative, the
+        // size of the error the argument carries already (x is computed from M and ∂t h'').
+        for i in 0..=1_000_000 {
+            let y = -(i as f64) / 1000.0;
+            let rel = (exp2_nonpositive(y) - y.exp2()).abs() / y.exp2();
+            assert!(rel <= 3e-16, "2^{y}: {rel:e}");
+            let x = -(i as f64) / 10000.0;
+            let rel = (exp2_nonpositive(x * std::f64::consts::LOG2_E) - x.exp()).abs() / x.exp();
+            assert!(rel <= 3e-16 + x.abs() * f64::EPSILON, "e^{x}: {rel:e}");
         }
         let dense =
             station_mu_max_dense(&st, &hc, &PhaseTable::new(400_000), &mut vec![0.0; 200_000]);

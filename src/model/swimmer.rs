@@ -20,7 +20,6 @@ use super::motion::{
 };
 use super::muscle::{
     sample_stations, station_mu_max_dense, HillConstants, PhaseTable, Station, StationMuscle,
-    STATION_BLOCK,
 };
 use super::outputs::Outputs;
 use super::shape::{ellipse_perimeter, Section, ShapeBasis, ShapeParams, UniformGrid};
@@ -591,7 +590,7 @@ impl Model {
             node[last] = 0.0;
         }
         let mut eta_local_max = 0.0f64;
-        muscle_scratch.resize(STATION_BLOCK * self.phases.len(), 0.0);
+        muscle_scratch.resize(self.phases.scratch_len(), 0.0);
         stations.resize(last - 1, Station::default());
         let interior = moment[1..last]
             .iter()

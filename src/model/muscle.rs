@@ -258,9 +258,9 @@ fn at_most(x: f64, hi: f64) -> f64 {
 
 /// The shared first half of [`kernel`] and [`kernel_mu`], from `M` and `w = (b/2)∂t h''/v_max`
 /// (the station's scale is folded into the rate's amplitude, [`Station::velocity`]):
-/// `v = sgn(M) w`, whether it is shortening, and `F0/F_fib = (1 + p v)/(1 + q v)` (S.12 rearranged, both
-/// branches as one rational function; the floor of C8 becomes a cap of 1e12, which also
-/// covers `1 + q v ≤ 0`, i.e. `v_r ≥ 1`).
+/// `v = sgn(M) w`, whether it is shortening, and `F0/F_fib = (1 + p v)/(1 + q v)` (S.12
+/// rearranged, both branches as one rational function; the floor of C8 becomes a cap of 1e12,
+/// which also covers `1 + q v ≤ 0`, i.e. `v_r ≥ 1`).
 #[inline(always)]
 fn force_ratio(m: f64, w: f64, g: f64) -> (f64, bool, f64) {
     // sgn(M) by the sign bit: at M = ±0 both outputs of the kernel are 0 either way.
@@ -617,8 +617,9 @@ fn sampled_maximum(
         return mu_max;
     }
     // Neighbours across the wrap: the samples repeat after half a period with the rate negated
-    // (the moment too), so |μ| repeats and the rate changes sign. The rate is recomputed with
-    // the kernel's expression (same bits) for the three samples only.
+    // (the moment too), so |μ| repeats and the rate changes sign. The rate is recomputed for
+    // the three samples only (for its sign: the kernel's scaled rate, [`Station::velocity`],
+    // has the same sign but for round-off at a zero crossing).
     // (Selects, not `%` by the run-time n: an integer division per station.)
     let km = if best_k == 0 { n - 1 } else { best_k - 1 };
     let kp = if best_k + 1 == n { 0 } else { best_k + 1 };
@@ -686,7 +687,8 @@ fn sample_station_reference(
     station_result(st, hc, mu_max, power_sum, n)
 }
 
-/// `[Re M̂, Im M̂, Re ŵ, Im ŵ, G]` of a station for the one-station loops (ŵ: [`Station::velocity`]).
+/// `[Re M̂, Im M̂, Re ŵ, Im ŵ, G]` of a station for the one-station loops
+/// (ŵ: [`Station::velocity`]).
 #[inline(always)]
 fn kernel_coefficients(st: &Station, hc: &HillConstants) -> [f64; 5] {
     let w = st.velocity(hc.v_max);

@@ -621,9 +621,9 @@ pub fn integral_from_start(coeffs: &[Complex<f64>]) -> Vec<Complex<f64>> {
     b
 }
 
-#[inline(always)]
 /// `dy = du/2` halves the coefficients of [`integral_coefficients`]: `half_reciprocal(k)` is
 /// `½·(1/(2k))` (scaling by ½ is exact, so the same bits as halving afterwards).
+#[inline(always)]
 fn integral_from_start_with(
     coeffs: &[Complex<f64>],
     half_reciprocal: impl Fn(usize) -> f64,

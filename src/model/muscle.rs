@@ -555,12 +555,8 @@ fn sample_block(
     // assembled M in the loop from scalar products).
     let (coef, mu) = scratch[..(n + 4) * B].split_at_mut(4 * B);
     for l in 0..B {
-        let st = at(l);
-        let w = st.velocity(hc.v_max);
-        for (row, value) in [st.moment.re, st.moment.im, w.re, w.im]
-            .into_iter()
-            .enumerate()
-        {
+        let lane = kernel_coefficients(&at(l), hc);
+        for (row, &value) in lane[..4].iter().enumerate() {
             coef[row * B + l] = value;
         }
     }

@@ -18,7 +18,8 @@ pub type RealPoly = SmallVec<[f64; 16]>;
 /// A complex polynomial, stored like [`RealPoly`].
 pub type ComplexPoly = SmallVec<[C64; 16]>;
 
-/// Product of two complex polynomials.
+/// Product of two complex polynomials (inlined: a call copies the returned `SmallVec`).
+#[inline]
 pub fn mul(a: &[C64], b: &[C64]) -> ComplexPoly {
     if a.is_empty() || b.is_empty() {
         return ComplexPoly::new();

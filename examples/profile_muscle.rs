@@ -1,14 +1,21 @@
-//! Time `muscle::sample_stations` alone on 127 random stations: `profile_muscle [REPS]`.
+//! Time `muscle::sample_stations` alone on 127 random stations:
+//! `profile_muscle [REPS=20000] [single|double]`.
 use nalgebra::Complex;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use swimopt::model::muscle::{sample_stations, HillConstants, PhaseTable, Station, StationMuscle};
+use swimopt::model::muscle::{
+    sample_stations, HillConstants, PhaseTable, Precision, SampleScratch, Station, StationMuscle,
+};
 
 fn main() {
     let reps: usize = std::env::args()
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(20000);
+    let precision = match std::env::args().nth(2).as_deref() {
+        Some("double") => Precision::Double,
+        _ => Precision::Single,
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(2012);
     let mut next = || rng.random_range(-1.0..1.0);
     let hc = HillConstants {
@@ -25,12 +32,12 @@ fn main() {
         })
         .collect();
     let phases = PhaseTable::new(64);
-    let mut scratch = vec![0.0; phases.scratch_len()];
+    let mut scratch = SampleScratch::default();
     let mut out = vec![StationMuscle::default(); stations.len()];
     let mut acc = 0.0;
     let t = std::time::Instant::now();
     for _ in 0..reps {
-        sample_stations(&stations, &hc, &phases, &mut scratch, &mut out);
+        sample_stations(&stations, &hc, &phases, precision, &mut scratch, &mut out);
         acc += out.iter().map(|o| o.p_musc + o.mu_max).sum::<f64>();
     }
     let per = t.elapsed().as_secs_f64() / reps as f64;

@@ -380,10 +380,28 @@ fn optimised_swimmers() -> Vec<(f64, Vec<f64>)> {
         .collect()
 }
 
+/// The outputs that depend on the muscle's phase samples through P_musc (C15, C16): `evaluate`
+/// takes those samples in f32 (`muscle::Precision::Single`), `evaluate_reference` in f64.
+/// (mu_max, viol_mu and viol_max depend on the samples too, and on the refinement's search.)
+const FROM_MUSCLE_POWER: [&str; 10] = [
+    "P_musc",
+    "P_tot",
+    "COT",
+    "COT_norm",
+    "C_P_T",
+    "C_P_tot",
+    "eta_muscle",
+    "eta_local_max",
+    "eta_hydro_over_musc",
+    "eta_thrust_over_musc",
+];
+
 /// Issue 2 allows a cheaper muscle sampling than C15's only where mu_max and P_musc stay within
-/// 1e-4 relative of C15's. `evaluate` against `evaluate_reference` (C15 as written) on 200
-/// optimised swimmers (where |μ| = 1 at several places) and 300 random evaluable ones. Every
-/// other output must agree to round-off (only the muscle sampling differs).
+/// 1e-4 relative of C15's. `evaluate` (f32 phase samples, 10 of the 21 refinement points)
+/// against `evaluate_reference` (C15 as written, in f64) on 200 optimised swimmers (where
+/// |μ| = 1 at several places) and 300 random evaluable ones. What follows from P_musc must
+/// agree to 1e-6 (the f32 samples' bound, `muscle::Precision::Single`), every other output to
+/// round-off (only the muscle sampling differs).
 #[test]
 fn fast_muscle_sampling_matches_c15() {
     let model = Model::paper();
@@ -425,13 +443,17 @@ fn fast_muscle_sampling_matches_c15() {
             .zip(fast.values())
             .zip(reference.values())
         {
-            let muscle = ["mu_max", "viol_mu", "viol_max"].contains(name);
-            if !muscle {
-                assert!(
-                    (a - b).abs() <= 1e-12 * b.abs().max(1e-300),
-                    "{name}: {a} vs {b}"
-                );
-            }
+            let tol = if FROM_MUSCLE_POWER.contains(name) {
+                1e-6
+            } else if ["mu_max", "viol_mu", "viol_max"].contains(name) {
+                continue;
+            } else {
+                1e-12
+            };
+            assert!(
+                (a - b).abs() <= tol * b.abs().max(1e-300),
+                "{name}: {a} vs {b}"
+            );
         }
     }
     eprintln!(

@@ -10,6 +10,11 @@
 //! `|μ|(t)` and `P_musc(t)` have period T/2 (both M and ∂t h'' change sign after half a
 //! period), so only half the phases are sampled. `|μ|` has kinks where `v` changes sign (S.12
 //! has a slope jump at `v_r = 0`); the exact kink times are candidates for its maximum (C15).
+//!
+//! The phase samples are computed in f64 ([`Precision::Double`], C15 as written) or in f32
+//! ([`Precision::Single`], eight stations per vector, an evaluation's default) where
+//! max|v_r| ≤ 0.75: within 1e-6 relative of f64 for mu_max and P_musc, where issue 2 allows
+//! 1e-4 (docs/model.md).
 
 use nalgebra::Complex;
 use std::f64::consts::PI;
@@ -152,6 +157,9 @@ pub struct PhaseTable {
     pub n_full: usize,
     pub cos: Vec<f64>,
     pub sin: Vec<f64>,
+    /// `cos` and `sin` rounded to f32 (for [`Precision::Single`]).
+    pub cos_single: Vec<f32>,
+    pub sin_single: Vec<f32>,
 }
 
 impl PhaseTable {
@@ -159,10 +167,14 @@ impl PhaseTable {
         let n_half = n_full.div_ceil(2).max(1);
         let n = if n_full % 2 == 0 { n_half } else { n_full };
         let phi = |k: usize| 2.0 * PI * k as f64 / n_full as f64;
+        let cos: Vec<f64> = (0..n).map(|k| phi(k).cos()).collect();
+        let sin: Vec<f64> = (0..n).map(|k| phi(k).sin()).collect();
         Self {
             n_full,
-            cos: (0..n).map(|k| phi(k).cos()).collect(),
-            sin: (0..n).map(|k| phi(k).sin()).collect(),
+            cos_single: cos.iter().map(|&c| c as f32).collect(),
+            sin_single: sin.iter().map(|&s| s as f32).collect(),
+            cos,
+            sin,
         }
     }
 
@@ -174,11 +186,6 @@ impl PhaseTable {
     /// Never true: a table holds at least one phase.
     pub fn is_empty(&self) -> bool {
         self.cos.is_empty()
-    }
-
-    /// Length of the scratch buffer [`sample_stations`] needs with this table.
-    pub fn scratch_len(&self) -> usize {
-        STATION_BLOCK * (self.len() + 4)
     }
 
     /// Whether only half a period is stored (Nt even).
@@ -468,17 +475,54 @@ fn kink_moment(st: &Station) -> f64 {
     (st.moment * v.conj()).im.abs() / n2.sqrt()
 }
 
+/// The arithmetic of the phase samples (C15: 127 stations × 32 phases, half of an
+/// evaluation's time).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    /// f64, four stations per vector: C15 as written, the reference.
+    Double,
+    /// f32, eight stations per vector (an evaluation's default): each moment amplitude is
+    /// scaled by a power of two into f32's range, the sums and maxima are taken in f32 and
+    /// scaled back in f64. Used where every station's max|v_r| is at most
+    /// [`SINGLE_VELOCITY_LIMIT`] (else the call is sampled in f64): mu_max and P_musc are then
+    /// within 1e-6 relative of [`Precision::Double`] (measured: 4.4e-7 and 5.5e-7 on random
+    /// stations, the f32 phase sum being half of the latter; issue 2 allows 1e-4).
+    Single,
+}
+
+/// Largest max|v_r| = |ŵ| ([`Station::velocity`]) that [`Precision::Single`] samples in f32.
+/// F_fib ∝ 1 − v_r when shortening, and v_r carries f32's rounding of the phase and the
+/// amplitudes (~6e-8): near v_r = 1 that is amplified without bound (1.6e-4 at max|v_r| ≤ 1.2,
+/// measured), at v_r ≤ 0.75 by 3× at most. Optimised swimmers have max|v_r| ≤ 0.22
+/// (`tests/golden/optimised.json`).
+pub const SINGLE_VELOCITY_LIMIT: f64 = 0.75;
+
+/// Reused buffers of [`sample_stations`] (sized on use).
+#[derive(Debug, Clone, Default)]
+pub struct SampleScratch {
+    double: Vec<f64>,
+    single: Vec<f32>,
+}
+
 /// Sample one station (C15): max |μ| (samples, the exact kink, and a parabola through the
 /// three samples around the sampled maximum when no kink lies between them) and the mean
-/// powers. `scratch` holds at least [`PhaseTable::scratch_len`] values.
+/// powers.
 pub fn sample_station(
     st: &Station,
     hc: &HillConstants,
     phases: &PhaseTable,
-    scratch: &mut [f64],
+    precision: Precision,
+    scratch: &mut SampleScratch,
 ) -> StationMuscle {
     let mut out = [StationMuscle::default()];
-    sample_stations(std::slice::from_ref(st), hc, phases, scratch, &mut out);
+    sample_stations(
+        std::slice::from_ref(st),
+        hc,
+        phases,
+        precision,
+        scratch,
+        &mut out,
+    );
     out[0]
 }
 
@@ -491,16 +535,17 @@ pub fn sample_stations(
     stations: &[Station],
     hc: &HillConstants,
     phases: &PhaseTable,
-    scratch: &mut [f64],
+    precision: Precision,
+    scratch: &mut SampleScratch,
     out: &mut [StationMuscle],
 ) {
     #[cfg(target_arch = "x86_64")]
     if use_avx2() {
         // SAFETY: the CPU supports AVX2 (checked just above).
-        unsafe { sample_stations_avx2(stations, hc, phases, scratch, out) };
+        unsafe { sample_stations_avx2(stations, hc, phases, precision, scratch, out) };
         return;
     }
-    sample_stations_kernel(stations, hc, phases, scratch, out);
+    sample_stations_kernel(stations, hc, phases, precision, scratch, out);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -509,28 +554,55 @@ unsafe fn sample_stations_avx2(
     stations: &[Station],
     hc: &HillConstants,
     phases: &PhaseTable,
-    scratch: &mut [f64],
+    precision: Precision,
+    scratch: &mut SampleScratch,
     out: &mut [StationMuscle],
 ) {
-    sample_stations_kernel(stations, hc, phases, scratch, out);
+    sample_stations_kernel(stations, hc, phases, precision, scratch, out);
 }
 
-/// Stations sampled together, one per lane ([`sample_stations`]).
+/// Stations sampled together in f64, one per lane ([`sample_stations`]).
 pub const STATION_BLOCK: usize = 4;
+
+/// Stations sampled together in f32 (eight lanes of AVX2).
+pub const SINGLE_BLOCK: usize = 8;
+
+/// Whether [`Precision::Single`] may sample these stations (see [`SINGLE_VELOCITY_LIMIT`]).
+fn single_precision_suffices(stations: &[Station], hc: &HillConstants) -> bool {
+    stations.iter().all(|st| {
+        st.velocity(hc.v_max).norm_sqr() <= SINGLE_VELOCITY_LIMIT * SINGLE_VELOCITY_LIMIT
+            && st.moment.re.is_finite()
+            && st.moment.im.is_finite()
+    })
+}
 
 #[inline(always)]
 fn sample_stations_kernel(
     stations: &[Station],
     hc: &HillConstants,
     phases: &PhaseTable,
-    scratch: &mut [f64],
+    precision: Precision,
+    scratch: &mut SampleScratch,
     out: &mut [StationMuscle],
 ) {
-    for (block, o) in stations
-        .chunks(STATION_BLOCK)
-        .zip(out.chunks_mut(STATION_BLOCK))
-    {
-        sample_block(block, hc, phases, scratch, o);
+    let n = phases.len();
+    if precision == Precision::Single && single_precision_suffices(stations, hc) {
+        let constants = SingleConstants::new(hc.g);
+        scratch.single.resize(SINGLE_BLOCK * (n + 4), 0.0);
+        for (block, o) in stations
+            .chunks(SINGLE_BLOCK)
+            .zip(out.chunks_mut(SINGLE_BLOCK))
+        {
+            sample_block_single(block, hc, &constants, phases, &mut scratch.single, o);
+        }
+    } else {
+        scratch.double.resize(STATION_BLOCK * (n + 4), 0.0);
+        for (block, o) in stations
+            .chunks(STATION_BLOCK)
+            .zip(out.chunks_mut(STATION_BLOCK))
+        {
+            sample_block(block, hc, phases, &mut scratch.double, o);
+        }
     }
 }
 
@@ -593,6 +665,162 @@ fn sample_block(
         let st = &block[l];
         let power_sum = (acc[0][l] + acc[1][l]) + (acc[2][l] + acc[3][l]);
         let mu_max = sampled_maximum(st, phases, best_k[l], |k| mu[k * B + l]);
+        *o = station_result(st, hc, mu_max, power_sum, n);
+    }
+}
+
+/// The Hill constants of [`kernel_single`], each rounded to f32 once from its f64 value.
+#[derive(Debug, Clone, Copy)]
+struct SingleConstants {
+    /// `(p, q)` of [`force_ratio`] when shortening and when lengthening.
+    shortening: (f32, f32),
+    lengthening: (f32, f32),
+}
+
+impl SingleConstants {
+    fn new(g: f64) -> Self {
+        Self {
+            shortening: (g as f32, -1.0),
+            lengthening: ((-7.56 * g) as f32, (-(13.608 * g + 0.8)) as f32),
+        }
+    }
+}
+
+/// One value per lane of a [`SINGLE_BLOCK`].
+type Lanes = [f32; SINGLE_BLOCK];
+
+/// `f(l)` for every lane.
+#[inline(always)]
+fn lanes(f: impl FnMut(usize) -> f32) -> Lanes {
+    std::array::from_fn(f)
+}
+
+/// `2^y` for `y ≤ 0` in f32: [`exp2_nonpositive`]'s reduction with a degree-6 Chebyshev
+/// interpolant of `2^f` on |f| ≤ 1/2 (error 2e-9, below f32's ulp; mpmath `chebyfit`).
+/// Arguments below −126 are clamped (the result, ~1e-38, is negligible beside P_fib's 0.01).
+#[inline(always)]
+pub fn exp2_nonpositive_single(y: f32) -> f32 {
+    const SHIFT: f32 = 12_582_912.0; // 1.5 · 2^23: y + SHIFT rounds y to an integer
+    let y = if y > -126.0 { y } else { -126.0 };
+    let t = y + SHIFT;
+    let n = t - SHIFT;
+    let f = y - n;
+    const C: [f32; 7] = [
+        1.0,
+        std::f32::consts::LN_2, // the fit rounds to it
+        0.240_226_5,
+        0.055_503_27,
+        0.009_618_057,
+        0.001_340_043,
+        0.000_154_614_44,
+    ];
+    let f2 = f * f;
+    let q0 = C[3].mul_add(f, C[2]).mul_add(f2, C[1].mul_add(f, C[0]));
+    let q1 = C[6].mul_add(f2, C[5].mul_add(f, C[4]));
+    let p = q1.mul_add(f2 * f2, q0);
+    // 2^n from the exponent bits: the low bits of t hold n + 1.5·2^23.
+    let bits = (t.to_bits().wrapping_sub(SHIFT.to_bits()).wrapping_add(127)) << 23;
+    p * f32::from_bits(bits)
+}
+
+/// [`kernel`] in f32 for a block of lanes: `(|M| F0/F_fib, |M| P_fib/(F_fib v_max))`.
+/// Written stage by stage, each stage a loop over the lanes that LLVM compiles to one vector
+/// instruction: as one loop body per lane (the form of [`kernel`]) it was left scalar at
+/// eight lanes, and the whole evaluation ran 3× slower.
+#[inline(always)]
+fn kernel_single(m: &Lanes, w: &Lanes, k: &SingleConstants) -> (Lanes, Lanes) {
+    const SIGN: u32 = 1 << 31;
+    let v = lanes(|l| f32::from_bits(w[l].to_bits() ^ (m[l].to_bits() & SIGN)));
+    let (ps, qs) = k.shortening;
+    let (pl, ql) = k.lengthening;
+    let p = lanes(|l| if v[l] >= 0.0 { ps } else { pl });
+    let q = lanes(|l| if v[l] >= 0.0 { qs } else { ql });
+    let den = lanes(|l| q[l].mul_add(v[l], 1.0));
+    let den = lanes(|l| if den[l] > 1e-30 { den[l] } else { 1e-30 });
+    let ratio = lanes(|l| p[l].mul_add(v[l], 1.0) / den[l]);
+    let inv_f = lanes(|l| if ratio[l] < 1e12 { ratio[l] } else { 1e12 });
+    // e^{−8v} or e^{23v} as one 2^y (see [`kernel`]).
+    const A: f32 = (7.5 * std::f64::consts::LOG2_E) as f32;
+    const B: f32 = (15.5 * std::f64::consts::LOG2_E) as f32;
+    let e = lanes(|l| exp2_nonpositive_single(v[l] * (A - B.copysign(v[l]))));
+    let power = lanes(|l| {
+        if v[l] >= 0.0 {
+            (-0.16f32).mul_add(e[l], 0.23)
+        } else {
+            0.06f32.mul_add(e[l], (-0.11f32).mul_add(v[l], 0.01))
+        }
+    });
+    let mu = lanes(|l| m[l].abs() * inv_f[l]);
+    let weighted = lanes(|l| mu[l] * power[l]);
+    (mu, weighted)
+}
+
+/// `(2^-k, 2^k)` with `2^k ≤ max(|a|, |b|) < 2^{k+1}` (k clamped to ±1022; 1 for zero):
+/// scaling by it is exact and brings a finite amplitude to [1, 2).
+fn binary_scale(a: f64, b: f64) -> (f64, f64) {
+    let magnitude = a.abs().max(b.abs());
+    let k = (((magnitude.to_bits() >> 52) & 0x7ff) as i64 - 1023).clamp(-1022, 1022);
+    let k = if magnitude == 0.0 { 0 } else { k };
+    let power = |e: i64| f64::from_bits(((1023 + e) as u64) << 52);
+    (power(-k), power(k))
+}
+
+/// [`sample_block`] in f32, [`SINGLE_BLOCK`] stations per block. Each lane's moment is
+/// scaled by a power of two into [1, 2) before rounding to f32, so the f32 samples have full
+/// relative precision whatever the swimmer's size; the sums, the first maximum and the
+/// parabola scale back exactly in f64.
+#[inline(always)]
+fn sample_block_single(
+    block: &[Station],
+    hc: &HillConstants,
+    constants: &SingleConstants,
+    phases: &PhaseTable,
+    scratch: &mut [f32],
+    out: &mut [StationMuscle],
+) {
+    const B: usize = SINGLE_BLOCK;
+    let n = phases.len();
+    let at = |l: usize| block.get(l).copied().unwrap_or(Station::ZERO);
+    let (coef, mu) = scratch[..(n + 4) * B].split_at_mut(4 * B);
+    let mut unscale = [1.0f64; B];
+    for (l, back) in unscale.iter_mut().enumerate() {
+        let [mr, mi, wr, wi, _] = kernel_coefficients(&at(l), hc);
+        let (scale, inverse) = binary_scale(mr, mi);
+        *back = inverse;
+        for (row, value) in [mr * scale, mi * scale, wr, wi].into_iter().enumerate() {
+            coef[row * B + l] = value as f32;
+        }
+    }
+    let row = |r: usize| -> &Lanes { coef[r * B..r * B + B].try_into().unwrap() };
+    let (mr, mi, wr, wi) = (row(0), row(1), row(2), row(3));
+    // One running sum per lane in f32 (positive terms: ~3e-7 at most over 32; Kahan's sum
+    // halved the error and cost 8 % of the sampling; an f64 sum broke the vectorisation).
+    let mut sum = [0.0f32; B];
+    let (cos, sin) = (&phases.cos_single[..n], &phases.sin_single[..n]);
+    for k in 0..n {
+        let (c, s) = (cos[k], sin[k]);
+        let m = lanes(|l| mr[l].mul_add(c, -(mi[l] * s)));
+        let w = lanes(|l| wr[l].mul_add(c, -(wi[l] * s)));
+        let (value, power) = kernel_single(&m, &w, constants);
+        mu[k * B..k * B + B].copy_from_slice(&value);
+        for l in 0..B {
+            sum[l] += power[l];
+        }
+    }
+    let mut best = [f32::NEG_INFINITY; B];
+    let mut best_k = [0usize; B];
+    for (k, row) in mu.chunks_exact(B).enumerate() {
+        for l in 0..B {
+            let better = row[l] > best[l];
+            best[l] = if better { row[l] } else { best[l] };
+            best_k[l] = if better { k } else { best_k[l] };
+        }
+    }
+    for (l, o) in out.iter_mut().enumerate() {
+        let st = &block[l];
+        let back = unscale[l];
+        let power_sum = sum[l] as f64 * back;
+        let mu_max = sampled_maximum(st, phases, best_k[l], |k| mu[k * B + l] as f64 * back);
         *o = station_result(st, hc, mu_max, power_sum, n);
     }
 }
@@ -763,18 +991,20 @@ mod tests {
             phase_loop_kernel(&table.cos, &table.sin, k, &mut mu_b, &mut p_b);
             let full_max = lane_max(&mu_b);
             // The whole station sampling, dispatched against the baseline build.
-            let mut scratch = vec![0.0; table.scratch_len()];
-            let mut out_a = [StationMuscle::default()];
-            let mut out_b = [StationMuscle::default()];
-            sample_stations(&[st], &hc, &table, &mut scratch, &mut out_a);
-            sample_stations_kernel(&[st], &hc, &table, &mut scratch, &mut out_b);
-            for (x, y) in [
-                (out_a[0].mu_max, out_b[0].mu_max),
-                (out_a[0].p_musc, out_b[0].p_musc),
-                (out_a[0].p_mech, out_b[0].p_mech),
-                (out_a[0].vr_max, out_b[0].vr_max),
-            ] {
-                assert_eq!(x.to_bits(), y.to_bits());
+            let mut scratch = SampleScratch::default();
+            for precision in [Precision::Double, Precision::Single] {
+                let mut out_a = [StationMuscle::default()];
+                let mut out_b = [StationMuscle::default()];
+                sample_stations(&[st], &hc, &table, precision, &mut scratch, &mut out_a);
+                sample_stations_kernel(&[st], &hc, &table, precision, &mut scratch, &mut out_b);
+                for (x, y) in [
+                    (out_a[0].mu_max, out_b[0].mu_max),
+                    (out_a[0].p_musc, out_b[0].p_musc),
+                    (out_a[0].p_mech, out_b[0].p_mech),
+                    (out_a[0].vr_max, out_b[0].vr_max),
+                ] {
+                    assert_eq!(x.to_bits(), y.to_bits(), "{precision:?}");
+                }
             }
             let c = mu_loop(&table.cos, &table.sin, k, &mut mu_a);
             let d = mu_loop_kernel(&table.cos, &table.sin, k, &mut mu_b);
@@ -790,7 +1020,8 @@ mod tests {
     #[test]
     fn block_sampling_equals_one_station_at_a_time() {
         // Stations in lanes (with a padded last block) against the per-station form, bit for
-        // bit, for whole-period and half-period tables.
+        // bit, for whole-period and half-period tables; in f32, each station alone (in a
+        // padded block) against the same station among others.
         let hc = HillConstants {
             f0: 150e3,
             v_max: 5.0,
@@ -814,18 +1045,32 @@ mod tests {
                         muscle_area: 1e-4 * (1.5 + next()),
                     })
                     .collect();
-                let mut scratch = vec![0.0; table.scratch_len()];
-                let mut out = vec![StationMuscle::default(); count];
-                sample_stations(&stations, &hc, &table, &mut scratch, &mut out);
-                for (st, o) in stations.iter().zip(&out) {
-                    let r = sample_station_reference(st, &hc, &table, &mut scratch);
-                    for (x, y) in [
-                        (o.mu_max, r.mu_max),
-                        (o.p_musc, r.p_musc),
-                        (o.p_mech, r.p_mech),
-                        (o.vr_max, r.vr_max),
-                    ] {
-                        assert_eq!(x.to_bits(), y.to_bits(), "Nt = {nt}, {count} stations");
+                let mut scratch = SampleScratch::default();
+                let mut flat = vec![0.0; 2 * table.len()];
+                for precision in [Precision::Double, Precision::Single] {
+                    let mut out = vec![StationMuscle::default(); count];
+                    sample_stations(&stations, &hc, &table, precision, &mut scratch, &mut out);
+                    for (st, o) in stations.iter().zip(&out) {
+                        let r = match precision {
+                            Precision::Double => {
+                                sample_station_reference(st, &hc, &table, &mut flat)
+                            }
+                            Precision::Single => {
+                                sample_station(st, &hc, &table, precision, &mut scratch)
+                            }
+                        };
+                        for (x, y) in [
+                            (o.mu_max, r.mu_max),
+                            (o.p_musc, r.p_musc),
+                            (o.p_mech, r.p_mech),
+                            (o.vr_max, r.vr_max),
+                        ] {
+                            assert_eq!(
+                                x.to_bits(),
+                                y.to_bits(),
+                                "{precision:?}, Nt = {nt}, {count} stations"
+                            );
+                        }
                     }
                 }
             }
@@ -864,8 +1109,14 @@ mod tests {
             v_max: 5.0,
             g: 4.0,
         };
-        let mut scratch = vec![0.0; PhaseTable::new(64).scratch_len()];
-        let half = sample_station(&st, &hc, &PhaseTable::new(64), &mut scratch);
+        let mut scratch = SampleScratch::default();
+        let half = sample_station(
+            &st,
+            &hc,
+            &PhaseTable::new(64),
+            Precision::Double,
+            &mut scratch,
+        );
         // Full period by brute force.
         let mut p = 0.0;
         for k in 0..64 {
@@ -901,5 +1152,120 @@ mod tests {
             half.mu_max,
             dense
         );
+    }
+
+    #[test]
+    fn single_precision_exp_is_within_two_f32_ulps() {
+        // 2^y in f32 against the f64 exp2, on [−126, 0] (below, the clamp's 2^−126 ≈ 1e-38).
+        let mut worst = 0.0f64;
+        for i in 0..=1_260_000 {
+            let y = -(i as f64) / 10_000.0;
+            let exact = y.exp2();
+            let rel =
+                (exp2_nonpositive_single(y as f32) as f64 - (y as f32 as f64).exp2()).abs() / exact;
+            worst = worst.max(rel);
+        }
+        assert!(worst <= 2.0 * f32::EPSILON as f64, "worst {worst:e}");
+    }
+
+    #[test]
+    fn single_precision_sampling_is_within_1e6_of_double() {
+        // Random stations with max|v_r| up to the limit and moments from 1e-9 to 1e9 N m: f32
+        // against f64 for max|μ| and P_musc. Beyond the limit f64 is used: identical bits.
+        let hc = HillConstants {
+            f0: 150e3,
+            v_max: 5.0,
+            g: 4.0,
+        };
+        let table = PhaseTable::new(64);
+        let mut state = 0xf32u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut scratch = SampleScratch::default();
+        let (mut worst_mu, mut worst_p) = (0.0f64, 0.0f64);
+        for _ in 0..200 {
+            let stations: Vec<Station> = (0..127)
+                .map(|_| {
+                    let size = 10f64.powf(18.0 * next() - 9.0);
+                    let vr = SINGLE_VELOCITY_LIMIT * next();
+                    let turn = 2.0 * PI * next();
+                    let half_width = 0.01 + next();
+                    let rate = vr * hc.v_max / half_width;
+                    Station {
+                        moment: C64::new(next() - 0.5, next() - 0.5) * size,
+                        curvature_rate: C64::new(rate * turn.cos(), rate * turn.sin()),
+                        half_width,
+                        muscle_area: 1e-4,
+                    }
+                })
+                .collect();
+            let mut single = vec![StationMuscle::default(); 127];
+            let mut double = vec![StationMuscle::default(); 127];
+            sample_stations(
+                &stations,
+                &hc,
+                &table,
+                Precision::Single,
+                &mut scratch,
+                &mut single,
+            );
+            sample_stations(
+                &stations,
+                &hc,
+                &table,
+                Precision::Double,
+                &mut scratch,
+                &mut double,
+            );
+            for (a, b) in single.iter().zip(&double) {
+                worst_mu = worst_mu.max((a.mu_max - b.mu_max).abs() / b.mu_max);
+                worst_p = worst_p.max((a.p_musc - b.p_musc).abs() / b.p_musc);
+                assert_eq!(a.p_mech.to_bits(), b.p_mech.to_bits());
+                assert_eq!(a.vr_max.to_bits(), b.vr_max.to_bits());
+            }
+        }
+        eprintln!("f32 against f64 sampling: worst mu_max {worst_mu:.2e}, P_musc {worst_p:.2e}");
+        assert!(
+            worst_mu <= 1e-6 && worst_p <= 1e-6,
+            "mu {worst_mu:e}, P {worst_p:e}"
+        );
+        // A station past the limit: the whole call is sampled in f64.
+        let mut fast = Station {
+            moment: C64::new(1.0, 0.5),
+            curvature_rate: C64::new(0.0, 0.0),
+            half_width: 0.5,
+            muscle_area: 1e-4,
+        };
+        fast.curvature_rate.re = 1.01 * SINGLE_VELOCITY_LIMIT * hc.v_max / fast.half_width;
+        let slow = Station {
+            curvature_rate: C64::new(0.3, -0.2),
+            ..fast
+        };
+        let mut single = [StationMuscle::default(); 2];
+        let mut double = [StationMuscle::default(); 2];
+        sample_stations(
+            &[slow, fast],
+            &hc,
+            &table,
+            Precision::Single,
+            &mut scratch,
+            &mut single,
+        );
+        sample_stations(
+            &[slow, fast],
+            &hc,
+            &table,
+            Precision::Double,
+            &mut scratch,
+            &mut double,
+        );
+        for (a, b) in single.iter().zip(&double) {
+            assert_eq!(a.mu_max.to_bits(), b.mu_max.to_bits());
+            assert_eq!(a.p_musc.to_bits(), b.p_musc.to_bits());
+        }
     }
 }

@@ -19,7 +19,8 @@ use super::motion::{
     envelope, envelope_coefficients, envelope_minimum, MotionBasis, MotionSettings,
 };
 use super::muscle::{
-    sample_stations, station_mu_max_dense, HillConstants, PhaseTable, Station, StationMuscle,
+    sample_stations, station_mu_max_dense, HillConstants, PhaseTable, Precision, SampleScratch,
+    Station, StationMuscle,
 };
 use super::outputs::Outputs;
 use super::shape::{ellipse_perimeter, Section, ShapeBasis, ShapeParams, UniformGrid};
@@ -194,7 +195,7 @@ struct Workspace {
     moment: Vec<C64>,
     stations: Vec<Station>,
     sampled: Vec<StationMuscle>,
-    muscle_scratch: Vec<f64>,
+    muscle_scratch: SampleScratch,
     refine_scratch: Vec<f64>,
     mu_node: Vec<f64>,
     vr_node: Vec<f64>,
@@ -286,8 +287,9 @@ impl Model {
             .map(|(o, _)| o)
     }
 
-    /// Evaluate with the muscle sampling of C15 exactly as written (every refinement point):
-    /// the reference that [`Model::evaluate`]'s faster search is tested against.
+    /// Evaluate with the muscle sampling of C15 exactly as written (phase samples in f64, every
+    /// refinement point): the reference that [`Model::evaluate`]'s f32 samples and faster
+    /// search are tested against.
     pub fn evaluate_reference(&self, mass: f64, xi: &[f64]) -> Result<Outputs, EvalError> {
         self.evaluate_impl(mass, xi, false, MuSearch::Exhaustive)
             .map(|(o, _)| o)
@@ -590,7 +592,6 @@ impl Model {
             node[last] = 0.0;
         }
         let mut eta_local_max = 0.0f64;
-        muscle_scratch.resize(self.phases.scratch_len(), 0.0);
         stations.resize(last - 1, Station::default());
         let interior = moment[1..last]
             .iter()
@@ -600,7 +601,14 @@ impl Model {
             *st = station(m_hat, curv, sec);
         }
         sampled.resize(stations.len(), StationMuscle::default());
-        sample_stations(stations, &hill, &self.phases, muscle_scratch, sampled);
+        sample_stations(
+            stations,
+            &hill,
+            &self.phases,
+            search.precision(),
+            muscle_scratch,
+            sampled,
+        );
         for (j, sm) in (1..last).zip(sampled.iter()) {
             // P_mech and max|v_r| are exact in t (C15).
             p_mech_node[j] = sm.p_mech;
@@ -851,13 +859,26 @@ struct RefineInputs<'a> {
     hill: &'a HillConstants,
 }
 
-/// How the refinement of max|μ| searches its grid (C15; see [`Model::refine_mu`]).
+/// How the muscle sampling of C15 is computed: the refinement of max|μ| ([`Model::refine_mu`])
+/// and the precision of the phase samples ([`Precision`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MuSearch {
-    /// Every point of the 21-point grid (C15 as written): the reference.
+    /// Every point of the 21-point grid, phase samples in f64 (C15 as written): the reference.
     Exhaustive,
-    /// 10 of the 21 points (the default): the same maximum for unimodal values.
+    /// 10 of the 21 points (the same maximum for unimodal values) and phase samples in f32
+    /// (the default; within 1e-4 of the reference, issue 2's criterion, measured in
+    /// `tests/model.rs`).
     Hierarchical,
+}
+
+impl MuSearch {
+    /// The precision of the phase samples.
+    fn precision(self) -> Precision {
+        match self {
+            MuSearch::Exhaustive => Precision::Double,
+            MuSearch::Hierarchical => Precision::Single,
+        }
+    }
 }
 
 /// Where [`Model::evaluate_stage`] stopped (transient, returned by value: boxing the larger

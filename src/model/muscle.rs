@@ -652,21 +652,29 @@ fn sample_block(
     }
     // The first maximum, in a second pass: a running select inside the loop above is kept in
     // memory and compiled to a masked store, which stalls the next phase's load.
-    let mut best = [f64::NEG_INFINITY; B];
-    let mut best_k = [0usize; B];
-    for (k, row) in mu.chunks_exact(B).enumerate() {
-        for l in 0..B {
-            let better = row[l] > best[l];
-            best[l] = if better { row[l] } else { best[l] };
-            best_k[l] = if better { k } else { best_k[l] };
-        }
-    }
+    let best_k = first_maxima::<f64, B>(mu, f64::NEG_INFINITY);
     for (l, o) in out.iter_mut().enumerate() {
         let st = &block[l];
         let power_sum = (acc[0][l] + acc[1][l]) + (acc[2][l] + acc[3][l]);
         let mu_max = sampled_maximum(st, phases, best_k[l], |k| mu[k * B + l]);
         *o = station_result(st, hc, mu_max, power_sum, n);
     }
+}
+
+/// The phase of each lane's first maximum over rows of `B` samples (one row per phase), by a
+/// running select per lane (branch-free, so it vectorises).
+#[inline(always)]
+fn first_maxima<T: Copy + PartialOrd, const B: usize>(rows: &[T], lowest: T) -> [usize; B] {
+    let mut best = [lowest; B];
+    let mut best_k = [0usize; B];
+    for (k, row) in rows.chunks_exact(B).enumerate() {
+        for l in 0..B {
+            let better = row[l] > best[l];
+            best[l] = if better { row[l] } else { best[l] };
+            best_k[l] = if better { k } else { best_k[l] };
+        }
+    }
+    best_k
 }
 
 /// The Hill constants of [`kernel_single`], each rounded to f32 once from its f64 value.
@@ -807,15 +815,7 @@ fn sample_block_single(
             sum[l] += power[l];
         }
     }
-    let mut best = [f32::NEG_INFINITY; B];
-    let mut best_k = [0usize; B];
-    for (k, row) in mu.chunks_exact(B).enumerate() {
-        for l in 0..B {
-            let better = row[l] > best[l];
-            best[l] = if better { row[l] } else { best[l] };
-            best_k[l] = if better { k } else { best_k[l] };
-        }
-    }
+    let best_k = first_maxima::<f32, B>(mu, f32::NEG_INFINITY);
     for (l, o) in out.iter_mut().enumerate() {
         let st = &block[l];
         let back = unscale[l];

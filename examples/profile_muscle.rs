@@ -13,8 +13,12 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(20000);
     let precision = match std::env::args().nth(2).as_deref() {
+        None | Some("single") => Precision::Single,
         Some("double") => Precision::Double,
-        _ => Precision::Single,
+        Some(other) => {
+            eprintln!("profile_muscle: precision must be `single` or `double`, not `{other}`");
+            std::process::exit(2);
+        }
     };
     let mut rng = ChaCha8Rng::seed_from_u64(2012);
     let mut next = || rng.random_range(-1.0..1.0);

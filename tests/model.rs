@@ -5,7 +5,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use swimopt::model::constants::{CorrectionConstants, RootChoice};
 use swimopt::model::motion::{basis_motion, MotionSettings};
-use swimopt::model::muscle::maximum_local_efficiency;
+use swimopt::model::muscle::{maximum_local_efficiency, SINGLE_VELOCITY_LIMIT};
 use swimopt::model::{EvalError, Model, ModelConstants, Outputs, OUTPUT_NAMES};
 use swimopt::swimmer_problem::SwimmerBounds;
 
@@ -459,6 +459,32 @@ fn fast_muscle_sampling_matches_c15() {
     eprintln!(
         "fast muscle sampling vs C15 over {} swimmers: worst mu_max {worst_mu:.2e}, worst P_musc {worst_p:.2e}, mu_max bit-identical in {identical}",
         cases.len()
+    );
+}
+
+/// The f32 muscle samples are the default where they apply: every optimised swimmer (front
+/// members of a paper run) has max|v_r| below the f32 limit, and its P_musc is not the f64
+/// reference's bits (so the fast path ran), yet within 1e-6 of it.
+#[test]
+fn optimised_swimmers_are_sampled_in_single_precision() {
+    let model = Model::paper();
+    let mut differ = 0;
+    for (m, xi) in optimised_swimmers() {
+        let fast = model.evaluate(m, &xi).unwrap();
+        let reference = model.evaluate_reference(m, &xi).unwrap();
+        assert!(
+            fast.vr_max <= SINGLE_VELOCITY_LIMIT,
+            "m = {m}: max|v_r| = {}",
+            fast.vr_max
+        );
+        let d = (fast.muscle_power - reference.muscle_power).abs() / reference.muscle_power;
+        assert!(d <= 1e-6, "m = {m}: P_musc off by {d:e}");
+        differ += usize::from(fast.muscle_power != reference.muscle_power);
+    }
+    eprintln!("P_musc differs from the f64 bits for {differ} of 200 optimised swimmers");
+    assert!(
+        differ >= 190,
+        "only {differ} of 200 differ from the f64 bits"
     );
 }
 

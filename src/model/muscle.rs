@@ -764,7 +764,8 @@ fn kernel_single(m: &Lanes, w: &Lanes, k: &SingleConstants) -> (Lanes, Lanes) {
 }
 
 /// `(2^-k, 2^k)` with `2^k ≤ max(|a|, |b|) < 2^{k+1}` (k clamped to ±1022; 1 for zero):
-/// scaling by it is exact and brings a finite amplitude to [1, 2).
+/// scaling by it is exact and brings a finite normal amplitude to [1, 2) (a subnormal one to
+/// below 1, still far inside f32's range).
 fn binary_scale(a: f64, b: f64) -> (f64, f64) {
     let magnitude = a.abs().max(b.abs());
     let k = (((magnitude.to_bits() >> 52) & 0x7ff) as i64 - 1023).clamp(-1022, 1022);
@@ -1160,9 +1161,9 @@ mod tests {
         let mut worst = 0.0f64;
         for i in 0..=1_260_000 {
             let y = -(i as f64) / 10_000.0;
-            let exact = y.exp2();
-            let rel =
-                (exp2_nonpositive_single(y as f32) as f64 - (y as f32 as f64).exp2()).abs() / exact;
+            // Against 2^y at the f32 argument the function is given (y rounded to f32).
+            let exact = (y as f32 as f64).exp2();
+            let rel = (exp2_nonpositive_single(y as f32) as f64 - exact).abs() / exact;
             worst = worst.max(rel);
         }
         assert!(worst <= 2.0 * f32::EPSILON as f64, "worst {worst:e}");

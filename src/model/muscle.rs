@@ -117,14 +117,6 @@ impl Station {
     pub fn velocity(&self, v_max: f64) -> C64 {
         self.curvature_rate * (self.half_width / v_max)
     }
-
-    /// No moment, no motion: pads a short block of stations (its lanes compute zeros).
-    const ZERO: Station = Station {
-        moment: C64::new(0.0, 0.0),
-        curvature_rate: C64::new(0.0, 0.0),
-        half_width: 0.0,
-        muscle_area: 0.0,
-    };
 }
 
 /// Constants of the Hill model used in the sampling.
@@ -502,6 +494,103 @@ pub const SINGLE_VELOCITY_LIMIT: f64 = 0.75;
 pub struct SampleScratch {
     double: Vec<f64>,
     single: Vec<f32>,
+    columns: StationColumns,
+}
+
+/// The stations of one [`sample_stations`] call as columns (a structure of arrays), padded
+/// with zero stations (no moment, no motion) to whole blocks, so that a block's values for
+/// its lanes are one vector load each (read station by station, the lanes' set-up and results
+/// were scalar code and cost a third of the sampling).
+#[derive(Debug, Clone, Default)]
+struct StationColumns {
+    moment_re: Vec<f64>,
+    moment_im: Vec<f64>,
+    rate_re: Vec<f64>,
+    rate_im: Vec<f64>,
+    /// ŵ of [`Station::velocity`].
+    velocity_re: Vec<f64>,
+    velocity_im: Vec<f64>,
+    half_width: Vec<f64>,
+    muscle_area: Vec<f64>,
+}
+
+impl StationColumns {
+    #[inline(always)]
+    fn fill(&mut self, stations: &[Station], hc: &HillConstants) {
+        let len = stations.len().div_ceil(SINGLE_BLOCK) * SINGLE_BLOCK;
+        #[inline(always)]
+        fn column_of(
+            column: &mut Vec<f64>,
+            stations: &[Station],
+            len: usize,
+            f: impl Fn(&Station) -> f64,
+        ) {
+            column.clear();
+            column.extend(stations.iter().map(f));
+            column.resize(len, 0.0);
+        }
+        column_of(&mut self.moment_re, stations, len, |st| st.moment.re);
+        column_of(&mut self.moment_im, stations, len, |st| st.moment.im);
+        column_of(&mut self.rate_re, stations, len, |st| st.curvature_rate.re);
+        column_of(&mut self.rate_im, stations, len, |st| st.curvature_rate.im);
+        column_of(&mut self.half_width, stations, len, |st| st.half_width);
+        column_of(&mut self.muscle_area, stations, len, |st| st.muscle_area);
+        self.velocity_re.resize(len, 0.0);
+        self.velocity_im.resize(len, 0.0);
+        // Station::velocity, column by column (the same operations).
+        let velocity = self.velocity_re.iter_mut().zip(self.velocity_im.iter_mut());
+        let rate = self.rate_re.iter().zip(&self.rate_im).zip(&self.half_width);
+        for ((wr, wi), ((&vr, &vi), &half_width)) in velocity.zip(rate) {
+            let t = half_width / hc.v_max;
+            *wr = vr * t;
+            *wi = vi * t;
+        }
+    }
+
+    /// Whether [`Precision::Single`] may sample these stations (see
+    /// [`SINGLE_VELOCITY_LIMIT`]; the padding passes).
+    fn single_precision_suffices(&self) -> bool {
+        const LIMIT: f64 = SINGLE_VELOCITY_LIMIT * SINGLE_VELOCITY_LIMIT;
+        let mut ok = true;
+        for j in 0..self.moment_re.len() {
+            let (wr, wi) = (self.velocity_re[j], self.velocity_im[j]);
+            ok &= wr * wr + wi * wi <= LIMIT
+                && self.moment_re[j].is_finite()
+                && self.moment_im[j].is_finite();
+        }
+        ok
+    }
+
+    /// The columns of the block of `B` stations from station `start`.
+    #[inline(always)]
+    fn block<const B: usize>(&self, start: usize) -> BlockColumns<'_, B> {
+        fn lanes<const B: usize>(column: &[f64], start: usize) -> &[f64; B] {
+            column[start..start + B].try_into().unwrap()
+        }
+        BlockColumns {
+            moment_re: lanes(&self.moment_re, start),
+            moment_im: lanes(&self.moment_im, start),
+            rate_re: lanes(&self.rate_re, start),
+            rate_im: lanes(&self.rate_im, start),
+            velocity_re: lanes(&self.velocity_re, start),
+            velocity_im: lanes(&self.velocity_im, start),
+            half_width: lanes(&self.half_width, start),
+            muscle_area: lanes(&self.muscle_area, start),
+        }
+    }
+}
+
+/// One block's lanes of [`StationColumns`].
+#[derive(Clone, Copy)]
+struct BlockColumns<'a, const B: usize> {
+    moment_re: &'a [f64; B],
+    moment_im: &'a [f64; B],
+    rate_re: &'a [f64; B],
+    rate_im: &'a [f64; B],
+    velocity_re: &'a [f64; B],
+    velocity_im: &'a [f64; B],
+    half_width: &'a [f64; B],
+    muscle_area: &'a [f64; B],
 }
 
 /// Sample one station (C15): max |μ| (samples, the exact kink, and a parabola through the
@@ -567,15 +656,6 @@ pub const STATION_BLOCK: usize = 4;
 /// Stations sampled together in f32 (eight lanes of AVX2).
 pub const SINGLE_BLOCK: usize = 8;
 
-/// Whether [`Precision::Single`] may sample these stations (see [`SINGLE_VELOCITY_LIMIT`]).
-fn single_precision_suffices(stations: &[Station], hc: &HillConstants) -> bool {
-    stations.iter().all(|st| {
-        st.velocity(hc.v_max).norm_sqr() <= SINGLE_VELOCITY_LIMIT * SINGLE_VELOCITY_LIMIT
-            && st.moment.re.is_finite()
-            && st.moment.im.is_finite()
-    })
-}
-
 #[inline(always)]
 fn sample_stations_kernel(
     stations: &[Station],
@@ -586,21 +666,19 @@ fn sample_stations_kernel(
     out: &mut [StationMuscle],
 ) {
     let n = phases.len();
-    if precision == Precision::Single && single_precision_suffices(stations, hc) {
+    let columns = &mut scratch.columns;
+    columns.fill(stations, hc);
+    if precision == Precision::Single && columns.single_precision_suffices() {
         let constants = SingleConstants::new(hc.g);
         scratch.single.resize(SINGLE_BLOCK * (n + 4), 0.0);
-        for (block, o) in stations
-            .chunks(SINGLE_BLOCK)
-            .zip(out.chunks_mut(SINGLE_BLOCK))
-        {
+        for (b, o) in out.chunks_mut(SINGLE_BLOCK).enumerate() {
+            let block = columns.block::<SINGLE_BLOCK>(b * SINGLE_BLOCK);
             sample_block_single(block, hc, &constants, phases, &mut scratch.single, o);
         }
     } else {
         scratch.double.resize(STATION_BLOCK * (n + 4), 0.0);
-        for (block, o) in stations
-            .chunks(STATION_BLOCK)
-            .zip(out.chunks_mut(STATION_BLOCK))
-        {
+        for (b, o) in out.chunks_mut(STATION_BLOCK).enumerate() {
+            let block = columns.block::<STATION_BLOCK>(b * STATION_BLOCK);
             sample_block(block, hc, phases, &mut scratch.double, o);
         }
     }
@@ -612,7 +690,7 @@ fn sample_stations_kernel(
 /// form (tested), but no scalar tail or branch sits between the stations' phase loops.
 #[inline(always)]
 fn sample_block(
-    block: &[Station],
+    block: BlockColumns<'_, STATION_BLOCK>,
     hc: &HillConstants,
     phases: &PhaseTable,
     scratch: &mut [f64],
@@ -620,20 +698,10 @@ fn sample_block(
 ) {
     const B: usize = STATION_BLOCK;
     let n = phases.len();
-    // A short block (the last) is padded with a zero station: its lanes compute zeros.
-    let at = |l: usize| block.get(l).copied().unwrap_or(Station::ZERO);
-    // The lanes' amplitudes, laid out in memory as rows of B: read from there, each is one
-    // vector load (as values built lane by lane, LLVM kept some in scalar registers and
-    // assembled M in the loop from scalar products).
-    let (coef, mu) = scratch[..(n + 4) * B].split_at_mut(4 * B);
-    for l in 0..B {
-        let lane = kernel_coefficients(&at(l), hc);
-        for (row, &value) in lane[..4].iter().enumerate() {
-            coef[row * B + l] = value;
-        }
-    }
-    let row = |r: usize| -> &[f64; B] { coef[r * B..r * B + B].try_into().unwrap() };
-    let (mr, mi, wr, wi) = (row(0), row(1), row(2), row(3));
+    // A short block (the last) is padded with zero stations: their lanes compute zeros.
+    let mu = &mut scratch[..n * B];
+    let (mr, mi) = (block.moment_re, block.moment_im);
+    let (wr, wi) = (block.velocity_re, block.velocity_im);
     let g = hc.g;
     // mu[k·B + l]: |M| F0/F_fib of lane l at phase k (|μ| before its scale).
     let mut acc = [[0.0f64; B]; LANES];
@@ -652,29 +720,41 @@ fn sample_block(
     }
     // The first maximum, in a second pass: a running select inside the loop above is kept in
     // memory and compiled to a masked store, which stalls the next phase's load.
-    let best_k = first_maxima::<f64, B>(mu, f64::NEG_INFINITY);
-    for (l, o) in out.iter_mut().enumerate() {
-        let st = &block[l];
-        let power_sum = (acc[0][l] + acc[1][l]) + (acc[2][l] + acc[3][l]);
-        let mu_max = sampled_maximum(st, phases, best_k[l], |k| mu[k * B + l]);
-        *o = station_result(st, hc, mu_max, power_sum, n);
-    }
+    let best_k = first_maxima::<f64, u64, B>(mu, f64::NEG_INFINITY);
+    let power_sum = std::array::from_fn(|l| (acc[0][l] + acc[1][l]) + (acc[2][l] + acc[3][l]));
+    block_results(
+        &block,
+        hc,
+        phases,
+        best_k,
+        power_sum,
+        |k, l| mu[k * B + l],
+        out,
+    );
 }
 
 /// The phase of each lane's first maximum over rows of `B` samples (one row per phase), by a
-/// running select per lane (branch-free, so it vectorises).
+/// running select per lane (branch-free, so it vectorises). The phase is counted in `I`, an
+/// integer as wide as `T` (u32 for f32, u64 for f64), so that each select is one vector
+/// instruction (with 64-bit phases for f32 samples, the selects ran on halves of the vector).
 #[inline(always)]
-fn first_maxima<T: Copy + PartialOrd, const B: usize>(rows: &[T], lowest: T) -> [usize; B] {
+fn first_maxima<T, I, const B: usize>(rows: &[T], lowest: T) -> [usize; B]
+where
+    T: Copy + PartialOrd,
+    I: Copy + Default + std::ops::Add<Output = I> + From<u8> + TryInto<usize>,
+{
     let mut best = [lowest; B];
-    let mut best_k = [0usize; B];
-    for (k, row) in rows.chunks_exact(B).enumerate() {
+    let mut best_k = [I::default(); B];
+    let mut k = I::default();
+    for row in rows.chunks_exact(B) {
         for l in 0..B {
             let better = row[l] > best[l];
             best[l] = if better { row[l] } else { best[l] };
             best_k[l] = if better { k } else { best_k[l] };
         }
+        k = k + I::from(1);
     }
-    best_k
+    best_k.map(|k| k.try_into().unwrap_or(0))
 }
 
 /// The Hill constants of [`kernel_single`], each rounded to f32 once from its f64 value.
@@ -766,12 +846,16 @@ fn kernel_single(m: &Lanes, w: &Lanes, k: &SingleConstants) -> (Lanes, Lanes) {
 /// `(2^-k, 2^k)` with `2^k ≤ max(|a|, |b|) < 2^{k+1}` (k clamped to ±1022; 1 for zero):
 /// scaling by it is exact and brings a finite normal amplitude to [1, 2) (a subnormal one to
 /// below 1, still far inside f32's range).
+#[inline(always)]
 fn binary_scale(a: f64, b: f64) -> (f64, f64) {
     let magnitude = a.abs().max(b.abs());
-    let k = (((magnitude.to_bits() >> 52) & 0x7ff) as i64 - 1023).clamp(-1022, 1022);
-    let k = if magnitude == 0.0 { 0 } else { k };
-    let power = |e: i64| f64::from_bits(((1023 + e) as u64) << 52);
-    (power(-k), power(k))
+    // k + 1023 is the biased exponent clamped to [1, 2045] (1023 for zero); selects, not
+    // `clamp`, so that a block's lanes are scaled in one vector pass.
+    let exponent = (magnitude.to_bits() >> 52) & 0x7ff;
+    let e = if exponent < 1 { 1 } else { exponent };
+    let e = if e > 2045 { 2045 } else { e };
+    let e = if magnitude == 0.0 { 1023 } else { e };
+    (f64::from_bits((2046 - e) << 52), f64::from_bits(e << 52))
 }
 
 /// [`sample_block`] in f32, [`SINGLE_BLOCK`] stations per block. Each lane's moment is
@@ -780,7 +864,7 @@ fn binary_scale(a: f64, b: f64) -> (f64, f64) {
 /// parabola scale back exactly in f64.
 #[inline(always)]
 fn sample_block_single(
-    block: &[Station],
+    block: BlockColumns<'_, SINGLE_BLOCK>,
     hc: &HillConstants,
     constants: &SingleConstants,
     phases: &PhaseTable,
@@ -789,23 +873,73 @@ fn sample_block_single(
 ) {
     const B: usize = SINGLE_BLOCK;
     let n = phases.len();
-    let at = |l: usize| block.get(l).copied().unwrap_or(Station::ZERO);
     let (coef, mu) = scratch[..(n + 4) * B].split_at_mut(4 * B);
     let mut unscale = [1.0f64; B];
-    for (l, back) in unscale.iter_mut().enumerate() {
-        let [mr, mi, wr, wi, _] = kernel_coefficients(&at(l), hc);
+    for l in 0..B {
+        let (mr, mi) = (block.moment_re[l], block.moment_im[l]);
         let (scale, inverse) = binary_scale(mr, mi);
-        *back = inverse;
-        for (row, value) in [mr * scale, mi * scale, wr, wi].into_iter().enumerate() {
-            coef[row * B + l] = value as f32;
-        }
+        unscale[l] = inverse;
+        coef[l] = (mr * scale) as f32;
+        coef[B + l] = (mi * scale) as f32;
+        coef[2 * B + l] = block.velocity_re[l] as f32;
+        coef[3 * B + l] = block.velocity_im[l] as f32;
     }
+    let (sum, best_k) = single_phase_loop(coef, phases, constants, mu);
+    let mut power_sum = [0.0; B];
+    for l in 0..B {
+        power_sum[l] = sum[l] as f64 * unscale[l];
+    }
+    let sample = |k: usize, l: usize| mu[k * B + l] as f64 * unscale[l];
+    block_results(&block, hc, phases, best_k, power_sum, sample, out);
+}
+
+/// The phase loop of [`sample_block_single`]: the |μ| samples (before their scale) into `mu`
+/// as rows of [`SINGLE_BLOCK`], each lane's sum of the power samples and the phase of its
+/// first maximum. Compiled on its own (an AVX2 build where the CPU has it, never inlined into
+/// its caller): inlined, its vectorisation depended on the code after it, and at one point
+/// fell from eight lanes per instruction to four.
+fn single_phase_loop(
+    coef: &[f32],
+    phases: &PhaseTable,
+    constants: &SingleConstants,
+    mu: &mut [f32],
+) -> (Lanes, [usize; SINGLE_BLOCK]) {
+    #[cfg(target_arch = "x86_64")]
+    if use_avx2() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+        return unsafe { single_phase_loop_avx2(coef, phases, constants, mu) };
+    }
+    single_phase_loop_kernel(coef, phases, constants, mu)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+unsafe fn single_phase_loop_avx2(
+    coef: &[f32],
+    phases: &PhaseTable,
+    constants: &SingleConstants,
+    mu: &mut [f32],
+) -> (Lanes, [usize; SINGLE_BLOCK]) {
+    single_phase_loop_kernel(coef, phases, constants, mu)
+}
+
+#[inline(always)]
+fn single_phase_loop_kernel(
+    coef: &[f32],
+    phases: &PhaseTable,
+    constants: &SingleConstants,
+    mu: &mut [f32],
+) -> (Lanes, [usize; SINGLE_BLOCK]) {
+    const B: usize = SINGLE_BLOCK;
+    let n = phases.len();
     let row = |r: usize| -> &Lanes { coef[r * B..r * B + B].try_into().unwrap() };
     let (mr, mi, wr, wi) = (row(0), row(1), row(2), row(3));
     // One running sum per lane in f32 (positive terms: ~3e-7 at most over 32; Kahan's sum
     // halved the error and cost 8 % of the sampling; an f64 sum broke the vectorisation).
     let mut sum = [0.0f32; B];
     let (cos, sin) = (&phases.cos_single[..n], &phases.sin_single[..n]);
+    let mu = &mut mu[..n * B];
     for k in 0..n {
         let (c, s) = (cos[k], sin[k]);
         let m = lanes(|l| mr[l].mul_add(c, -(mi[l] * s)));
@@ -816,20 +950,14 @@ fn sample_block_single(
             sum[l] += power[l];
         }
     }
-    let best_k = first_maxima::<f32, B>(mu, f32::NEG_INFINITY);
-    for (l, o) in out.iter_mut().enumerate() {
-        let st = &block[l];
-        let back = unscale[l];
-        let power_sum = sum[l] as f64 * back;
-        let mu_max = sampled_maximum(st, phases, best_k[l], |k| mu[k * B + l] as f64 * back);
-        *o = station_result(st, hc, mu_max, power_sum, n);
-    }
+    (sum, first_maxima::<f32, u32, B>(mu, f32::NEG_INFINITY))
 }
 
 /// max_t |M|·F0/F_fib at a station (C15) from its samples (`sample(k)` at phase k, the first
 /// maximum at `best_k`): the largest sample, the exact kink, and a parabola through the three
-/// samples around the maximum when no kink lies between them.
-#[inline(always)]
+/// samples around the maximum when no kink lies between them. The reference of
+/// [`block_results`], which computes it for a block's lanes at once.
+#[cfg(test)]
 fn sampled_maximum(
     st: &Station,
     phases: &PhaseTable,
@@ -875,8 +1003,9 @@ fn sampled_maximum(
     }
 }
 
-/// The scaled outputs of one station from its sampled maximum and power sum.
-#[inline(always)]
+/// The scaled outputs of one station from its sampled maximum and power sum (the reference of
+/// [`block_results`]).
+#[cfg(test)]
 fn station_result(
     st: &Station,
     hc: &HillConstants,
@@ -891,6 +1020,88 @@ fn station_result(
         p_musc: power_sum / n as f64 * (hc.v_max / st.half_width),
         p_mech: 0.5 * (st.moment * st.curvature_rate.conj()).re,
         vr_max: kv * st.curvature_rate.norm_sqr().sqrt(),
+    }
+}
+
+/// [`sampled_maximum`] and [`station_result`] for a block of `B` stations (a short block is
+/// padded with zero stations, whose lanes are computed and dropped). The samples and
+/// phases each lane needs are first gathered into arrays of `B` (loads only), then the arithmetic runs as one
+/// branch-free loop over the lanes, which vectorises: one station at a time, the divisions and
+/// square roots of each station formed a serial chain that cost a third of the sampling. The
+/// operations are those of the scalar forms, in the same order, so the bits are theirs
+/// (tested).
+#[inline(always)]
+fn block_results<const B: usize>(
+    block: &BlockColumns<'_, B>,
+    hc: &HillConstants,
+    phases: &PhaseTable,
+    best_k: [usize; B],
+    power_sum: [f64; B],
+    sample: impl Fn(usize, usize) -> f64,
+    out: &mut [StationMuscle],
+) {
+    let n = phases.len();
+    let wrap = phases.is_half();
+    let zero = [0.0f64; B];
+    let (mr, mi) = (block.moment_re, block.moment_im);
+    let (vr, vi) = (block.rate_re, block.rate_im);
+    let (half_width, muscle_area) = (block.half_width, block.muscle_area);
+    // The three samples around each maximum and their phases; across the wrap of a half
+    // period the rate changes sign (see sampled_maximum), applied as an exact factor −1.
+    let (mut ym, mut y0, mut yp) = (zero, zero, zero);
+    let (mut cos_m, mut sin_m, mut sign_m) = (zero, zero, zero);
+    let (mut cos_0, mut sin_0) = (zero, zero);
+    let (mut cos_p, mut sin_p, mut sign_p) = (zero, zero, zero);
+    let (cos, sin) = (&phases.cos[..n], &phases.sin[..n]);
+    for l in 0..B {
+        let k = best_k[l].min(n - 1);
+        let km = if k == 0 { n - 1 } else { k - 1 };
+        let kp = if k + 1 == n { 0 } else { k + 1 };
+        (ym[l], y0[l], yp[l]) = (sample(km, l), sample(k, l), sample(kp, l));
+        (cos_m[l], sin_m[l]) = (cos[km], sin[km]);
+        (cos_0[l], sin_0[l]) = (cos[k], sin[k]);
+        (cos_p[l], sin_p[l]) = (cos[kp], sin[kp]);
+        sign_m[l] = if k == 0 && wrap { -1.0 } else { 1.0 };
+        sign_p[l] = if k + 1 == n && wrap { -1.0 } else { 1.0 };
+    }
+    let parabola = n >= 3;
+    let (mut mu_max, mut p_musc, mut p_mech, mut vr_max) = (zero, zero, zero, zero);
+    for l in 0..B {
+        // kink_moment: |Im(M̂ conj V̂)|/|V̂|, 0 where V̂ = 0.
+        let n2 = vr[l] * vr[l] + vi[l] * vi[l];
+        let norm = n2.sqrt();
+        let cross = mr[l] * (-vi[l]) + mi[l] * vr[l];
+        let kink = if n2 == 0.0 { 0.0 } else { cross.abs() / norm };
+        let sampled = y0[l].max(kink);
+        // The parabola through the three samples, where no kink lies between them.
+        let r_m = at_phase(vr[l], vi[l], cos_m[l], sin_m[l]) * sign_m[l];
+        let r_0 = at_phase(vr[l], vi[l], cos_0[l], sin_0[l]);
+        let r_p = at_phase(vr[l], vi[l], cos_p[l], sin_p[l]) * sign_p[l];
+        let kink_between = (r_m <= 0.0) != (r_0 <= 0.0) || (r_0 <= 0.0) != (r_p <= 0.0);
+        let denom = ym[l] - 2.0 * y0[l] + yp[l];
+        let p = 0.5 * (ym[l] - yp[l]) / denom;
+        let vertex = y0[l] - 0.25 * (ym[l] - yp[l]) * p;
+        let use_vertex = parabola && !kink_between && denom < 0.0 && p.abs() <= 1.0;
+        let maximum = if use_vertex {
+            sampled.max(vertex)
+        } else {
+            sampled
+        };
+        // station_result.
+        let kv = half_width[l] / hc.v_max;
+        let mu_scale = 1.0 / (half_width[l] * hc.f0 * muscle_area[l]);
+        mu_max[l] = maximum * mu_scale;
+        p_musc[l] = power_sum[l] / n as f64 * (hc.v_max / half_width[l]);
+        p_mech[l] = 0.5 * (mr[l] * vr[l] - mi[l] * (-vi[l]));
+        vr_max[l] = kv * norm;
+    }
+    for (l, o) in out.iter_mut().enumerate() {
+        *o = StationMuscle {
+            mu_max: mu_max[l],
+            p_musc: p_musc[l],
+            p_mech: p_mech[l],
+            vr_max: vr_max[l],
+        };
     }
 }
 
@@ -1095,6 +1306,98 @@ mod tests {
                 .unwrap_or(0);
             assert_eq!(lane_argmax(v), expected, "{v:?}");
         }
+    }
+
+    #[test]
+    fn block_results_equal_the_scalar_forms() {
+        // Random stations (some without motion, so without kink) and random samples, the
+        // maximum at every phase in turn (both ends of the wrap included), in blocks of 8 and
+        // 4 with a padded short block: the lanes' results against the per-station forms, bit
+        // for bit.
+        let hc = HillConstants {
+            f0: 150e3,
+            v_max: 5.0,
+            g: 4.0,
+        };
+        let mut state = 0xb10c_u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        fn check<const B: usize>(
+            stations: &[Station],
+            hc: &HillConstants,
+            table: &PhaseTable,
+            samples: &[f64],
+            first: usize,
+            power_sum: [f64; B],
+        ) {
+            let n = table.len();
+            let mut columns = StationColumns::default();
+            columns.fill(stations, hc);
+            let best_k: [usize; B] = std::array::from_fn(|l| (first + 5 * l) % n);
+            let sample = |k: usize, l: usize| samples[k * B + l];
+            let mut out = vec![StationMuscle::default(); stations.len()];
+            block_results(
+                &columns.block::<B>(0),
+                hc,
+                table,
+                best_k,
+                power_sum,
+                sample,
+                &mut out,
+            );
+            for (l, (st, o)) in stations.iter().zip(&out).enumerate() {
+                let mu_max = sampled_maximum(st, table, best_k[l], |k| sample(k, l));
+                let r = station_result(st, hc, mu_max, power_sum[l], n);
+                for (x, y) in [
+                    (o.mu_max, r.mu_max),
+                    (o.p_musc, r.p_musc),
+                    (o.p_mech, r.p_mech),
+                    (o.vr_max, r.vr_max),
+                ] {
+                    assert_eq!(x.to_bits(), y.to_bits(), "Nt = {}, lane {l}", table.n_full);
+                }
+            }
+        }
+        let mut parabolas = 0;
+        for nt in [64, 63, 8, 3, 2] {
+            let table = PhaseTable::new(nt);
+            let n = table.len();
+            for count in [8, 5, 4, 3] {
+                let stations: Vec<Station> = (0..count)
+                    .map(|j| Station {
+                        moment: C64::new(next() - 0.5, next() - 0.5),
+                        curvature_rate: if j == 2 {
+                            C64::default()
+                        } else {
+                            C64::new(6.0 * next() - 3.0, 6.0 * next() - 3.0)
+                        },
+                        half_width: 0.05 + 0.4 * next(),
+                        muscle_area: 1e-4 * (0.5 + next()),
+                    })
+                    .collect();
+                let samples: Vec<f64> = (0..8 * n).map(|_| next()).collect();
+                for first in 0..n {
+                    let power_sum: [f64; 8] = std::array::from_fn(|_| next());
+                    if count <= 4 {
+                        let four = power_sum[..4].try_into().unwrap();
+                        check::<4>(&stations, &hc, &table, &samples, first, four);
+                    }
+                    check::<8>(&stations, &hc, &table, &samples, first, power_sum);
+                    let st = &stations[0];
+                    let k = first % n;
+                    let with_vertex = sampled_maximum(st, &table, k, |k| samples[k * 8]);
+                    if with_vertex > samples[k * 8].max(kink_moment(st)) {
+                        parabolas += 1;
+                    }
+                }
+            }
+        }
+        // The vertex branch is exercised, not only the samples and kinks.
+        assert!(parabolas > 20, "{parabolas} maxima from the parabola");
     }
 
     #[test]

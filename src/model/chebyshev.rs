@@ -270,7 +270,8 @@ where
 }
 
 /// Barycentric interpolation of two complex node-value sets at the same point (the weights
-/// `w_j/(y − y_j)` are shared); `nodes` ascending.
+/// `w_j/(y − y_j)` are shared); `nodes` ascending, and `y` between `nodes[bracket.start]` and
+/// `nodes[bracket.end − 1]` (the whole range of nodes if nothing narrower is known).
 #[inline(always)]
 pub fn barycentric_pair(
     nodes: &[f64],
@@ -278,11 +279,14 @@ pub fn barycentric_pair(
     a: &[Complex<f64>],
     b: &[Complex<f64>],
     y: f64,
+    bracket: std::ops::Range<usize>,
 ) -> [Complex<f64>; 2] {
-    // At a node the formula is 0/0: the node's values. The nodes ascend, so a binary search
-    // finds an exact match (a linear scan cost as much as a quarter of the sum below).
-    if let Ok(j) = nodes.binary_search_by(|x| x.total_cmp(&y)) {
-        return [a[j], b[j]];
+    // At a node the formula is 0/0: the node's values. The nodes ascend, so only those of the
+    // bracket can equal y, and a binary search there finds an exact match (a linear scan of
+    // all nodes cost as much as a quarter of the sum below, a search of all a tenth).
+    let start = bracket.start;
+    if let Ok(j) = nodes[bracket].binary_search_by(|x| x.total_cmp(&y)) {
+        return [a[start + j], b[start + j]];
     }
     // Four interleaved partial sums, fixed in the source (not left to the vectoriser): the
     // divisions of neighbouring nodes are independent and the result does not depend on the
@@ -754,6 +758,22 @@ impl BodyGrid {
         g.iter()
             .zip(&self.weight)
             .fold(T::default(), |acc, (&v, &w)| acc + v * w)
+    }
+
+    /// [`BodyGrid::integrate`] of several node-value sets in one pass: each sum in node order
+    /// (the same bits), the sums' chains of additions side by side instead of one after the
+    /// other.
+    #[inline(always)]
+    pub fn integrate_each<const K: usize>(&self, g: [&[f64]; K]) -> [f64; K] {
+        let n = self.weight.len();
+        let g = g.map(|values| &values[..n]);
+        let mut acc = [0.0; K];
+        for (j, &w) in self.weight.iter().enumerate() {
+            for k in 0..K {
+                acc[k] += g[k][j] * w;
+            }
+        }
+        acc
     }
 
     /// `G_j = ∫₀^{s_j} g ds` at every node, written into `out`.

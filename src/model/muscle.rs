@@ -141,6 +141,8 @@ pub struct StationMuscle {
     pub p_mech: f64,
     /// max_t |v_r| = (b/2)ω|H''|/v_max (exact, C15).
     pub vr_max: f64,
+    /// The local muscle efficiency P_mech/P_musc (0 where P_musc ≤ 0).
+    pub efficiency: f64,
 }
 
 /// Phase tables for a half period: `cos φ_k`, `sin φ_k`, `φ_k = 2πk/Nt`, `k < Nt/2`.
@@ -489,6 +491,9 @@ pub enum Precision {
 /// (`tests/golden/optimised.json`).
 pub const SINGLE_VELOCITY_LIMIT: f64 = 0.75;
 
+// kernel_single leaves out the guards that this limit makes idle (see there).
+const _: () = assert!(SINGLE_VELOCITY_LIMIT <= 0.75);
+
 /// Reused buffers of [`sample_stations`] (sized on use).
 #[derive(Debug, Clone, Default)]
 pub struct SampleScratch {
@@ -788,8 +793,13 @@ fn lanes(f: impl FnMut(usize) -> f32) -> Lanes {
 /// Arguments below −126 are clamped (the result, ~1e-38, is negligible beside P_fib's 0.01).
 #[inline(always)]
 pub fn exp2_nonpositive_single(y: f32) -> f32 {
+    exp2_single_in_range(if y > -126.0 { y } else { -126.0 })
+}
+
+/// [`exp2_nonpositive_single`] for `−126 ≤ y ≤ 0` (no clamp).
+#[inline(always)]
+fn exp2_single_in_range(y: f32) -> f32 {
     const SHIFT: f32 = 12_582_912.0; // 1.5 · 2^23: y + SHIFT rounds y to an integer
-    let y = if y > -126.0 { y } else { -126.0 };
     let t = y + SHIFT;
     let n = t - SHIFT;
     let f = y - n;
@@ -815,6 +825,12 @@ pub fn exp2_nonpositive_single(y: f32) -> f32 {
 /// Written stage by stage, each stage a loop over the lanes that LLVM compiles to one vector
 /// instruction: as one loop body per lane (the form of [`kernel`]) it was left scalar at
 /// eight lanes, and the whole evaluation ran 3× slower.
+///
+/// Its inputs have |v| ≤ [`SINGLE_VELOCITY_LIMIT`] (and for f32's rounding a little more),
+/// so two of [`kernel`]'s guards cannot act and are left out: the denominator `1 + q v` is at
+/// least `1 − 0.75` (its floor of 1e-300 is for v_r ≥ 1), and the exp's argument is above
+/// −0.75·23·log₂e ≈ −25 (its clamp is at −126). The same bits either way. The cap of
+/// `F0/F_fib` at 1e12 can act for a huge G and stays.
 #[inline(always)]
 fn kernel_single(m: &Lanes, w: &Lanes, k: &SingleConstants) -> (Lanes, Lanes) {
     const SIGN: u32 = 1 << 31;
@@ -824,13 +840,12 @@ fn kernel_single(m: &Lanes, w: &Lanes, k: &SingleConstants) -> (Lanes, Lanes) {
     let p = lanes(|l| if v[l] >= 0.0 { ps } else { pl });
     let q = lanes(|l| if v[l] >= 0.0 { qs } else { ql });
     let den = lanes(|l| q[l].mul_add(v[l], 1.0));
-    let den = lanes(|l| if den[l] > 1e-30 { den[l] } else { 1e-30 });
     let ratio = lanes(|l| p[l].mul_add(v[l], 1.0) / den[l]);
     let inv_f = lanes(|l| if ratio[l] < 1e12 { ratio[l] } else { 1e12 });
     // e^{−8v} or e^{23v} as one 2^y (see [`kernel`]).
     const A: f32 = (7.5 * std::f64::consts::LOG2_E) as f32;
     const B: f32 = (15.5 * std::f64::consts::LOG2_E) as f32;
-    let e = lanes(|l| exp2_nonpositive_single(v[l] * (A - B.copysign(v[l]))));
+    let e = lanes(|l| exp2_single_in_range(v[l] * (A - B.copysign(v[l]))));
     let power = lanes(|l| {
         if v[l] >= 0.0 {
             (-0.16f32).mul_add(e[l], 0.23)
@@ -1015,11 +1030,14 @@ fn station_result(
 ) -> StationMuscle {
     let kv = st.half_width / hc.v_max;
     let mu_scale = 1.0 / (st.half_width * hc.f0 * st.muscle_area);
+    let p_musc = power_sum / n as f64 * (hc.v_max / st.half_width);
+    let p_mech = 0.5 * (st.moment * st.curvature_rate.conj()).re;
     StationMuscle {
         mu_max: mu_max * mu_scale,
-        p_musc: power_sum / n as f64 * (hc.v_max / st.half_width),
-        p_mech: 0.5 * (st.moment * st.curvature_rate.conj()).re,
+        p_musc,
+        p_mech,
         vr_max: kv * st.curvature_rate.norm_sqr().sqrt(),
+        efficiency: if p_musc > 0.0 { p_mech / p_musc } else { 0.0 },
     }
 }
 
@@ -1066,6 +1084,7 @@ fn block_results<const B: usize>(
     }
     let parabola = n >= 3;
     let (mut mu_max, mut p_musc, mut p_mech, mut vr_max) = (zero, zero, zero, zero);
+    let mut efficiency = zero;
     for l in 0..B {
         // kink_moment: |Im(M̂ conj V̂)|/|V̂|, 0 where V̂ = 0.
         let n2 = vr[l] * vr[l] + vi[l] * vi[l];
@@ -1094,6 +1113,8 @@ fn block_results<const B: usize>(
         p_musc[l] = power_sum[l] / n as f64 * (hc.v_max / half_width[l]);
         p_mech[l] = 0.5 * (mr[l] * vr[l] - mi[l] * (-vi[l]));
         vr_max[l] = kv * norm;
+        let ratio = p_mech[l] / p_musc[l];
+        efficiency[l] = if p_musc[l] > 0.0 { ratio } else { 0.0 };
     }
     for (l, o) in out.iter_mut().enumerate() {
         *o = StationMuscle {
@@ -1101,6 +1122,7 @@ fn block_results<const B: usize>(
             p_musc: p_musc[l],
             p_mech: p_mech[l],
             vr_max: vr_max[l],
+            efficiency: efficiency[l],
         };
     }
 }
@@ -1276,6 +1298,7 @@ mod tests {
                             (o.p_musc, r.p_musc),
                             (o.p_mech, r.p_mech),
                             (o.vr_max, r.vr_max),
+                            (o.efficiency, r.efficiency),
                         ] {
                             assert_eq!(
                                 x.to_bits(),
@@ -1357,6 +1380,7 @@ mod tests {
                     (o.p_musc, r.p_musc),
                     (o.p_mech, r.p_mech),
                     (o.vr_max, r.vr_max),
+                    (o.efficiency, r.efficiency),
                 ] {
                     assert_eq!(x.to_bits(), y.to_bits(), "Nt = {}, lane {l}", table.n_full);
                 }

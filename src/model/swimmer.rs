@@ -429,14 +429,13 @@ impl Model {
             *p = ellipse_perimeter(d, b);
         }
         let (area, added, inertia) = (&area[..], &added[..], &inertia[..]);
-        let volume_factor = grid.integrate(area);
+        let [volume_factor, surface_factor] = grid.integrate_each([area, perimeter]);
         if !(volume_factor.is_finite() && volume_factor > 0.0) {
             return Err(EvalError::DegenerateShape(
                 "the body volume ∫A dx is not positive",
             ));
         }
         let length = (mass / (c.rho * volume_factor)).cbrt();
-        let surface_factor = grid.integrate(perimeter);
         let (dl_max, viol_d) = shape.grid_measures(&self.uniform);
 
         // Kinematics from Re (C2) and drag (S.11, C13).
@@ -615,9 +614,7 @@ impl Model {
             vr_node[j] = sm.vr_max;
             mu_node[j] = sm.mu_max;
             p_musc_node[j] = sm.p_musc;
-            if sm.p_musc > 0.0 {
-                eta_local_max = eta_local_max.max(sm.p_mech / sm.p_musc);
-            }
+            eta_local_max = eta_local_max.max(sm.efficiency);
         }
         let vr_max = refine_parabola(&grid.sigma, vr_node);
         let mu_max = self.refine_mu(
@@ -633,13 +630,15 @@ impl Model {
         );
 
         // Powers (C16), over the length.
-        let p_musc = length * grid.integrate(p_musc_node);
-        let p_mech = length * grid.integrate(p_mech_node);
         visc.resize(n, 0.0);
         for ((v, &i), c) in visc.iter_mut().zip(inertia).zip(hss) {
             *v = i * c.norm_sqr();
         }
-        let p_visc = 0.5 * c.nu_b * omega * omega * length.powi(3) * grid.integrate(visc);
+        let [musc_integral, mech_integral, visc_integral] =
+            grid.integrate_each([p_musc_node, p_mech_node, visc]);
+        let p_musc = length * musc_integral;
+        let p_mech = length * mech_integral;
+        let p_visc = 0.5 * c.nu_b * omega * omega * length.powi(3) * visc_integral;
         let p_hydro =
             force_scale * speed * hydro::hydro_power(body.added_mass_tail, sigma, tail, tail_slope);
         let p_s = c.ps_coeff * mass.powf(c.ps_exponent);
@@ -788,7 +787,7 @@ impl Model {
             match search {
                 MuSearch::Exhaustive => {
                     for i in 0..REFINE_POINTS {
-                        let v = self.refine_point(&at, sigma_at(i), scratch);
+                        let v = self.refine_point(&at, j, sigma_at(i), scratch);
                         result = result.max(v);
                     }
                 }
@@ -812,7 +811,7 @@ impl Model {
                         }
                         for i in points.into_iter().flatten() {
                             if values[i].is_nan() {
-                                values[i] = self.refine_point(&at, sigma_at(i), scratch);
+                                values[i] = self.refine_point(&at, j, sigma_at(i), scratch);
                             }
                             let (v, b) = (values[i], values[best_i]);
                             if b.is_nan() || v > b || (v == b && i < best_i) {
@@ -829,9 +828,10 @@ impl Model {
 }
 
 impl Model {
-    /// max_t |μ| at σ = `sg` of the refinement grid (0 where b = 0 or outside the body).
+    /// max_t |μ| at σ = `sg` of the refinement grid around node `j` (0 where b = 0 or outside
+    /// the body).
     #[inline(always)]
-    fn refine_point(&self, at: &RefineInputs<'_>, sg: f64, scratch: &mut [f64]) -> f64 {
+    fn refine_point(&self, at: &RefineInputs<'_>, j: usize, sg: f64, scratch: &mut [f64]) -> f64 {
         if sg <= 0.0 || sg >= 1.0 {
             return 0.0;
         }
@@ -841,7 +841,10 @@ impl Model {
         if sec.b <= 0.0 || sec.area <= 0.0 {
             return 0.0;
         }
-        let [m_hat, curv] = barycentric_pair(&grid.sigma, &grid.barycentric, at.moment, at.hss, sg);
+        // sg lies between the neighbours of node j (up to the rounding of the grid's end).
+        let bracket = j - 1..j + 2;
+        let (nodes, weights) = (&grid.sigma, &grid.barycentric);
+        let [m_hat, curv] = barycentric_pair(nodes, weights, at.moment, at.hss, sg, bracket);
         let st = muscle_station(m_hat, curv, &sec, at.omega, at.length, self.constants.mu0);
         station_mu_max_dense(&st, at.hill, &self.refine_phases, scratch)
     }
@@ -925,13 +928,7 @@ fn refill<T: Copy + Default, S>(buf: &mut Vec<T>, source: &[S], value: impl Fn(&
 /// maximum (abscissa σ; C15).
 #[inline(always)]
 fn refine_parabola(x: &[f64], v: &[f64]) -> f64 {
-    let (mut jm, mut best) = (0, f64::NEG_INFINITY);
-    for (j, &val) in v.iter().enumerate().take(v.len() - 1).skip(1) {
-        if val > best {
-            best = val;
-            jm = j;
-        }
-    }
+    let (jm, best) = interior_first_maximum(v);
     if jm <= 1 || jm + 2 >= v.len() {
         return best;
     }
@@ -950,6 +947,42 @@ fn refine_parabola(x: &[f64], v: &[f64]) -> f64 {
     }
     let yv = y1 + d01 * (xv - x1) + a * (xv - x0) * (xv - x1);
     best.max(yv)
+}
+
+/// Index and value of the first maximum of `v[1..len − 1]` (`(0, −∞)` if no value exceeds
+/// −∞), by four interleaved running maxima with their indices: a single running maximum is a
+/// serial chain with a branch that mispredicts wherever the values turn.
+#[inline(always)]
+fn interior_first_maximum(v: &[f64]) -> (usize, f64) {
+    const L: usize = 4;
+    let (mut best, mut index) = ([f64::NEG_INFINITY; L], [0usize; L]);
+    if v.len() < 3 {
+        return (0, best[0]);
+    }
+    let inner = &v[1..v.len() - 1];
+    let chunks = inner.chunks_exact(L);
+    let rest = chunks.remainder();
+    for (c, chunk) in chunks.enumerate() {
+        for l in 0..L {
+            let better = chunk[l] > best[l];
+            best[l] = if better { chunk[l] } else { best[l] };
+            index[l] = if better { 1 + c * L + l } else { index[l] };
+        }
+    }
+    let full = inner.len() - rest.len();
+    for (l, &x) in rest.iter().enumerate() {
+        if x > best[l] {
+            (best[l], index[l]) = (x, 1 + full + l);
+        }
+    }
+    // The largest; on ties the first (lowest index).
+    let mut k = 0;
+    for l in 1..L {
+        if best[l] > best[k] || (best[l] == best[k] && index[l] < index[k]) {
+            k = l;
+        }
+    }
+    (index[k], best[k])
 }
 
 /// Check mass and variables before any computation.
@@ -993,4 +1026,44 @@ pub fn validate_input(mass: f64, xi: &[f64]) -> Result<(), EvalError> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interior_first_maximum_is_the_first_scan_maximum() {
+        // Against a plain scan: ties (the first wins), NaN (never chosen), −∞, every length.
+        let scan = |v: &[f64]| {
+            let (mut jm, mut best) = (0, f64::NEG_INFINITY);
+            for (j, &val) in v.iter().enumerate().take(v.len().saturating_sub(1)).skip(1) {
+                if val > best {
+                    (best, jm) = (val, j);
+                }
+            }
+            (jm, best)
+        };
+        let mut state = 0xfa57_u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 40) % 7
+        };
+        for len in 0..40 {
+            for _ in 0..200 {
+                let v: Vec<f64> = (0..len)
+                    .map(|_| match next() {
+                        0 => f64::NAN,
+                        1 => f64::NEG_INFINITY,
+                        k => k as f64,
+                    })
+                    .collect();
+                let (j, best) = interior_first_maximum(&v);
+                let (js, bs) = scan(&v);
+                assert_eq!((j, best.to_bits()), (js, bs.to_bits()), "{v:?}");
+            }
+        }
+    }
 }

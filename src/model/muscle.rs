@@ -1170,6 +1170,26 @@ pub fn station_mu_max_dense(
 mod tests {
     use super::*;
 
+    /// The Hill constants of the paper (F0 = 150 kPa, v_max = 5 /s, G = 4).
+    fn paper_hill() -> HillConstants {
+        HillConstants {
+            f0: 150e3,
+            v_max: 5.0,
+            g: 4.0,
+        }
+    }
+
+    /// Uniform numbers in [0, 1) from a 64-bit linear congruential generator (tests only).
+    fn unit_random(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     #[test]
     fn hill_curves_at_known_points() {
         let g = 4.0;
@@ -1201,19 +1221,10 @@ mod tests {
         // baseline target: sums and maxima are in source order, so the bits must agree.
         let table = PhaseTable::new(64);
         let n = table.len();
-        let mut state = 0x2012u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-        };
+        let mut uniform = unit_random(0x2012u64);
+        let mut next = || uniform() * 4.0 - 2.0;
         for _ in 0..500 {
-            let hc = HillConstants {
-                f0: 150e3,
-                v_max: 5.0,
-                g: 4.0,
-            };
+            let hc = paper_hill();
             let st = Station {
                 moment: C64::new(next(), next()),
                 curvature_rate: C64::new(next(), next()),
@@ -1256,18 +1267,9 @@ mod tests {
         // Stations in lanes (with a padded last block) against the per-station form, bit for
         // bit, for whole-period and half-period tables; in f32, each station alone (in a
         // padded block) against the same station among others.
-        let hc = HillConstants {
-            f0: 150e3,
-            v_max: 5.0,
-            g: 4.0,
-        };
-        let mut state = 0x5eedu64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let hc = paper_hill();
+        let mut uniform = unit_random(0x5eedu64);
+        let mut next = || uniform() * 2.0 - 1.0;
         for nt in [64, 63, 8, 3] {
             let table = PhaseTable::new(nt);
             for count in [1, 3, 4, 5, 11, 127] {
@@ -1337,18 +1339,8 @@ mod tests {
         // maximum at every phase in turn (both ends of the wrap included), in blocks of 8 and
         // 4 with a padded short block: the lanes' results against the per-station forms, bit
         // for bit.
-        let hc = HillConstants {
-            f0: 150e3,
-            v_max: 5.0,
-            g: 4.0,
-        };
-        let mut state = 0xb10c_u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let hc = paper_hill();
+        let mut next = unit_random(0xb10c_u64);
         fn check<const B: usize>(
             stations: &[Station],
             hc: &HillConstants,
@@ -1432,11 +1424,7 @@ mod tests {
             half_width: 0.05,
             muscle_area: 1e-4,
         };
-        let hc = HillConstants {
-            f0: 150e3,
-            v_max: 5.0,
-            g: 4.0,
-        };
+        let hc = paper_hill();
         let mut scratch = SampleScratch::default();
         let half = sample_station(
             &st,
@@ -1500,19 +1488,9 @@ mod tests {
     fn single_precision_sampling_is_within_1e6_of_double() {
         // Random stations with max|v_r| up to the limit and moments from 1e-9 to 1e9 N m: f32
         // against f64 for max|μ| and P_musc. Beyond the limit f64 is used: identical bits.
-        let hc = HillConstants {
-            f0: 150e3,
-            v_max: 5.0,
-            g: 4.0,
-        };
+        let hc = paper_hill();
         let table = PhaseTable::new(64);
-        let mut state = 0xf32u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = unit_random(0xf32u64);
         let mut scratch = SampleScratch::default();
         let (mut worst_mu, mut worst_p) = (0.0f64, 0.0f64);
         for _ in 0..200 {

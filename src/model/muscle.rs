@@ -554,14 +554,15 @@ impl StationColumns {
 
     /// Whether [`Precision::Single`] may sample these stations (see
     /// [`SINGLE_VELOCITY_LIMIT`]; the padding passes).
+    /// (`&`, not `&&`: no branches, so the loop vectorises.)
+    #[inline(always)]
     fn single_precision_suffices(&self) -> bool {
         const LIMIT: f64 = SINGLE_VELOCITY_LIMIT * SINGLE_VELOCITY_LIMIT;
+        let velocity = self.velocity_re.iter().zip(&self.velocity_im);
+        let moment = self.moment_re.iter().zip(&self.moment_im);
         let mut ok = true;
-        for j in 0..self.moment_re.len() {
-            let (wr, wi) = (self.velocity_re[j], self.velocity_im[j]);
-            ok &= wr * wr + wi * wi <= LIMIT
-                && self.moment_re[j].is_finite()
-                && self.moment_im[j].is_finite();
+        for ((&wr, &wi), (&mr, &mi)) in velocity.zip(moment) {
+            ok &= (wr * wr + wi * wi <= LIMIT) & mr.is_finite() & mi.is_finite();
         }
         ok
     }

@@ -841,7 +841,8 @@ impl Model {
         if sec.b <= 0.0 || sec.area <= 0.0 {
             return 0.0;
         }
-        // sg lies between the neighbours of node j (up to the rounding of the grid's end).
+        // sg lies between the neighbours of node j (the last point may round an ulp past
+        // σ_{j+1}; no other node is that close), so only these three can equal it.
         let bracket = j - 1..j + 2;
         let (nodes, weights) = (&grid.sigma, &grid.barycentric);
         let [m_hat, curv] = barycentric_pair(nodes, weights, at.moment, at.hss, sg, bracket);

@@ -682,7 +682,7 @@ fn sample_stations_kernel(
             sample_block_single(block, hc, &constants, phases, &mut scratch.single, o);
         }
     } else {
-        scratch.double.resize(STATION_BLOCK * (n + 4), 0.0);
+        scratch.double.resize(STATION_BLOCK * n, 0.0);
         for (b, o) in out.chunks_mut(STATION_BLOCK).enumerate() {
             let block = columns.block::<STATION_BLOCK>(b * STATION_BLOCK);
             sample_block(block, hc, phases, &mut scratch.double, o);

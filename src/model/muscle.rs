@@ -344,12 +344,12 @@ fn lane_max(v: &[f64]) -> f64 {
     acc[0].max(acc[1]).max(acc[2].max(acc[3]))
 }
 
-/// Index of the first maximum of `v` (0 if empty), by [`LANES`] running maxima with their
-/// indices (as f64, so the selects vectorise): `position(max)` mispredicts its exit at a
-/// random place on every call, and a single running argmax is a serial chain.
-#[cfg(test)]
+/// Index and value of the first maximum of `v` (`(0, −∞)` if no value exceeds −∞; NaN is
+/// never chosen), by [`LANES`] running maxima with their indices (as f64, so the selects
+/// vectorise): `position(max)` mispredicts its exit at a random place on every call, and a
+/// single running maximum is a serial chain with a branch.
 #[inline(always)]
-fn lane_argmax(v: &[f64]) -> usize {
+pub(super) fn lane_argmax(v: &[f64]) -> (usize, f64) {
     let mut best = [f64::NEG_INFINITY; LANES];
     let mut index = [0.0f64; LANES];
     let chunks = v.chunks_exact(LANES);
@@ -376,7 +376,7 @@ fn lane_argmax(v: &[f64]) -> usize {
             k = l;
         }
     }
-    index[k] as usize
+    (index[k] as usize, best[k])
 }
 
 /// The per-phase kernel over a table: `mu[i]`, `power[i]` ([`kernel`]) and `Σ power` (the
@@ -1043,12 +1043,12 @@ fn station_result(
 }
 
 /// [`sampled_maximum`] and [`station_result`] for a block of `B` stations (a short block is
-/// padded with zero stations, whose lanes are computed and dropped). The samples and
-/// phases each lane needs are first gathered into arrays of `B` (loads only), then the arithmetic runs as one
-/// branch-free loop over the lanes, which vectorises: one station at a time, the divisions and
-/// square roots of each station formed a serial chain that cost a third of the sampling. The
-/// operations are those of the scalar forms, in the same order, so the bits are theirs
-/// (tested).
+/// padded with zero stations, whose lanes are computed and dropped). The samples and phases
+/// each lane needs are first gathered into arrays of `B` (loads only); then the arithmetic
+/// runs as one branch-free loop over the lanes, which vectorises. One station at a time, the
+/// divisions and square roots of each station formed a serial chain that cost a third of the
+/// sampling. The operations are those of the scalar forms, in the same order, so the bits are
+/// theirs (tested).
 #[inline(always)]
 fn block_results<const B: usize>(
     block: &BlockColumns<'_, B>,
@@ -1142,7 +1142,7 @@ fn sample_station_reference(
     let power_buf = &mut rest[..n];
     let coeffs = kernel_coefficients(st, hc);
     let power_sum = phase_loop_kernel(&phases.cos, &phases.sin, coeffs, mu, power_buf);
-    let mu_max = sampled_maximum(st, phases, lane_argmax(mu), |k| mu[k]);
+    let mu_max = sampled_maximum(st, phases, lane_argmax(mu).0, |k| mu[k]);
     station_result(st, hc, mu_max, power_sum, n)
 }
 
@@ -1330,7 +1330,32 @@ mod tests {
                 .iter()
                 .position(|&x| x == v.iter().cloned().fold(f64::NEG_INFINITY, f64::max))
                 .unwrap_or(0);
-            assert_eq!(lane_argmax(v), expected, "{v:?}");
+            assert_eq!(lane_argmax(v).0, expected, "{v:?}");
+        }
+        // Against a plain scan: ties (the first wins), NaN (never chosen), −∞, every length.
+        let scan = |v: &[f64]| {
+            let (mut jm, mut best) = (0, f64::NEG_INFINITY);
+            for (j, &val) in v.iter().enumerate() {
+                if val > best {
+                    (best, jm) = (val, j);
+                }
+            }
+            (jm, best)
+        };
+        let mut next = unit_random(0xfa57);
+        for len in 0..40 {
+            for _ in 0..200 {
+                let v: Vec<f64> = (0..len)
+                    .map(|_| match (next() * 7.0) as u32 {
+                        0 => f64::NAN,
+                        1 => f64::NEG_INFINITY,
+                        k => k as f64,
+                    })
+                    .collect();
+                let (j, best) = lane_argmax(&v);
+                let (js, bs) = scan(&v);
+                assert_eq!((j, best.to_bits()), (js, bs.to_bits()), "{v:?}");
+            }
         }
     }
 

@@ -19,8 +19,8 @@ use super::motion::{
     envelope, envelope_coefficients, envelope_minimum, MotionBasis, MotionSettings,
 };
 use super::muscle::{
-    sample_stations, station_mu_max_dense, HillConstants, PhaseTable, Precision, SampleScratch,
-    Station, StationMuscle,
+    lane_argmax, sample_stations, station_mu_max_dense, HillConstants, PhaseTable, Precision,
+    SampleScratch, Station, StationMuscle,
 };
 use super::outputs::Outputs;
 use super::shape::{ellipse_perimeter, Section, ShapeBasis, ShapeParams, UniformGrid};
@@ -929,7 +929,12 @@ fn refill<T: Copy + Default, S>(buf: &mut Vec<T>, source: &[S], value: impl Fn(&
 /// maximum (abscissa σ; C15).
 #[inline(always)]
 fn refine_parabola(x: &[f64], v: &[f64]) -> f64 {
-    let (jm, best) = interior_first_maximum(v);
+    if v.len() < 3 {
+        return f64::NEG_INFINITY;
+    }
+    // The first maximum over the interior nodes (index 0 there is node 1).
+    let (inner, best) = lane_argmax(&v[1..v.len() - 1]);
+    let jm = inner + 1;
     if jm <= 1 || jm + 2 >= v.len() {
         return best;
     }
@@ -948,42 +953,6 @@ fn refine_parabola(x: &[f64], v: &[f64]) -> f64 {
     }
     let yv = y1 + d01 * (xv - x1) + a * (xv - x0) * (xv - x1);
     best.max(yv)
-}
-
-/// Index and value of the first maximum of `v[1..len − 1]` (`(0, −∞)` if no value exceeds
-/// −∞), by four interleaved running maxima with their indices: a single running maximum is a
-/// serial chain with a branch that mispredicts wherever the values turn.
-#[inline(always)]
-fn interior_first_maximum(v: &[f64]) -> (usize, f64) {
-    const L: usize = 4;
-    let (mut best, mut index) = ([f64::NEG_INFINITY; L], [0usize; L]);
-    if v.len() < 3 {
-        return (0, best[0]);
-    }
-    let inner = &v[1..v.len() - 1];
-    let chunks = inner.chunks_exact(L);
-    let rest = chunks.remainder();
-    for (c, chunk) in chunks.enumerate() {
-        for l in 0..L {
-            let better = chunk[l] > best[l];
-            best[l] = if better { chunk[l] } else { best[l] };
-            index[l] = if better { 1 + c * L + l } else { index[l] };
-        }
-    }
-    let full = inner.len() - rest.len();
-    for (l, &x) in rest.iter().enumerate() {
-        if x > best[l] {
-            (best[l], index[l]) = (x, 1 + full + l);
-        }
-    }
-    // The largest; on ties the first (lowest index).
-    let mut k = 0;
-    for l in 1..L {
-        if best[l] > best[k] || (best[l] == best[k] && index[l] < index[k]) {
-            k = l;
-        }
-    }
-    (index[k], best[k])
 }
 
 /// Check mass and variables before any computation.
@@ -1027,44 +996,4 @@ pub fn validate_input(mass: f64, xi: &[f64]) -> Result<(), EvalError> {
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn interior_first_maximum_is_the_first_scan_maximum() {
-        // Against a plain scan: ties (the first wins), NaN (never chosen), −∞, every length.
-        let scan = |v: &[f64]| {
-            let (mut jm, mut best) = (0, f64::NEG_INFINITY);
-            for (j, &val) in v.iter().enumerate().take(v.len().saturating_sub(1)).skip(1) {
-                if val > best {
-                    (best, jm) = (val, j);
-                }
-            }
-            (jm, best)
-        };
-        let mut state = 0xfa57_u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 40) % 7
-        };
-        for len in 0..40 {
-            for _ in 0..200 {
-                let v: Vec<f64> = (0..len)
-                    .map(|_| match next() {
-                        0 => f64::NAN,
-                        1 => f64::NEG_INFINITY,
-                        k => k as f64,
-                    })
-                    .collect();
-                let (j, best) = interior_first_maximum(&v);
-                let (js, bs) = scan(&v);
-                assert_eq!((j, best.to_bits()), (js, bs.to_bits()), "{v:?}");
-            }
-        }
-    }
 }

@@ -727,7 +727,10 @@ fn sample_block(
     // The first maximum, in a second pass: a running select inside the loop above is kept in
     // memory and compiled to a masked store, which stalls the next phase's load.
     let best_k = first_maxima::<f64, u64, B>(mu, f64::NEG_INFINITY);
-    let power_sum = std::array::from_fn(|l| (acc[0][l] + acc[1][l]) + (acc[2][l] + acc[3][l]));
+    let mut power_sum = [0.0; B];
+    for (l, sum) in power_sum.iter_mut().enumerate() {
+        *sum = (acc[0][l] + acc[1][l]) + (acc[2][l] + acc[3][l]);
+    }
     block_results(
         &block,
         hc,
@@ -783,10 +786,16 @@ impl SingleConstants {
 /// One value per lane of a [`SINGLE_BLOCK`].
 type Lanes = [f32; SINGLE_BLOCK];
 
-/// `f(l)` for every lane.
+/// `f(l)` for every lane. A plain loop, not `std::array::from_fn`: that one is not always
+/// inlined (with one codegen unit it was not), and out of line it is compiled for the baseline
+/// CPU, where each `mul_add` in `f` is a call to the C library's `fma` (4.9× slower in all).
 #[inline(always)]
-fn lanes(f: impl FnMut(usize) -> f32) -> Lanes {
-    std::array::from_fn(f)
+fn lanes(mut f: impl FnMut(usize) -> f32) -> Lanes {
+    let mut out = [0.0; SINGLE_BLOCK];
+    for (l, value) in out.iter_mut().enumerate() {
+        *value = f(l);
+    }
+    out
 }
 
 /// `2^y` for `y ≤ 0` in f32: [`exp2_nonpositive`]'s reduction with a degree-6 Chebyshev

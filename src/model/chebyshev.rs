@@ -269,63 +269,140 @@ where
     num * (1.0 / den)
 }
 
+/// Two complex node-value sets `a`, `b` as four real columns, for [`barycentric_pair`]:
+/// `[a.re, a.im, b.re, b.im]`, each with one value per node.
+pub type PairColumns<'a> = [&'a [f64]; 4];
+
+/// Writes `a` and `b` into `buffer` as the four columns of [`PairColumns`] (`buffer` holds at
+/// least `4 · a.len()` values; `b` is as long as `a`).
+pub fn pair_columns<'a>(
+    a: &[Complex<f64>],
+    b: &[Complex<f64>],
+    buffer: &'a mut [f64],
+) -> PairColumns<'a> {
+    let n = a.len();
+    let (a_re, rest) = buffer[..4 * n].split_at_mut(n);
+    let (a_im, rest) = rest.split_at_mut(n);
+    let (b_re, b_im) = rest.split_at_mut(n);
+    for (j, (&va, &vb)) in a.iter().zip(&b[..n]).enumerate() {
+        (a_re[j], a_im[j], b_re[j], b_im[j]) = (va.re, va.im, vb.re, vb.im);
+    }
+    [a_re, a_im, b_re, b_im]
+}
+
 /// Barycentric interpolation of two complex node-value sets at the same point (the weights
 /// `w_j/(y − y_j)` are shared); `nodes` ascending, and `y` between `nodes[bracket.start]` and
-/// `nodes[bracket.end − 1]` (the whole range of nodes if nothing narrower is known).
-#[inline(always)]
+/// `nodes[bracket.end − 1]` (the whole range of nodes if nothing narrower is known). The values
+/// come as real columns ([`pair_columns`]).
 pub fn barycentric_pair(
     nodes: &[f64],
     weights: &[f64],
-    a: &[Complex<f64>],
-    b: &[Complex<f64>],
+    values: PairColumns<'_>,
     y: f64,
     bracket: std::ops::Range<usize>,
 ) -> [Complex<f64>; 2] {
+    let [a_re, a_im, b_re, b_im] = values;
     // At a node the formula is 0/0: the node's values. The nodes ascend, so only those of the
     // bracket can equal y, and a binary search there finds an exact match (a linear scan of
     // all nodes cost as much as a quarter of the sum below, a search of all a tenth).
     let start = bracket.start;
     if let Ok(j) = nodes[bracket].binary_search_by(|x| x.total_cmp(&y)) {
-        return [a[start + j], b[start + j]];
+        let j = start + j;
+        return [
+            Complex::new(a_re[j], a_im[j]),
+            Complex::new(b_re[j], b_im[j]),
+        ];
     }
-    // Four interleaved partial sums, fixed in the source (not left to the vectoriser): the
-    // divisions of neighbouring nodes are independent and the result does not depend on the
-    // CPU's vector width.
+    let [ar, ai, br, bi, den] = barycentric_sums(nodes, weights, values, y);
+    [Complex::new(ar, ai) / den, Complex::new(br, bi) / den]
+}
+
+/// The five sums of [`barycentric_pair`] away from the nodes: `Σ_j c_j t_j` for each column
+/// c and `Σ_j t_j`, with `t_j = w_j/(y − y_j)`. Each sum is four interleaved partial sums
+/// (node j into partial sum j mod 4, the last `n mod 4` nodes added after the others), fixed
+/// here and not left to the vectoriser, so that the result does not depend on the CPU's
+/// vector width, then `(p₀ + p₁) + (p₂ + p₃)`.
+///
+/// Where the CPU has AVX2 the partial sums are one vector each, in intrinsics: written as
+/// arrays, LLVM kept them in memory inside the evaluation's function, and on its own it
+/// split each into two 2-lane halves. No fused multiply–adds in either form: the same bits.
+#[inline(always)]
+fn barycentric_sums(nodes: &[f64], weights: &[f64], values: PairColumns<'_>, y: f64) -> [f64; 5] {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        return unsafe { barycentric_sums_avx2(nodes, weights, values, y) };
+    }
+    barycentric_sums_portable(nodes, weights, values, y)
+}
+
+/// [`barycentric_sums`] without vector intrinsics (the reference for the AVX2 form).
+fn barycentric_sums_portable(
+    nodes: &[f64],
+    weights: &[f64],
+    values: PairColumns<'_>,
+    y: f64,
+) -> [f64; 5] {
+    const L: usize = 4;
+    // partial[c][l]: column c's partial sum l; partial[4] the denominator's.
+    let mut partial = [[0.0; L]; 5];
+    let mut add = |l: usize, j: usize| {
+        let t = weights[j] / (y - nodes[j]);
+        for (p, column) in partial.iter_mut().zip(&values) {
+            p[l] += column[j] * t;
+        }
+        partial[4][l] += t;
+    };
+    for j in 0..nodes.len() {
+        add(j % L, j);
+    }
+    partial.map(|p| (p[0] + p[1]) + (p[2] + p[3]))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn barycentric_sums_avx2(
+    nodes: &[f64],
+    weights: &[f64],
+    values: PairColumns<'_>,
+    y: f64,
+) -> [f64; 5] {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_div_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd,
+        _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd,
+    };
     const L: usize = 4;
     let n = nodes.len();
-    let (a, b, weights) = (&a[..n], &b[..n], &weights[..n]);
-    let (mut ar, mut ai, mut br, mut bi, mut den) =
-        ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
-    let mut add = |l: usize, t: f64, a: Complex<f64>, b: Complex<f64>| {
-        ar[l] += a.re * t;
-        ai[l] += a.im * t;
-        br[l] += b.re * t;
-        bi[l] += b.im * t;
-        den[l] += t;
-    };
-    let chunks = nodes
-        .chunks_exact(L)
-        .zip(weights.chunks_exact(L))
-        .zip(a.chunks_exact(L).zip(b.chunks_exact(L)));
-    for ((x, w), (ca, cb)) in chunks {
-        let mut t = [0.0; L];
-        for l in 0..L {
-            t[l] = w[l] / (y - x[l]);
-        }
-        for l in 0..L {
-            add(l, t[l], ca[l], cb[l]);
-        }
-    }
     let full = n - n % L;
-    for j in full..n {
-        add(j - full, weights[j] / (y - nodes[j]), a[j], b[j]);
+    let (weights, [a_re, a_im, b_re, b_im]) = (&weights[..n], values.map(|c| &c[..n]));
+    let vy = _mm256_set1_pd(y);
+    let mut sums = [_mm256_setzero_pd(); 5];
+    for start in (0..full).step_by(L) {
+        // SAFETY: start + L ≤ full ≤ n, the length of every slice here.
+        let load = |s: &[f64]| unsafe { _mm256_loadu_pd(s.as_ptr().add(start)) };
+        let d = _mm256_sub_pd(vy, load(nodes));
+        let t = _mm256_div_pd(load(weights), d);
+        sums[0] = _mm256_add_pd(sums[0], _mm256_mul_pd(load(a_re), t));
+        sums[1] = _mm256_add_pd(sums[1], _mm256_mul_pd(load(a_im), t));
+        sums[2] = _mm256_add_pd(sums[2], _mm256_mul_pd(load(b_re), t));
+        sums[3] = _mm256_add_pd(sums[3], _mm256_mul_pd(load(b_im), t));
+        sums[4] = _mm256_add_pd(sums[4], t);
     }
-    let total = |v: [f64; L]| (v[0] + v[1]) + (v[2] + v[3]);
-    let den = total(den);
-    [
-        Complex::new(total(ar), total(ai)) / den,
-        Complex::new(total(br), total(bi)) / den,
-    ]
+    let mut partial = [[0.0; L]; 5];
+    for (p, v) in partial.iter_mut().zip(sums) {
+        // SAFETY: p holds four f64.
+        unsafe { _mm256_storeu_pd(p.as_mut_ptr(), v) };
+    }
+    let columns = [a_re, a_im, b_re, b_im];
+    for j in full..n {
+        let t = weights[j] / (y - nodes[j]);
+        for (p, column) in partial.iter_mut().zip(&columns) {
+            p[j - full] += column[j] * t;
+        }
+        partial[4][j - full] += t;
+    }
+    partial.map(|p| (p[0] + p[1]) + (p[2] + p[3]))
 }
 
 /// Chebyshev polynomial `T_n(u)` by the three-term recurrence.
@@ -482,6 +559,61 @@ mod tests {
             assert!((a - (2.0 * t).sin()).abs() < 1e-9);
         }
         assert!((chebyshev_t(5, 0.3) - (5.0 * 0.3f64.acos()).cos()).abs() < 1e-14);
+    }
+
+    /// The pair interpolation against the one-set form, at nodes exactly, and its AVX2 sums
+    /// against the portable ones bit for bit (every `n mod 4`, points between and near nodes).
+    #[test]
+    fn barycentric_pair_matches_the_single_form_and_its_builds_agree() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let mut compared = 0;
+        for k in [1, 2, 3, 4, 7, 12, 33, 128, 130] {
+            let y = lobatto_unit(k);
+            let w = barycentric_weights(k);
+            let mut value =
+                || Complex::new(rng.random_range(-1.0..1.0), rng.random_range(-1e3..1e3));
+            let a: Vec<Complex<f64>> = (0..=k).map(|_| value()).collect();
+            let b: Vec<Complex<f64>> = (0..=k).map(|_| value()).collect();
+            let mut buffer = vec![0.0; 4 * (k + 1)];
+            let columns = pair_columns(&a, &b, &mut buffer);
+            for j in 0..=k {
+                let [aj, bj] = barycentric_pair(&y, &w, columns, y[j], 0..k + 1);
+                assert_eq!((aj, bj), (a[j], b[j]), "node {j} of K = {k}");
+            }
+            for i in 0..200 {
+                let t = match i % 3 {
+                    0 => rng.random_range(0.0..1.0),
+                    // An ulp or a few from a node: the largest terms.
+                    1 => {
+                        let node = y[rng.random_range(0..=k)];
+                        node + node.max(0.01) * f64::EPSILON * rng.random_range(1.0..8.0)
+                    }
+                    _ => rng.random_range(0.4..0.6),
+                };
+                if y.contains(&t) || !(0.0..=1.0).contains(&t) {
+                    continue;
+                }
+                let [pa, pb] = barycentric_pair(&y, &w, columns, t, 0..k + 1);
+                for (pair, set) in [(pa, &a), (pb, &b)] {
+                    let single = barycentric(&y, &w, set, t);
+                    let scale = set.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                    assert!((pair - single).norm() <= 1e-12 * scale, "K = {k}, y = {t}");
+                }
+                let portable = barycentric_sums_portable(&y, &w, columns, t);
+                #[cfg(target_arch = "x86_64")]
+                if std::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2 (checked just above).
+                    let vector = unsafe { barycentric_sums_avx2(&y, &w, columns, t) };
+                    assert_eq!(vector.map(f64::to_bits), portable.map(f64::to_bits));
+                    compared += 1;
+                }
+            }
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            assert!(compared > 1000, "{compared} comparisons");
+        }
     }
 }
 

@@ -11,7 +11,7 @@
 //! keeps the buffers of finished evaluations and lends them to the next ones (memory only).
 
 use super::beam::{bending_moment, BeamInput, BeamWork};
-use super::chebyshev::{barycentric_pair, BodyGrid};
+use super::chebyshev::{barycentric_pair, pair_columns, BodyGrid, PairColumns};
 use super::constants::{ModelConstants, RootChoice, TailAmplitudeUnits};
 use super::drag::{drag_coefficient, friction_coefficient};
 use super::hydro::{self, BodyIntegrals, MotionIntegrals, RecoilSystem, SteadySwimming};
@@ -452,17 +452,9 @@ impl Model {
         let r = envelope_coefficients(xi[2], xi[3]);
         let viol_r = -envelope_minimum(r);
         let w = [ht * r[0], ht * r[1], ht * r[2]];
-        // Zipped slices, not indices: without bounds checks the loops vectorise.
-        let combine = |out: &mut Vec<C64>, b: &[Vec<C64>; 3]| {
-            out.resize(n, C64::default());
-            let basis = b[0][..n].iter().zip(&b[1][..n]).zip(&b[2][..n]);
-            for (o, ((&b0, &b1), &b2)) in out.iter_mut().zip(basis) {
-                *o = b0 * w[0] + b1 * w[1] + b2 * w[2];
-            }
-        };
-        combine(h, &self.motion.value);
-        combine(hs, &self.motion.slope);
-        combine(hss, &self.motion.curvature);
+        combine_basis(h, &self.motion.value, w, n);
+        combine_basis(hs, &self.motion.slope, w, n);
+        combine_basis(hss, &self.motion.curvature, w, n);
         let hss = &hss[..];
         let end = &self.motion.end_residuals;
         let max_curv = hss.iter().fold(0.0f64, |m, v| m.max(v.norm_sqr())).sqrt();
@@ -767,11 +759,13 @@ impl Model {
         let last = grid.k;
         let best = mu_node[1..last].iter().fold(0.0f64, |m, &v| m.max(v));
         let mut result = best;
-        scratch.resize(self.refine_phases.len(), 0.0);
+        // The phase samples' buffer, then M̂ and H'' as columns for the interpolation.
+        let phases = self.refine_phases.len();
+        scratch.resize(phases + 4 * moment.len(), 0.0);
+        let (scratch, columns) = scratch.split_at_mut(phases);
         let at = RefineInputs {
             shape,
-            moment,
-            hss,
+            values: pair_columns(moment, hss, columns),
             omega,
             length,
             hill,
@@ -845,19 +839,32 @@ impl Model {
         // σ_{j+1}; no other node is that close), so only these three can equal it.
         let bracket = j - 1..j + 2;
         let (nodes, weights) = (&grid.sigma, &grid.barycentric);
-        let [m_hat, curv] = barycentric_pair(nodes, weights, at.moment, at.hss, sg, bracket);
+        let [m_hat, curv] = barycentric_pair(nodes, weights, at.values, sg, bracket);
         let st = muscle_station(m_hat, curv, &sec, at.omega, at.length, self.constants.mu0);
         station_mu_max_dense(&st, at.hill, &self.refine_phases, scratch)
     }
 }
 
+/// `Σ_i w_i b_i` at the first `n` nodes, into `out`: the corrected motion from its basis
+/// motions (linear in R0, R1, R2). A function, not a closure: called three times, the closure
+/// was compiled out of line, for the baseline CPU. Zipped slices, not indices: without bounds
+/// checks the loop vectorises.
+#[inline(always)]
+fn combine_basis(out: &mut Vec<C64>, basis: &[Vec<C64>; 3], w: [f64; 3], n: usize) {
+    out.resize(n, C64::default());
+    let basis = basis[0][..n].iter().zip(&basis[1][..n]).zip(&basis[2][..n]);
+    for (o, ((&b0, &b1), &b2)) in out.iter_mut().zip(basis) {
+        *o = b0 * w[0] + b1 * w[1] + b2 * w[2];
+    }
+}
+
 /// What [`Model::refine_point`] needs of one evaluation: the shape, the bending moment M̂ [N m]
-/// and curvature H''·L at the nodes, ω [1/s], L [m] and the Hill constants.
+/// and curvature H''·L at the nodes (in this order, as columns), ω [1/s], L [m] and the Hill
+/// constants.
 #[derive(Clone, Copy)]
 struct RefineInputs<'a> {
     shape: &'a ShapeParams,
-    moment: &'a [C64],
-    hss: &'a [C64],
+    values: PairColumns<'a>,
     omega: f64,
     length: f64,
     hill: &'a HillConstants,

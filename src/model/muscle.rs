@@ -731,13 +731,15 @@ fn sample_block(
     for (l, sum) in power_sum.iter_mut().enumerate() {
         *sum = (acc[0][l] + acc[1][l]) + (acc[2][l] + acc[3][l]);
     }
+    // As rows, so that a gather checks only the phase against the row count.
+    let (rows, _) = mu.as_chunks::<B>();
     block_results(
         &block,
         hc,
         phases,
         best_k,
         power_sum,
-        |k, l| mu[k * B + l],
+        |k, l| rows[k][l],
         out,
     );
 }
@@ -914,7 +916,9 @@ fn sample_block_single(
     for l in 0..B {
         power_sum[l] = sum[l] as f64 * unscale[l];
     }
-    let sample = |k: usize, l: usize| mu[k * B + l] as f64 * unscale[l];
+    // As rows, so that a gather checks only the phase against the row count.
+    let (rows, _) = mu.as_chunks::<B>();
+    let sample = |k: usize, l: usize| rows[k][l] as f64 * unscale[l];
     block_results(&block, hc, phases, best_k, power_sum, sample, out);
 }
 

@@ -319,7 +319,7 @@ pub fn mass_axis_data(inp: MassAxisInputs) -> Result<MassAxisData, FigureError> 
 fn law_style(i: usize) -> LineStyle {
     LineStyle::thin(
         RGBColor(60, 60, 60),
-        if i % 2 == 0 {
+        if i.is_multiple_of(2) {
             Dash::Solid
         } else {
             Dash::Dotted

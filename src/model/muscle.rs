@@ -159,7 +159,11 @@ pub struct PhaseTable {
 impl PhaseTable {
     pub fn new(n_full: usize) -> Self {
         let n_half = n_full.div_ceil(2).max(1);
-        let n = if n_full % 2 == 0 { n_half } else { n_full };
+        let n = if n_full.is_multiple_of(2) {
+            n_half
+        } else {
+            n_full
+        };
         let phi = |k: usize| 2.0 * PI * k as f64 / n_full as f64;
         let cos: Vec<f64> = (0..n).map(|k| phi(k).cos()).collect();
         let sin: Vec<f64> = (0..n).map(|k| phi(k).sin()).collect();

@@ -92,7 +92,7 @@ impl Stage for Sweep {
             let mut observer = |r: &GenerationRecord| {
                 let logged = log.last().map(|l| l.generation);
                 if logged != Some(r.generation)
-                    && (r.generation % log_every == 0 || r.generation == opt.generations)
+                    && (r.generation.is_multiple_of(log_every) || r.generation == opt.generations)
                 {
                     log.push(r.clone());
                 }

@@ -1,10 +1,11 @@
-//! Time `muscle::sample_stations` alone on 127 random stations:
+//! Time `muscle::sample_station_columns` alone on 127 random stations:
 //! `profile_muscle [REPS=20000] [single|double]`.
 use nalgebra::Complex;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use swimopt::model::muscle::{
-    sample_stations, HillConstants, PhaseTable, Precision, SampleScratch, Station, StationMuscle,
+    sample_station_columns, HillConstants, PhaseTable, Precision, SampleScratch, Station,
+    StationResults,
 };
 
 fn main() {
@@ -37,12 +38,27 @@ fn main() {
         .collect();
     let phases = PhaseTable::new(64);
     let mut scratch = SampleScratch::default();
-    let mut out = vec![StationMuscle::default(); stations.len()];
+    let n = stations.len();
+    let mut columns = vec![vec![0.0; n]; 5];
     let mut acc = 0.0;
     let t = std::time::Instant::now();
     for _ in 0..reps {
-        sample_stations(&stations, &hc, &phases, precision, &mut scratch, &mut out);
-        acc += out.iter().map(|o| o.p_musc + o.mu_max).sum::<f64>();
+        let [mu_max, p_musc, p_mech, vr_max, efficiency] = &mut columns[..] else {
+            unreachable!("five columns")
+        };
+        let out = StationResults {
+            mu_max,
+            p_musc,
+            p_mech,
+            vr_max,
+            efficiency,
+        };
+        sample_station_columns(&stations, &hc, &phases, precision, &mut scratch, out);
+        acc += columns[0]
+            .iter()
+            .zip(&columns[1])
+            .map(|(m, p)| m + p)
+            .sum::<f64>();
     }
     let per = t.elapsed().as_secs_f64() / reps as f64;
     println!("{acc} {:.3} us/call", per * 1e6);

@@ -625,11 +625,8 @@ pub fn sample_station(
     out[0]
 }
 
-/// [`sample_station`] for every station of `stations` into `out`. An AVX2+FMA build of the
-/// same code is chosen at run time where the CPU has it; every fused multiply–add is an
-/// explicit `mul_add` (correctly rounded in both builds) and sums are in source order, so both
-/// give identical bits. One call covers the whole body, so that build sets up its constants
-/// once.
+/// [`sample_station`] for every station of `stations` into `out` (a convenience form of
+/// [`sample_station_columns`], which the evaluation uses).
 pub fn sample_stations(
     stations: &[Station],
     hc: &HillConstants,
@@ -637,6 +634,120 @@ pub fn sample_stations(
     precision: Precision,
     scratch: &mut SampleScratch,
     out: &mut [StationMuscle],
+) {
+    let mut columns = OwnedResults::new(stations.len());
+    sample_station_columns(stations, hc, phases, precision, scratch, columns.results());
+    columns.write_to(&mut out[..stations.len()]);
+}
+
+/// Columns behind a [`StationResults`], owned (for the record form and the tests).
+struct OwnedResults {
+    stations: usize,
+    values: Vec<f64>,
+}
+
+impl OwnedResults {
+    fn new(stations: usize) -> Self {
+        Self {
+            stations,
+            values: vec![0.0; 5 * stations],
+        }
+    }
+
+    fn results(&mut self) -> StationResults<'_> {
+        let n = self.stations;
+        let (mu_max, rest) = self.values.split_at_mut(n);
+        let (p_musc, rest) = rest.split_at_mut(n);
+        let (p_mech, rest) = rest.split_at_mut(n);
+        let (vr_max, efficiency) = rest.split_at_mut(n);
+        StationResults {
+            mu_max,
+            p_musc,
+            p_mech,
+            vr_max,
+            efficiency,
+        }
+    }
+
+    fn write_to(&self, out: &mut [StationMuscle]) {
+        let n = self.stations;
+        for (j, o) in out[..n].iter_mut().enumerate() {
+            let v = |c: usize| self.values[c * n + j];
+            *o = StationMuscle {
+                mu_max: v(0),
+                p_musc: v(1),
+                p_mech: v(2),
+                vr_max: v(3),
+                efficiency: v(4),
+            };
+        }
+    }
+}
+
+/// Where [`sample_station_columns`] writes: one column per quantity of [`StationMuscle`],
+/// each as long as the stations.
+#[derive(Debug)]
+pub struct StationResults<'a> {
+    /// [`StationMuscle::mu_max`] of each station.
+    pub mu_max: &'a mut [f64],
+    /// [`StationMuscle::p_musc`] [W/m].
+    pub p_musc: &'a mut [f64],
+    /// [`StationMuscle::p_mech`] [W/m].
+    pub p_mech: &'a mut [f64],
+    /// [`StationMuscle::vr_max`].
+    pub vr_max: &'a mut [f64],
+    /// [`StationMuscle::efficiency`].
+    pub efficiency: &'a mut [f64],
+}
+
+impl StationResults<'_> {
+    /// Stations `start..start + len` (the columns' own length where shorter).
+    fn block(&mut self, start: usize, len: usize) -> StationResults<'_> {
+        let end = (start + len).min(self.mu_max.len());
+        StationResults {
+            mu_max: &mut self.mu_max[start..end],
+            p_musc: &mut self.p_musc[start..end],
+            p_mech: &mut self.p_mech[start..end],
+            vr_max: &mut self.vr_max[start..end],
+            efficiency: &mut self.efficiency[start..end],
+        }
+    }
+
+    /// Writes the lanes of a block (the first `self`'s length of them).
+    #[inline(always)]
+    fn store<const B: usize>(self, lanes: [&[f64; B]; 5]) {
+        let columns = [
+            self.mu_max,
+            self.p_musc,
+            self.p_mech,
+            self.vr_max,
+            self.efficiency,
+        ];
+        for (column, values) in columns.into_iter().zip(lanes) {
+            // A whole block is a fixed-size copy (vector moves, not a call to memcpy).
+            if column.len() == B {
+                column.copy_from_slice(values);
+            } else {
+                for (c, &v) in column.iter_mut().zip(values) {
+                    *c = v;
+                }
+            }
+        }
+    }
+}
+
+/// [`sample_station`] for every station of `stations`, into columns. An AVX2+FMA build of the
+/// same code is chosen at run time where the CPU has it; every fused multiply–add is an
+/// explicit `mul_add` (correctly rounded in both builds) and sums are in source order, so both
+/// give identical bits. One call covers the whole body, so that build sets up its constants
+/// once.
+pub fn sample_station_columns(
+    stations: &[Station],
+    hc: &HillConstants,
+    phases: &PhaseTable,
+    precision: Precision,
+    scratch: &mut SampleScratch,
+    out: StationResults<'_>,
 ) {
     #[cfg(target_arch = "x86_64")]
     if use_avx2() {
@@ -655,7 +766,7 @@ unsafe fn sample_stations_avx2(
     phases: &PhaseTable,
     precision: Precision,
     scratch: &mut SampleScratch,
-    out: &mut [StationMuscle],
+    out: StationResults<'_>,
 ) {
     sample_stations_kernel(stations, hc, phases, precision, scratch, out);
 }
@@ -673,22 +784,24 @@ fn sample_stations_kernel(
     phases: &PhaseTable,
     precision: Precision,
     scratch: &mut SampleScratch,
-    out: &mut [StationMuscle],
+    mut out: StationResults<'_>,
 ) {
     let n = phases.len();
     let columns = &mut scratch.columns;
     columns.fill(stations, hc);
     if precision == Precision::Single && columns.single_precision_suffices() {
+        const B: usize = SINGLE_BLOCK;
         let constants = SingleConstants::new(hc.g);
-        scratch.single.resize(SINGLE_BLOCK * (n + 4), 0.0);
-        for (b, o) in out.chunks_mut(SINGLE_BLOCK).enumerate() {
-            let block = columns.block::<SINGLE_BLOCK>(b * SINGLE_BLOCK);
+        scratch.single.resize(B * (n + 4), 0.0);
+        for start in (0..stations.len()).step_by(B) {
+            let (block, o) = (columns.block::<B>(start), out.block(start, B));
             sample_block_single(block, hc, &constants, phases, &mut scratch.single, o);
         }
     } else {
-        scratch.double.resize(STATION_BLOCK * n, 0.0);
-        for (b, o) in out.chunks_mut(STATION_BLOCK).enumerate() {
-            let block = columns.block::<STATION_BLOCK>(b * STATION_BLOCK);
+        const B: usize = STATION_BLOCK;
+        scratch.double.resize(B * n, 0.0);
+        for start in (0..stations.len()).step_by(B) {
+            let (block, o) = (columns.block::<B>(start), out.block(start, B));
             sample_block(block, hc, phases, &mut scratch.double, o);
         }
     }
@@ -704,7 +817,7 @@ fn sample_block(
     hc: &HillConstants,
     phases: &PhaseTable,
     scratch: &mut [f64],
-    out: &mut [StationMuscle],
+    out: StationResults<'_>,
 ) {
     const B: usize = STATION_BLOCK;
     let n = phases.len();
@@ -900,7 +1013,7 @@ fn sample_block_single(
     constants: &SingleConstants,
     phases: &PhaseTable,
     scratch: &mut [f32],
-    out: &mut [StationMuscle],
+    out: StationResults<'_>,
 ) {
     const B: usize = SINGLE_BLOCK;
     let n = phases.len();
@@ -1074,7 +1187,7 @@ fn block_results<const B: usize>(
     best_k: [usize; B],
     power_sum: [f64; B],
     sample: impl Fn(usize, usize) -> f64,
-    out: &mut [StationMuscle],
+    out: StationResults<'_>,
 ) {
     let n = phases.len();
     let wrap = phases.is_half();
@@ -1134,15 +1247,7 @@ fn block_results<const B: usize>(
         let ratio = p_mech[l] / p_musc[l];
         efficiency[l] = if p_musc[l] > 0.0 { ratio } else { 0.0 };
     }
-    for (l, o) in out.iter_mut().enumerate() {
-        *o = StationMuscle {
-            mu_max: mu_max[l],
-            p_musc: p_musc[l],
-            p_mech: p_mech[l],
-            vr_max: vr_max[l],
-            efficiency: efficiency[l],
-        };
-    }
+    out.store([&mu_max, &p_musc, &p_mech, &vr_max, &efficiency]);
 }
 
 /// The phase loop one station at a time (the form the block sampling must reproduce bit for
@@ -1259,7 +1364,10 @@ mod tests {
                 let mut out_a = [StationMuscle::default()];
                 let mut out_b = [StationMuscle::default()];
                 sample_stations(&[st], &hc, &table, precision, &mut scratch, &mut out_a);
-                sample_stations_kernel(&[st], &hc, &table, precision, &mut scratch, &mut out_b);
+                let mut columns = OwnedResults::new(1);
+                let results = columns.results();
+                sample_stations_kernel(&[st], &hc, &table, precision, &mut scratch, results);
+                columns.write_to(&mut out_b);
                 for (x, y) in [
                     (out_a[0].mu_max, out_b[0].mu_max),
                     (out_a[0].p_musc, out_b[0].p_musc),
@@ -1397,16 +1505,19 @@ mod tests {
             columns.fill(stations, hc);
             let best_k: [usize; B] = std::array::from_fn(|l| (first + 5 * l) % n);
             let sample = |k: usize, l: usize| samples[k * B + l];
-            let mut out = vec![StationMuscle::default(); stations.len()];
+            let mut results = OwnedResults::new(stations.len());
+            let block = columns.block::<B>(0);
             block_results(
-                &columns.block::<B>(0),
+                &block,
                 hc,
                 table,
                 best_k,
                 power_sum,
                 sample,
-                &mut out,
+                results.results(),
             );
+            let mut out = vec![StationMuscle::default(); stations.len()];
+            results.write_to(&mut out);
             for (l, (st, o)) in stations.iter().zip(&out).enumerate() {
                 let mu_max = sampled_maximum(st, table, best_k[l], |k| sample(k, l));
                 let r = station_result(st, hc, mu_max, power_sum[l], n);

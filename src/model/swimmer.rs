@@ -19,8 +19,8 @@ use super::motion::{
     envelope, envelope_coefficients, envelope_minimum, MotionBasis, MotionSettings,
 };
 use super::muscle::{
-    lane_argmax, sample_stations, station_mu_max_dense, HillConstants, PhaseTable, Precision,
-    SampleScratch, Station, StationMuscle,
+    lane_argmax, sample_station_columns, station_mu_max_dense, HillConstants, PhaseTable,
+    Precision, SampleScratch, Station, StationResults,
 };
 use super::outputs::Outputs;
 use super::shape::{ellipse_perimeter, Section, ShapeBasis, ShapeParams, UniformGrid};
@@ -194,13 +194,13 @@ struct Workspace {
     beam: BeamWork,
     moment: Vec<C64>,
     stations: Vec<Station>,
-    sampled: Vec<StationMuscle>,
     muscle_scratch: SampleScratch,
     refine_scratch: Vec<f64>,
     mu_node: Vec<f64>,
     vr_node: Vec<f64>,
     p_musc_node: Vec<f64>,
     p_mech_node: Vec<f64>,
+    eta_node: Vec<f64>,
     visc: Vec<f64>,
 }
 
@@ -393,13 +393,13 @@ impl Model {
             beam,
             moment,
             stations,
-            sampled,
             muscle_scratch,
             refine_scratch,
             mu_node,
             vr_node,
             p_musc_node,
             p_mech_node,
+            eta_node,
             visc,
         } = ws;
         let c = &self.constants;
@@ -577,12 +577,11 @@ impl Model {
             muscle_station(m_hat, curv, sec, omega, length, c.mu0)
         };
         // Reused buffers: the stations fill 1..last, the ends (b = 0) are zero.
-        for node in [&mut *mu_node, vr_node, p_musc_node, p_mech_node] {
+        for node in [&mut *mu_node, vr_node, p_musc_node, p_mech_node, eta_node] {
             node.resize(n, 0.0);
             node[0] = 0.0;
             node[last] = 0.0;
         }
-        let mut eta_local_max = 0.0f64;
         stations.resize(last - 1, Station::default());
         let interior = moment[1..last]
             .iter()
@@ -591,23 +590,24 @@ impl Model {
         for (st, ((&m_hat, &curv), sec)) in stations.iter_mut().zip(interior) {
             *st = station(m_hat, curv, sec);
         }
-        sampled.resize(stations.len(), StationMuscle::default());
-        sample_stations(
+        // P_mech and max|v_r| are exact in t (C15).
+        let results = StationResults {
+            mu_max: &mut mu_node[1..last],
+            p_musc: &mut p_musc_node[1..last],
+            p_mech: &mut p_mech_node[1..last],
+            vr_max: &mut vr_node[1..last],
+            efficiency: &mut eta_node[1..last],
+        };
+        let precision = search.precision();
+        sample_station_columns(
             stations,
             &hill,
             &self.phases,
-            search.precision(),
+            precision,
             muscle_scratch,
-            sampled,
+            results,
         );
-        for (j, sm) in (1..last).zip(sampled.iter()) {
-            // P_mech and max|v_r| are exact in t (C15).
-            p_mech_node[j] = sm.p_mech;
-            vr_node[j] = sm.vr_max;
-            mu_node[j] = sm.mu_max;
-            p_musc_node[j] = sm.p_musc;
-            eta_local_max = eta_local_max.max(sm.efficiency);
-        }
+        let eta_local_max = eta_node.iter().fold(0.0f64, |m, &v| m.max(v));
         let vr_max = refine_parabola(&grid.sigma, vr_node);
         let mu_max = self.refine_mu(
             &shape,

@@ -129,26 +129,33 @@ impl SteadySwimming {
         tail_slope: C64,
         drag: f64,
     ) -> Self {
-        let det = poly::sub(
-            &poly::mul(&sys.f_one, &sys.m_x),
-            &poly::mul(&sys.f_x, &sys.m_one),
-        );
+        // Fixed-size arrays: every product of two quadratics has 5 coefficients.
+        let product = |a: &Quad, b: &Quad| {
+            let mut out = [C64::default(); 5];
+            poly::mul_into(a, b, &mut out);
+            out
+        };
+        let difference = |a: [C64; 5], b: [C64; 5]| {
+            let mut out = a;
+            for (o, b) in out.iter_mut().zip(b) {
+                *o -= b;
+            }
+            out
+        };
+        let det = difference(product(&sys.f_one, &sys.m_x), product(&sys.f_x, &sys.m_one));
         let delta2 = poly::ComplexPoly::from_slice(&det[2..]);
-        let ny = poly::sub(
-            &poly::mul(&sys.f_x, &sys.m_v),
-            &poly::mul(&sys.f_v, &sys.m_x),
-        );
-        let npsi = poly::sub(
-            &poly::mul(&sys.m_one, &sys.f_v),
-            &poly::mul(&sys.f_one, &sys.m_v),
-        );
+        let ny = difference(product(&sys.f_x, &sys.m_v), product(&sys.f_v, &sys.m_x));
+        let npsi = difference(product(&sys.m_one, &sys.f_v), product(&sys.f_one, &sys.m_v));
         // σ̃²Δ₂·H(1) = det·Ĥ(1) + NY + NΨ; σ̃²Δ₂·H'(1) = det·Ĥ'(1) + NΨ (divisible by σ̃).
-        let scale = |p: &[C64], z: C64| -> poly::ComplexPoly { p.iter().map(|&c| c * z).collect() };
-        let p1 = poly::add(&poly::add(&scale(&det, tail), &ny), &npsi);
-        let p2 = poly::add(&scale(&det, tail_slope), &npsi);
+        let (mut p1, mut p2) = (det, det);
+        for k in 0..5 {
+            p1[k] = (det[k] * tail + ny[k]) + npsi[k];
+            p2[k] = det[k] * tail_slope + npsi[k];
+        }
         // F_T/(ρU²L²) = ¼ m̃(1) (|P1|² − |P2/σ̃|²)/(σ̃²|Δ₂|²).
-        let mut q = poly::abs_squared(&p1);
-        let q2 = poly::abs_squared(&p2[1..]);
+        let (mut q, mut q2) = ([0.0; 9], [0.0; 7]);
+        poly::abs_squared_into(&p1, &mut q);
+        poly::abs_squared_into(&p2[1..], &mut q2);
         for (k, v) in q2.iter().enumerate() {
             q[k] -= v;
         }
@@ -159,7 +166,8 @@ impl SteadySwimming {
             .max(1e-300);
         let division_remainder = thrust_num[0].abs().max(thrust_num[1].abs()) / mag;
         let mut g = RealPoly::from_slice(&thrust_num[2..]);
-        let d2 = poly::abs_squared(&delta2);
+        let mut d2 = [0.0; 5];
+        poly::abs_squared_into(&delta2, &mut d2);
         for (k, v) in d2.iter().enumerate() {
             g[k] -= drag * v;
         }

@@ -18,35 +18,26 @@ pub type RealPoly = SmallVec<[f64; 16]>;
 /// A complex polynomial, stored like [`RealPoly`].
 pub type ComplexPoly = SmallVec<[C64; 16]>;
 
-/// Product of two complex polynomials (inlined: a call copies the returned `SmallVec`).
-#[inline]
+/// Product of two complex polynomials.
 pub fn mul(a: &[C64], b: &[C64]) -> ComplexPoly {
     if a.is_empty() || b.is_empty() {
         return ComplexPoly::new();
     }
     let mut out = smallvec::smallvec![C64::default(); a.len() + b.len() - 1];
+    mul_into(a, b, &mut out);
+    out
+}
+
+/// [`mul`] into `out`, which has `a.len() + b.len() − 1` entries (a fixed-size array in the
+/// steady-swimming set-up: returned by value, each `SmallVec` was a call to `memcpy`).
+#[inline]
+pub fn mul_into(a: &[C64], b: &[C64], out: &mut [C64]) {
+    out.fill(C64::default());
     for (i, &x) in a.iter().enumerate() {
         for (j, &y) in b.iter().enumerate() {
             out[i + j] += x * y;
         }
     }
-    out
-}
-
-/// `a − b` for complex polynomials of any lengths.
-pub fn sub(a: &[C64], b: &[C64]) -> ComplexPoly {
-    let n = a.len().max(b.len());
-    (0..n)
-        .map(|k| a.get(k).copied().unwrap_or_default() - b.get(k).copied().unwrap_or_default())
-        .collect()
-}
-
-/// `a + b` for complex polynomials of any lengths.
-pub fn add(a: &[C64], b: &[C64]) -> ComplexPoly {
-    let n = a.len().max(b.len());
-    (0..n)
-        .map(|k| a.get(k).copied().unwrap_or_default() + b.get(k).copied().unwrap_or_default())
-        .collect()
 }
 
 /// `|p(x)|²` for real x, as a real polynomial: `p(x) conj(p(x))`.
@@ -55,12 +46,19 @@ pub fn abs_squared(p: &[C64]) -> RealPoly {
         return RealPoly::new();
     }
     let mut out = smallvec::smallvec![0.0; 2 * p.len() - 1];
+    abs_squared_into(p, &mut out);
+    out
+}
+
+/// [`abs_squared`] into `out`, which has `2 p.len() − 1` entries.
+#[inline]
+pub fn abs_squared_into(p: &[C64], out: &mut [f64]) {
+    out.fill(0.0);
     for (i, &x) in p.iter().enumerate() {
         for (j, &y) in p.iter().enumerate() {
             out[i + j] += (x * y.conj()).re;
         }
     }
-    out
 }
 
 /// Evaluate a complex polynomial at a real point (Horner).

@@ -375,7 +375,14 @@ unsafe fn barycentric_sums_avx2(
     const L: usize = 4;
     let n = nodes.len();
     let full = n - n % L;
-    let (weights, [a_re, a_im, b_re, b_im]) = (&weights[..n], values.map(|c| &c[..n]));
+    let [a_re, a_im, b_re, b_im] = values;
+    let (weights, a_re, a_im, b_re, b_im) = (
+        &weights[..n],
+        &a_re[..n],
+        &a_im[..n],
+        &b_re[..n],
+        &b_im[..n],
+    );
     let vy = _mm256_set1_pd(y);
     let mut sums = [_mm256_setzero_pd(); 5];
     for start in (0..full).step_by(L) {
@@ -402,7 +409,9 @@ unsafe fn barycentric_sums_avx2(
         }
         partial[4][j - full] += t;
     }
-    partial.map(|p| (p[0] + p[1]) + (p[2] + p[3]))
+    let total = |p: [f64; L]| (p[0] + p[1]) + (p[2] + p[3]);
+    let [ar, ai, br, bi, den] = partial;
+    [total(ar), total(ai), total(br), total(bi), total(den)]
 }
 
 /// Chebyshev polynomial `T_n(u)` by the three-term recurrence.

@@ -702,6 +702,7 @@ pub struct StationResults<'a> {
 
 impl StationResults<'_> {
     /// Stations `start..start + len` (the columns' own length where shorter).
+    #[inline(always)]
     fn block(&mut self, start: usize, len: usize) -> StationResults<'_> {
         let end = (start + len).min(self.mu_max.len());
         StationResults {
@@ -724,14 +725,9 @@ impl StationResults<'_> {
             self.efficiency,
         ];
         for (column, values) in columns.into_iter().zip(lanes) {
-            // A whole block is a fixed-size copy (vector moves, not a call to memcpy).
-            if column.len() == B {
-                column.copy_from_slice(values);
-            } else {
-                for (c, &v) in column.iter_mut().zip(values) {
-                    *c = v;
-                }
-            }
+            // LLVM makes this a call to memcpy (even a whole block's fixed-size copy, merged
+            // with the short block's): five calls per block, 0.6 % of the instructions.
+            column.copy_from_slice(&values[..column.len()]);
         }
     }
 }

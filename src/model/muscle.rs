@@ -745,6 +745,18 @@ pub fn sample_station_columns(
     scratch: &mut SampleScratch,
     out: StationResults<'_>,
 ) {
+    let columns = [
+        &out.mu_max,
+        &out.p_musc,
+        &out.p_mech,
+        &out.vr_max,
+        &out.efficiency,
+    ];
+    assert!(
+        columns.iter().all(|c| c.len() == stations.len()),
+        "every result column needs one entry per station ({})",
+        stations.len()
+    );
     #[cfg(target_arch = "x86_64")]
     if use_avx2() {
         // SAFETY: the CPU supports AVX2 (checked just above).

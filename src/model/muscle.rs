@@ -435,7 +435,7 @@ fn use_avx2() -> bool {
     }
 }
 
-/// The loop of [`station_mu_max_dense`], dispatched like [`sample_stations`].
+/// The loop of [`station_mu_max_dense`], dispatched like [`sample_station_columns`].
 fn mu_loop(cos: &[f64], sin: &[f64], k: [f64; 5], mu: &mut [f64]) -> f64 {
     #[cfg(target_arch = "x86_64")]
     if use_avx2() {
@@ -498,7 +498,7 @@ pub const SINGLE_VELOCITY_LIMIT: f64 = 0.75;
 // kernel_single leaves out the guards that this limit makes idle (see there).
 const _: () = assert!(SINGLE_VELOCITY_LIMIT <= 0.75);
 
-/// Reused buffers of [`sample_stations`] (sized on use).
+/// Reused buffers of [`sample_station_columns`] (sized on use).
 #[derive(Debug, Clone, Default)]
 pub struct SampleScratch {
     double: Vec<f64>,
@@ -506,7 +506,7 @@ pub struct SampleScratch {
     columns: StationColumns,
 }
 
-/// The stations of one [`sample_stations`] call as columns (a structure of arrays), padded
+/// The stations of one [`sample_station_columns`] call as columns (a structure of arrays), padded
 /// with zero stations (no moment, no motion) to whole blocks, so that a block's values for
 /// its lanes are one vector load each (read station by station, the lanes' set-up and results
 /// were scalar code and cost a third of the sampling).
@@ -779,7 +779,7 @@ unsafe fn sample_stations_avx2(
     sample_stations_kernel(stations, hc, phases, precision, scratch, out);
 }
 
-/// Stations sampled together in f64, one per lane ([`sample_stations`]).
+/// Stations sampled together in f64, one per lane ([`sample_station_columns`]).
 pub const STATION_BLOCK: usize = 4;
 
 /// Stations sampled together in f32 (eight lanes of AVX2).

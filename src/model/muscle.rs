@@ -1000,14 +1000,21 @@ fn kernel_single(m: &Lanes, w: &Lanes, k: &SingleConstants) -> (Lanes, Lanes) {
 /// below 1, still far inside f32's range).
 #[inline(always)]
 fn binary_scale(a: f64, b: f64) -> (f64, f64) {
+    const EXPONENT: u64 = 0x7ff << 52;
+    const LARGEST: f64 = f64::from_bits(2045 << 52); // 2^1022
     let magnitude = a.abs().max(b.abs());
-    // k + 1023 is the biased exponent clamped to [1, 2045] (1023 for zero); selects, not
-    // `clamp`, so that a block's lanes are scaled in one vector pass.
-    let exponent = (magnitude.to_bits() >> 52) & 0x7ff;
-    let e = if exponent < 1 { 1 } else { exponent };
-    let e = if e > 2045 { 2045 } else { e };
-    let e = if magnitude == 0.0 { 1023 } else { e };
-    (f64::from_bits((2046 - e) << 52), f64::from_bits(e << 52))
+    // 2^k from the exponent bits alone (0 for a subnormal, ∞ for ∞ or NaN), clamped by f64
+    // selects: AVX2 has no 64-bit integer min or max, and as integers the lanes ran scalar.
+    let power = f64::from_bits(magnitude.to_bits() & EXPONENT);
+    let power = if power > f64::MIN_POSITIVE {
+        power
+    } else {
+        f64::MIN_POSITIVE
+    };
+    let power = if power < LARGEST { power } else { LARGEST };
+    let power = if magnitude == 0.0 { 1.0 } else { power };
+    // 2^-k: the biased exponent e becomes 2046 − e.
+    (f64::from_bits((2046 << 52) - power.to_bits()), power)
 }
 
 /// [`sample_block`] in f32, [`SINGLE_BLOCK`] stations per block. Each lane's moment is
@@ -1026,11 +1033,12 @@ fn sample_block_single(
     const B: usize = SINGLE_BLOCK;
     let n = phases.len();
     let (coef, mu) = scratch[..(n + 4) * B].split_at_mut(4 * B);
-    let mut unscale = [1.0f64; B];
+    let (mut scale, mut unscale) = ([1.0f64; B], [1.0f64; B]);
     for l in 0..B {
-        let (mr, mi) = (block.moment_re[l], block.moment_im[l]);
-        let (scale, inverse) = binary_scale(mr, mi);
-        unscale[l] = inverse;
+        (scale[l], unscale[l]) = binary_scale(block.moment_re[l], block.moment_im[l]);
+    }
+    for l in 0..B {
+        let (mr, mi, scale) = (block.moment_re[l], block.moment_im[l], scale[l]);
         coef[l] = (mr * scale) as f32;
         coef[B + l] = (mi * scale) as f32;
         coef[2 * B + l] = block.velocity_re[l] as f32;
@@ -1063,7 +1071,12 @@ fn single_phase_loop(
         // SAFETY: the CPU supports AVX2 and FMA (checked just above).
         return unsafe { single_phase_loop_avx2(coef, phases, constants, mu) };
     }
-    single_phase_loop_kernel(coef, phases, constants, mu)
+    let sum = single_phase_loop_kernel(coef, phases, constants, mu);
+    let n = phases.len();
+    (
+        sum,
+        first_maxima::<f32, u32, SINGLE_BLOCK>(&mu[..n * SINGLE_BLOCK], f32::NEG_INFINITY),
+    )
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -1075,7 +1088,42 @@ unsafe fn single_phase_loop_avx2(
     constants: &SingleConstants,
     mu: &mut [f32],
 ) -> (Lanes, [usize; SINGLE_BLOCK]) {
-    single_phase_loop_kernel(coef, phases, constants, mu)
+    let sum = single_phase_loop_kernel(coef, phases, constants, mu);
+    // SAFETY: the CPU supports AVX2 (this function's own target feature).
+    (sum, unsafe {
+        first_maxima_single_avx2(&mu[..phases.len() * SINGLE_BLOCK])
+    })
+}
+
+/// [`first_maxima`] of f32 rows of [`SINGLE_BLOCK`] as AVX2 intrinsics: the same strict `>`
+/// (NaN is never better, ties keep the first), so the same phases. LLVM split the generic form
+/// into two 4-lane halves, 13 instructions per row; this is 5.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn first_maxima_single_avx2(rows: &[f32]) -> [usize; SINGLE_BLOCK] {
+    use std::arch::x86_64::{
+        _mm256_add_epi32, _mm256_blendv_epi8, _mm256_blendv_ps, _mm256_castps_si256, _mm256_cmp_ps,
+        _mm256_loadu_ps, _mm256_set1_epi32, _mm256_set1_ps, _mm256_setzero_si256,
+        _mm256_storeu_si256, _CMP_GT_OQ,
+    };
+    let mut best = _mm256_set1_ps(f32::NEG_INFINITY);
+    let mut best_k = _mm256_setzero_si256();
+    let mut k = _mm256_setzero_si256();
+    let one = _mm256_set1_epi32(1);
+    let (rows, _) = rows.as_chunks::<SINGLE_BLOCK>();
+    for row in rows {
+        // SAFETY: a row holds SINGLE_BLOCK = 8 f32.
+        let value = unsafe { _mm256_loadu_ps(row.as_ptr()) };
+        let better = _mm256_cmp_ps::<_CMP_GT_OQ>(value, best);
+        best = _mm256_blendv_ps(best, value, better);
+        best_k = _mm256_blendv_epi8(best_k, k, _mm256_castps_si256(better));
+        k = _mm256_add_epi32(k, one);
+    }
+    let mut phases = [0u32; SINGLE_BLOCK];
+    // SAFETY: phases holds 8 u32.
+    unsafe { _mm256_storeu_si256(phases.as_mut_ptr().cast(), best_k) };
+    phases.map(|k| k as usize)
 }
 
 #[inline(always)]
@@ -1084,7 +1132,7 @@ fn single_phase_loop_kernel(
     phases: &PhaseTable,
     constants: &SingleConstants,
     mu: &mut [f32],
-) -> (Lanes, [usize; SINGLE_BLOCK]) {
+) -> Lanes {
     const B: usize = SINGLE_BLOCK;
     let n = phases.len();
     let row = |r: usize| -> &Lanes { coef[r * B..r * B + B].try_into().unwrap() };
@@ -1104,7 +1152,7 @@ fn single_phase_loop_kernel(
             sum[l] += power[l];
         }
     }
-    (sum, first_maxima::<f32, u32, B>(mu, f32::NEG_INFINITY))
+    sum
 }
 
 /// max_t |M|·F0/F_fib at a station (C15) from its samples (`sample(k)` at phase k, the first
@@ -1488,6 +1536,83 @@ mod tests {
                 let (j, best) = lane_argmax(&v);
                 let (js, bs) = scan(&v);
                 assert_eq!((j, best.to_bits()), (js, bs.to_bits()), "{v:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn binary_scale_is_the_clamped_power_of_two_below_the_amplitude() {
+        // From the biased exponent e of max(|a|, |b|), clamped to [1, 2045], 1023 for zero.
+        let reference = |a: f64, b: f64| {
+            let magnitude = a.abs().max(b.abs());
+            let e = ((magnitude.to_bits() >> 52) & 0x7ff).clamp(1, 2045);
+            let e = if magnitude == 0.0 { 1023 } else { e };
+            (f64::from_bits((2046 - e) << 52), f64::from_bits(e << 52))
+        };
+        let special = [
+            0.0,
+            -0.0,
+            5e-324,
+            1e-310,
+            f64::MIN_POSITIVE,
+            1.0,
+            1.5,
+            2.0 - f64::EPSILON,
+            2.0,
+            1e300,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let mut next = unit_random(0xb175);
+        let random = (0..2000).map(|_| {
+            let sign = if next() < 0.5 { -1.0 } else { 1.0 };
+            sign * (next() * 1400.0 - 700.0).exp2()
+        });
+        let values: Vec<f64> = special
+            .iter()
+            .flat_map(|&x| [x, -x])
+            .chain(random)
+            .collect();
+        for (i, &a) in values.iter().enumerate() {
+            for &b in values[i % 7..].iter().step_by(97).chain(&special) {
+                let (scale, unscale) = binary_scale(a, b);
+                let (rs, ru) = reference(a, b);
+                assert_eq!(
+                    (scale.to_bits(), unscale.to_bits()),
+                    (rs.to_bits(), ru.to_bits())
+                );
+                assert_eq!(scale * unscale, 1.0, "{a:e} {b:e}");
+                let magnitude = a.abs().max(b.abs());
+                if magnitude >= f64::MIN_POSITIVE && magnitude < 2f64.powi(1023) {
+                    let scaled = magnitude * scale;
+                    assert!((1.0..2.0).contains(&scaled), "{a:e} {b:e}: {scaled}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn first_maxima_of_f32_rows_agree_with_the_intrinsics_form() {
+        // Rows of 8 lanes with few distinct values (ties), NaN and −∞, 0 … 40 rows: the AVX2
+        // form must pick each lane's first maximum exactly as the generic one does.
+        #[cfg(target_arch = "x86_64")]
+        if use_avx2() {
+            let mut next = unit_random(0x5eed);
+            for rows in 0..41 {
+                for _ in 0..100 {
+                    let v: Vec<f32> = (0..rows * SINGLE_BLOCK)
+                        .map(|_| match (next() * 6.0) as u32 {
+                            0 => f32::NAN,
+                            1 => f32::NEG_INFINITY,
+                            k => k as f32,
+                        })
+                        .collect();
+                    let generic = first_maxima::<f32, u32, SINGLE_BLOCK>(&v, f32::NEG_INFINITY);
+                    // SAFETY: the CPU supports AVX2 (checked above).
+                    let fast = unsafe { first_maxima_single_avx2(&v) };
+                    assert_eq!(generic, fast, "{v:?}");
+                }
             }
         }
     }

@@ -81,7 +81,7 @@ impl SwimmerObjective {
     }
 }
 
-/// The optimisation problem for a swimmer of mass `mass` [kg].
+/// The optimisation problem for a swimmer of mass `mass` \[kg\].
 #[derive(Debug, Clone)]
 pub struct SwimmerProblem {
     pub model: Model,

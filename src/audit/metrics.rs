@@ -26,7 +26,7 @@ pub const ORGANISM_QUANTITIES: [&str; 6] = ["U", "COT", "Re", "T", "hT_total_ove
 pub struct Metric {
     /// `m=<mass>` or [`OVERALL`].
     pub scope: String,
-    /// The body mass [kg] of a per-mass metric.
+    /// The body mass \[kg\] of a per-mass metric.
     pub mass: Option<f64>,
     /// What it is, e.g. `U-optimal U` or `exponent U (u_opt, all)`.
     pub name: String,

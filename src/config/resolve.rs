@@ -43,7 +43,7 @@ pub struct ResolvedConfig {
     pub model: ModelConstants,
     /// The optimisation box.
     pub bounds: Bounds,
-    /// Body masses m [kg], ascending.
+    /// Body masses m \[kg\], ascending.
     pub masses: Vec<f64>,
     /// Sweep seeds.
     pub seeds: Vec<u64>,

@@ -92,7 +92,7 @@ section! {
 }
 
 section! {
-    /// `masses:` the body masses m [kg]. Either the generator m = 10^(log10_a + b) for every
+    /// `masses:` the body masses m \[kg\]. Either the generator m = 10^(log10_a + b) for every
     /// `log10_a` and every integer b in `b_from ..= b_to` (the paper's 40), or an explicit `list`,
     /// which, when non-empty, replaces the generator.
     Masses / MassesOverride {
@@ -102,7 +102,7 @@ section! {
         b_from: i32 = -3,
         /// The last decade exponent b (inclusive).
         b_to: i32 = 6,
-        /// Explicit masses [kg]; when non-empty, used instead of the generator.
+        /// Explicit masses \[kg\]; when non-empty, used instead of the generator.
         list: Vec<f64> = Vec::new(),
     }
 }
@@ -232,7 +232,7 @@ section! {
 section! {
     /// `stages.nsga2:` the NSGA-II cross-check for a few masses.
     Nsga2Stage / Nsga2StageOverride {
-        /// Masses [kg] to run (each must be one of `masses`).
+        /// Masses \[kg\] to run (each must be one of `masses`).
         masses: Vec<f64> = vec![0.01, 1.0, 100.0],
         /// Population size.
         population: usize = 500,
@@ -306,7 +306,7 @@ section! {
 section! {
     /// Settings of a figure plotted against mass.
     MassAxisFigure / MassAxisFigureOverride {
-        /// The mass axis range [kg].
+        /// The mass axis range \[kg\].
         m_range: Range = [1e-3, 1e6],
     }
 }
@@ -314,7 +314,7 @@ section! {
 section! {
     /// Settings of a figure drawn for a selection of masses.
     MassListFigure / MassListFigureOverride {
-        /// The masses [kg] shown (each must be one of `masses`).
+        /// The masses \[kg\] shown (each must be one of `masses`).
         masses: Vec<f64> = vec![0.01, 1.0, 100.0, 10000.0],
         /// Shapes drawn per mass (Fig. 4) [-].
         shapes_per_mass: usize = 5,
@@ -324,7 +324,7 @@ section! {
 section! {
     /// Settings of a figure drawn for one mass.
     OneMassFigure / OneMassFigureOverride {
-        /// The mass [kg] (must be one of `masses`).
+        /// The mass \[kg\] (must be one of `masses`).
         mass: f64 = 1.0,
     }
 }
@@ -334,7 +334,7 @@ section! {
     ConvergenceFigure / ConvergenceFigureOverride {
         /// The orders N plotted [-].
         orders: Vec<usize> = vec![5, 10, 20, 30, 40, 50, 60],
-        /// The mass [kg] of the example organism.
+        /// The mass \[kg\] of the example organism.
         mass: f64 = 1.0,
     }
 }
@@ -364,9 +364,9 @@ section! {
     Figures / FiguresOverride {
         /// Directory the figure files are published to, relative to the project root.
         out_dir: String = "figures".into(),
-        /// PNG width [px].
+        /// PNG width \[px\].
         width_px: u32 = 2400,
-        /// PNG height [px].
+        /// PNG height \[px\].
         height_px: u32 = 1600,
     }
     nested {
@@ -408,13 +408,13 @@ section! {
         rows: usize = 16,
         /// Work steps per `toy_sweep` instance (each reports progress).
         steps: usize = 4,
-        /// Sleep per step [ms]. Untracked: it does not change any artefact.
+        /// Sleep per step \[ms\]. Untracked: it does not change any artefact.
         sleep_ms: u64 = 0,
         /// `toy_merge` keeps rows with y > threshold [-].
         merge_threshold: f64 = -1.0,
-        /// Masses [kg] whose `toy_sweep` fails (to test failures). Untracked.
+        /// Masses \[kg\] whose `toy_sweep` fails (to test failures). Untracked.
         fail_masses: Vec<f64> = Vec::new(),
-        /// Masses [kg] whose `toy_sweep` panics (to test that a panic fails one instance). Untracked.
+        /// Masses \[kg\] whose `toy_sweep` panics (to test that a panic fails one instance). Untracked.
         panic_masses: Vec<f64> = Vec::new(),
     }
 }

@@ -13,7 +13,7 @@ use plotters::prelude::{DrawingArea, DrawingBackend, RGBColor};
 /// One quantity of one run against mass, one point per mass (ascending m).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct QuantitySeries {
-    /// (m [kg], value) of the U-optimal organisms.
+    /// (m \[kg\], value) of the U-optimal organisms.
     pub u_opt: Vec<(f64, f64)>,
     /// (m, value) of the COT-optimal organisms.
     pub cot_opt: Vec<(f64, f64)>,

@@ -44,7 +44,7 @@ pub struct EmpiricalPoint {
     pub group: Group,
     pub species: String,
     pub source: String,
-    /// Body mass [kg].
+    /// Body mass \[kg\].
     pub m: f64,
     /// Whether `m` comes from the length by m = 12.62 L^3.11.
     pub mass_from_length: bool,
@@ -66,7 +66,7 @@ pub struct PowerLaw {
     pub source: String,
 }
 
-/// A tail-beat frequency law `f = a · U/L + b` [Hz] from `empirical_relations.csv`.
+/// A tail-beat frequency law `f = a · U/L + b` \[Hz\] from `empirical_relations.csv`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrequencyLaw {
     pub a: f64,

@@ -67,7 +67,7 @@ pub struct AlternativeOptima {
     pub optima: BTreeMap<String, BTreeMap<String, f64>>,
 }
 
-/// A transition region R_T of one optimum: `[m_lo, m_hi]` [kg].
+/// A transition region R_T of one optimum: `[m_lo, m_hi]` \[kg\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transition {
     pub m_lo: f64,
@@ -102,7 +102,7 @@ pub struct PanelSeries {
 /// The data of a mass-axis figure (Fig. 2 or S12).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MassAxisData {
-    /// Mass-axis range [kg].
+    /// Mass-axis range \[kg\].
     pub m_range: [f64; 2],
     pub panels: Vec<PanelSeries>,
     pub rt_u: Option<Transition>,

@@ -20,7 +20,7 @@ use plotters::prelude::*;
 /// Points along a shape outline.
 const SAMPLES: usize = 81;
 
-/// L_a = 0.443 m^0.321 [m] (the paper's Fig. 4 caption).
+/// L_a = 0.443 m^0.321 \[m\] (the paper's Fig. 4 caption).
 pub fn allometric_length(m: f64) -> f64 {
     0.443 * m.powf(0.321)
 }
@@ -46,7 +46,7 @@ pub struct ShapeDrawing {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShapeRow {
     pub m: f64,
-    /// L_a [m].
+    /// L_a \[m\].
     pub l_a: f64,
     pub shapes: Vec<ShapeDrawing>,
 }

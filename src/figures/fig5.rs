@@ -22,7 +22,7 @@ pub struct Match {
     pub species: String,
     /// Best shape similarity S [–].
     pub s: f64,
-    /// Mass of the best match [kg] and the range compared [kg].
+    /// Mass of the best match \[kg\] and the range compared \[kg\].
     pub m: f64,
     pub m_lo: f64,
     pub m_hi: f64,

@@ -172,7 +172,7 @@ pub const Y_LABEL: &str = "|Δ_{χ}|";
 #[derive(Debug, Clone)]
 pub struct FigS4 {
     pub data: S4Data,
-    /// Canvas size [px] (default [`style::SINGLE_PANEL`]).
+    /// Canvas size \[px\] (default [`style::SINGLE_PANEL`]).
     pub size: (u32, u32),
 }
 

@@ -176,7 +176,7 @@ pub fn cd_label(dl: f64) -> String {
 #[derive(Debug, Clone)]
 pub struct FigS9 {
     pub data: S9Data,
-    /// Canvas size [px] (default [`style::SINGLE_PANEL`]).
+    /// Canvas size \[px\] (default [`style::SINGLE_PANEL`]).
     pub size: (u32, u32),
 }
 

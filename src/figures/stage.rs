@@ -113,7 +113,7 @@ pub fn publish<F: Figure>(
 /// Π(m) of one `front[m]` instance, as columns by name.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrontTable {
-    /// Body mass [kg].
+    /// Body mass \[kg\].
     pub m: f64,
     /// Columns read, by C20 name.
     pub columns: BTreeMap<String, Vec<f64>>,

@@ -1,5 +1,5 @@
 //! Chebyshev machinery: Lobatto nodes, Clenshaw–Curtis weights, cumulative (spectral)
-//! integration, coefficient-space calculus and barycentric interpolation (ESM 1.2.1, ref. [2]
+//! integration, coefficient-space calculus and barycentric interpolation (ESM 1.2.1, ref. \[2\]
 //! there: Boyd 2001; MODEL.md C5).
 //!
 //! Conventions: a Chebyshev series on an interval `[a, b]` is `Σ_k c_k T_k(u)` with

@@ -65,7 +65,7 @@ pub struct ModelConstants {
     /// Hill curvature constant, G [-] (S.12).
     #[serde(rename = "G")]
     pub hill_g: f64,
-    /// Prefactor of the standard metabolic rate P_s = Ps_coeff · m^Ps_exponent [W] (Appendix A(a)).
+    /// Prefactor of the standard metabolic rate P_s = Ps_coeff · m^Ps_exponent \[W\] (Appendix A(a)).
     #[serde(rename = "Ps_coeff")]
     pub ps_coeff: f64,
     /// Exponent of the standard metabolic rate (Appendix A(a)).

@@ -104,9 +104,9 @@ pub struct Station {
     pub moment: C64,
     /// Complex amplitude of the curvature rate iωH'' [1/(m s)].
     pub curvature_rate: C64,
-    /// Half width b/2 [m].
+    /// Half width b/2 \[m\].
     pub half_width: f64,
-    /// Muscle area per side A_m = μ0 A/2 [m²].
+    /// Muscle area per side A_m = μ0 A/2 \[m²\].
     pub muscle_area: f64,
 }
 

@@ -31,9 +31,9 @@ macro_rules! outputs {
 }
 
 outputs! {
-    /// Body mass m [kg] (the input, echoed).
+    /// Body mass m \[kg\] (the input, echoed).
     mass => "m",
-    /// Body length L [m] (C5).
+    /// Body length L \[m\] (C5).
     length => "L",
     /// Swimming speed U [m/s].
     speed => "U",
@@ -43,9 +43,9 @@ outputs! {
     speed_over_length => "U_over_L",
     /// Tail-beat angular frequency ω [rad/s].
     omega => "omega",
-    /// Tail-beat frequency ω/2π [Hz].
+    /// Tail-beat frequency ω/2π \[Hz\].
     frequency => "f",
-    /// Tail-beat period T = 2π/ω [s].
+    /// Tail-beat period T = 2π/ω \[s\].
     period => "T",
     /// Reduced frequency ωL/U.
     reduced_frequency => "reduced_freq",
@@ -53,13 +53,13 @@ outputs! {
     slip_ratio => "slip_ratio",
     /// Body-wave speed c = ωλ_b/2π [m/s].
     wave_speed => "wave_speed",
-    /// Stride length λ_S = UT [m].
+    /// Stride length λ_S = UT \[m\].
     stride_length => "stride_length",
     /// λ_S/L.
     stride_over_length => "stride_over_L",
-    /// Body volume [m³].
+    /// Body volume \[m³\].
     volume => "volume",
-    /// Wetted surface S [m²] (C5).
+    /// Wetted surface S \[m²\] (C5).
     wetted_surface => "S",
     /// Drag coefficient C_D (S.11).
     drag_coefficient => "C_D",
@@ -79,25 +79,25 @@ outputs! {
     tail_amplitude => "hT_total_over_L",
     /// Lateral recoil amplitude |Y|/L.
     recoil_y0_over_length => "recoil_y0_over_L",
-    /// Angular recoil amplitude |Φ| [rad].
+    /// Angular recoil amplitude |Φ| \[rad\].
     recoil_phi => "recoil_phi",
-    /// Mean thrust F_T [N].
+    /// Mean thrust F_T \[N\].
     thrust => "F_T",
-    /// Mean drag F_D [N].
+    /// Mean drag F_D \[N\].
     drag => "F_D",
-    /// Metabolic power of the swimming muscles, length-integrated and period-mean [W].
+    /// Metabolic power of the swimming muscles, length-integrated and period-mean \[W\].
     muscle_power => "P_musc",
-    /// Mechanical power of the muscles ∫ mean(M ∂t h'') dx [W] (C7).
+    /// Mechanical power of the muscles ∫ mean(M ∂t h'') dx \[W\] (C7).
     mechanical_power => "P_mech",
-    /// Visco-elastic dissipation [W] (C16).
+    /// Visco-elastic dissipation \[W\] (C16).
     viscous_power => "P_visc",
-    /// Lighthill's hydrodynamic rate of working [W] (C16).
+    /// Lighthill's hydrodynamic rate of working \[W\] (C16).
     hydro_power => "P_hydro",
-    /// Standard metabolic rate P_s [W].
+    /// Standard metabolic rate P_s \[W\].
     standard_metabolic_rate => "P_s",
-    /// Total metabolic power P_s + P_musc [W].
+    /// Total metabolic power P_s + P_musc \[W\].
     total_power => "P_tot",
-    /// Power scale P0 = ½ρSU³ [W].
+    /// Power scale P0 = ½ρSU³ \[W\].
     power_scale => "P0",
     /// Cost of transport (eq. 8).
     cost_of_transport => "COT",

@@ -870,7 +870,7 @@ struct RefineInputs<'a> {
     hill: &'a HillConstants,
 }
 
-/// How the muscle sampling of C15 is computed: the refinement of max|μ| ([`Model::refine_mu`])
+/// How the muscle sampling of C15 is computed: the refinement of max|μ| (`Model::refine_mu`, C15)
 /// and the precision of the phase samples ([`Precision`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MuSearch {

@@ -50,9 +50,9 @@ pub struct RecordEntry {
     pub reasons: Vec<DirtyReason>,
     /// The error, for a failed instance.
     pub error: Option<String>,
-    /// Wall time of its computation in this run [s] (0 when fresh).
+    /// Wall time of its computation in this run \[s\] (0 when fresh).
     pub wall_s: f64,
-    /// CPU time of the thread that ran the stage [s]. Work the stage hands to the shared rayon
+    /// CPU time of the thread that ran the stage \[s\]. Work the stage hands to the shared rayon
     /// pool (a sweep's evaluations) runs on other threads and is not included, so for
     /// optimisation stages this is far below their real CPU cost.
     pub cpu_s: f64,
@@ -71,7 +71,7 @@ pub struct RunRecord {
     pub command: String,
     /// Start, UTC (ISO 8601).
     pub started_utc: String,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_s: f64,
     /// `ok`, `failed` or `cancelled`.
     pub status: String,
@@ -201,7 +201,7 @@ pub fn host_name() -> String {
     String::from_utf8_lossy(&buf[..end]).into_owned()
 }
 
-/// CPU time of the calling thread [s].
+/// CPU time of the calling thread \[s\].
 pub fn thread_cpu_seconds() -> f64 {
     let mut ts = libc::timespec {
         tv_sec: 0,

@@ -93,7 +93,7 @@ pub struct ArtefactEntry {
     pub sha256: String,
     /// SHA-256 of the content (see the module docs); what dependants' fingerprints use.
     pub content_hash: String,
-    /// Size of the stored file [bytes].
+    /// Size of the stored file \[bytes\].
     pub bytes: u64,
     /// Rows, for a DataFrame.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -110,9 +110,9 @@ pub struct BuildInfo {
     pub swimopt_version: String,
     /// git commit of the checkout, if known.
     pub git_commit: Option<String>,
-    /// Wall time of `run` [s].
+    /// Wall time of `run` \[s\].
     pub wall_s: f64,
-    /// CPU time of `run` on its thread [s] (threads the stage spawns itself are not counted).
+    /// CPU time of `run` on its thread \[s\] (threads the stage spawns itself are not counted).
     pub cpu_s: f64,
     /// Model evaluations the stage reported.
     pub evaluations: u64,

@@ -67,7 +67,7 @@ pub struct Outline {
     pub stem: String,
     pub species: String,
     pub scientific_name: String,
-    /// Specimen length [m], if the file gives it.
+    /// Specimen length \[m\], if the file gives it.
     pub length_m: Option<f64>,
     /// Axial positions x/L, strictly increasing from 0 to 1.
     pub x: Vec<f64>,

@@ -44,7 +44,7 @@ pub fn organism_height(shape: &ShapeParams, x: &[f64]) -> Vec<f64> {
     x.iter().map(|&x| shape.height(x.sqrt())).collect()
 }
 
-/// The mass of a specimen of length `l` [m]: 12.62 l^3.11 [kg].
+/// The mass of a specimen of length `l` \[m\]: 12.62 l^3.11 \[kg\].
 pub fn mass_from_length(l: f64) -> f64 {
     12.62 * l.powf(3.11)
 }

@@ -127,7 +127,7 @@ pub struct SweepRun {
 /// Everything about one mass.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct MassData {
-    /// Body mass [kg].
+    /// Body mass \[kg\].
     pub m: f64,
     /// Π(m), ascending U (COT-optimal end first).
     pub front: Vec<Organism>,
@@ -223,7 +223,7 @@ pub struct Nsga2Comparison {
 pub struct Study {
     /// Per mass, ascending m.
     pub masses: Vec<MassData>,
-    /// (R_T)_U-opt and (R_T)_COT-opt [kg], from the allometry `transitions`.
+    /// (R_T)_U-opt and (R_T)_COT-opt \[kg\], from the allometry `transitions`.
     pub rt_u: Option<[f64; 2]>,
     pub rt_cot: Option<[f64; 2]>,
     pub fits: Vec<Fit>,
@@ -255,7 +255,7 @@ impl Study {
 /// The share of masses at which an "at every m" condition must hold for *partly*.
 pub const PARTLY_FRACTION: f64 = 0.75;
 
-/// The paper's mass range [kg].
+/// The paper's mass range \[kg\].
 pub const PAPER_MASS_RANGE: [f64; 2] = [1e-3, 1e6];
 
 /// The verdict of an "at every m" condition from its per-mass outcomes.

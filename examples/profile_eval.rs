@@ -1,6 +1,8 @@
 //! Evaluate a fixed set of random feasible swimmers repeatedly (for profilers):
 //! `profile_eval [REPS=20] [SET=200]`. Under callgrind, `--toggle-collect='*run_loop*'` counts
-//! the evaluations only.
+//! the evaluations only. A sampling profiler also sees the set being drawn (about 1.5 s for
+//! 300 swimmers here, mostly infeasible ones, many sampled in f64): delay it (`perf record -D`)
+//! or the f64 muscle kernel shows up as a tenth of the profile though the set never uses it.
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use swimopt::model::Model;

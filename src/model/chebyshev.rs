@@ -343,20 +343,39 @@ fn barycentric_sums_portable(
     values: PairColumns<'_>,
     y: f64,
 ) -> [f64; 5] {
-    const L: usize = 4;
-    // partial[c][l]: column c's partial sum l; partial[4] the denominator's.
-    let mut partial = [[0.0; L]; 5];
-    let mut add = |l: usize, j: usize| {
-        let t = weights[j] / (y - nodes[j]);
-        for (p, column) in partial.iter_mut().zip(&values) {
-            p[l] += column[j] * t;
-        }
-        partial[4][l] += t;
-    };
+    let mut partial = [[0.0; SUM_LANES]; 5];
     for j in 0..nodes.len() {
-        add(j % L, j);
+        add_node(&mut partial, j % SUM_LANES, j, nodes, weights, values, y);
     }
-    partial.map(|p| (p[0] + p[1]) + (p[2] + p[3]))
+    partial.map(combine_lanes)
+}
+
+/// Partial sums per lane of [`barycentric_sums`]: `partial[c][l]` is column c's sum l,
+/// `partial[4]` the denominator's.
+const SUM_LANES: usize = 4;
+
+/// Node j into lane l of the partial sums (both forms of [`barycentric_sums`]).
+#[inline(always)]
+fn add_node(
+    partial: &mut [[f64; SUM_LANES]; 5],
+    l: usize,
+    j: usize,
+    nodes: &[f64],
+    weights: &[f64],
+    values: PairColumns<'_>,
+    y: f64,
+) {
+    let t = weights[j] / (y - nodes[j]);
+    for (p, column) in partial.iter_mut().zip(&values) {
+        p[l] += column[j] * t;
+    }
+    partial[4][l] += t;
+}
+
+/// `(p₀ + p₁) + (p₂ + p₃)`.
+#[inline(always)]
+fn combine_lanes(p: [f64; SUM_LANES]) -> f64 {
+    (p[0] + p[1]) + (p[2] + p[3])
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -372,7 +391,7 @@ unsafe fn barycentric_sums_avx2(
         _mm256_add_pd, _mm256_div_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd,
         _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd,
     };
-    const L: usize = 4;
+    const L: usize = SUM_LANES;
     let n = nodes.len();
     let full = n - n % L;
     let [a_re, a_im, b_re, b_im] = values;
@@ -401,17 +420,20 @@ unsafe fn barycentric_sums_avx2(
         // SAFETY: p holds four f64.
         unsafe { _mm256_storeu_pd(p.as_mut_ptr(), v) };
     }
-    let columns = [a_re, a_im, b_re, b_im];
+    // The columns cut to n, as above, so the tail's loads need no bounds checks.
+    let values = [a_re, a_im, b_re, b_im];
     for j in full..n {
-        let t = weights[j] / (y - nodes[j]);
-        for (p, column) in partial.iter_mut().zip(&columns) {
-            p[j - full] += column[j] * t;
-        }
-        partial[4][j - full] += t;
+        add_node(&mut partial, j - full, j, nodes, weights, values, y);
     }
-    let total = |p: [f64; L]| (p[0] + p[1]) + (p[2] + p[3]);
+    // Not `partial.map`: compiled out of line, for the baseline CPU (an array map was before).
     let [ar, ai, br, bi, den] = partial;
-    [total(ar), total(ai), total(br), total(bi), total(den)]
+    [
+        combine_lanes(ar),
+        combine_lanes(ai),
+        combine_lanes(br),
+        combine_lanes(bi),
+        combine_lanes(den),
+    ]
 }
 
 /// Chebyshev polynomial `T_n(u)` by the three-term recurrence.

@@ -18,18 +18,9 @@ pub type RealPoly = SmallVec<[f64; 16]>;
 /// A complex polynomial, stored like [`RealPoly`].
 pub type ComplexPoly = SmallVec<[C64; 16]>;
 
-/// Product of two complex polynomials.
-pub fn mul(a: &[C64], b: &[C64]) -> ComplexPoly {
-    if a.is_empty() || b.is_empty() {
-        return ComplexPoly::new();
-    }
-    let mut out = smallvec::smallvec![C64::default(); a.len() + b.len() - 1];
-    mul_into(a, b, &mut out);
-    out
-}
-
-/// [`mul`] into `out`, which has `a.len() + b.len() − 1` entries (a fixed-size array in the
-/// steady-swimming set-up: returned by value, each `SmallVec` was a call to `memcpy`).
+/// The product of two complex polynomials into `out`, which has `a.len() + b.len() − 1`
+/// entries (a fixed-size array in the steady-swimming set-up: returned by value, a `SmallVec`
+/// per product was a call to `memcpy`).
 #[inline]
 pub fn mul_into(a: &[C64], b: &[C64], out: &mut [C64]) {
     out.fill(C64::default());
@@ -291,7 +282,8 @@ mod tests {
     fn complex_products() {
         let a = [C64::new(1.0, 1.0), C64::new(0.0, 2.0)];
         let b = [C64::new(0.5, 0.0), C64::new(1.0, -1.0)];
-        let p = mul(&a, &b);
+        let mut p = [C64::default(); 3];
+        mul_into(&a, &b, &mut p);
         for &x in &[0.3, -1.7] {
             let direct = eval_complex(&a, x) * eval_complex(&b, x);
             assert!((eval_complex(&p, x) - direct).norm() < 1e-14);

@@ -14,15 +14,19 @@
 //! * [`figure`]: the fingerprint embedded in a PNG (`tEXt swimopt:fingerprint`) or an SVG
 //!   (`<swimopt:provenance fingerprint="…">`);
 //! * [`lineage`]: the upstream tree of an instance;
-//! * [`verify`], [`diff`], [`metrics`], [`rocrate`]: the audits.
+//! * [`verify`], [`diff`], [`metrics`], [`rocrate`]: the audits;
+//! * [`show`], [`export`]: reading results: one instance's artefacts, and a run as a tidy
+//!   dataset (Parquet + Frictionless `datapackage.json`).
 
 pub mod diff;
+pub mod export;
 pub mod figure;
 pub mod lineage;
 pub mod metrics;
 pub mod provenance;
 pub mod rocrate;
 pub mod runs;
+pub mod show;
 pub mod verify;
 
 use crate::pipeline::store::StoreError;

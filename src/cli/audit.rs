@@ -14,18 +14,18 @@ use swimopt::pipeline::store::Store;
 
 /// The project root (the config file's directory; empty for the current directory, so that
 /// reported paths read `figures/fig2.png`) and the store.
-fn locate(g: &GlobalArgs) -> (PathBuf, Store) {
+pub(super) fn locate(g: &GlobalArgs) -> (PathBuf, Store) {
     let root = g.config.parent().map(Path::to_path_buf).unwrap_or_default();
     let store = g.store.clone().unwrap_or_else(|| root.join(".swimopt"));
     (root, Store::at(&store))
 }
 
-fn fail(e: &AuditError) -> i32 {
+pub(super) fn fail(e: &AuditError) -> i32 {
     eprintln!("swimopt: error: {e}");
     2
 }
 
-fn read_runs(store: &Store) -> Runs {
+pub(super) fn read_runs(store: &Store) -> Runs {
     let runs = Runs::read(store);
     for w in &runs.warnings {
         eprintln!("swimopt: warning: unreadable run record skipped: {w}");
@@ -204,6 +204,8 @@ pub enum DiffFormat {
     Table,
     Json,
     Markdown,
+    /// One self-contained HTML page, written to `--output` (stdout stays empty).
+    Html,
 }
 
 #[derive(Args, Debug)]
@@ -228,6 +230,9 @@ pub struct DiffArgs {
     /// List only the metrics that changed beyond the tolerance.
     #[arg(long)]
     pub only_changed: bool,
+    /// Where `--format html` writes its page [default: diff.html in the overlay directory].
+    #[arg(long, short = 'o', value_name = "FILE")]
+    pub output: Option<PathBuf>,
 }
 
 pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
@@ -261,21 +266,27 @@ pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
         DiffFormat::Table => print!("{}", d.to_table()),
         DiffFormat::Markdown => print!("{}", d.to_markdown()),
         DiffFormat::Json => println!("{}", serde_json::to_string_pretty(&d.to_json())?),
+        DiffFormat::Html => {}
+    }
+    let dir = a
+        .figures_dir
+        .clone()
+        .unwrap_or_else(|| root.join("figures/diff"));
+    // Not a store instance: the stamp names the two runs.
+    let stamp = serde_json::json!({
+        "run_id": format!("{}..{}", ra.id, rb.id),
+        "instance": "diff",
+        "fingerprint": swimopt::pipeline::fingerprint::sha256_hex(
+            format!("{}\0{}", ra.id, rb.id).as_bytes()),
+        "runs": {"a": d.run_a, "b": d.run_b},
+    });
+    if a.format == DiffFormat::Html {
+        let page = a.output.clone().unwrap_or_else(|| dir.join("diff.html"));
+        super::diff_html::write(&store, &d, &stamp, &page)?;
+        eprintln!("swimopt: diff page {}", page.display());
     }
     if !a.no_figures {
         if let Some(fig) = d.overlay() {
-            let dir = a
-                .figures_dir
-                .clone()
-                .unwrap_or_else(|| root.join("figures/diff"));
-            // Not a store instance: the stamp names the two runs.
-            let stamp = serde_json::json!({
-                "run_id": format!("{}..{}", ra.id, rb.id),
-                "instance": "diff",
-                "fingerprint": swimopt::pipeline::fingerprint::sha256_hex(
-                    format!("{}\0{}", ra.id, rb.id).as_bytes()),
-                "runs": {"a": d.run_a, "b": d.run_b},
-            });
             match swimopt::figures::FigureOutput::new(&dir).write(&fig, &stamp) {
                 Ok(w) => eprintln!(
                     "swimopt: overlay {} and {}",

@@ -7,11 +7,14 @@ use std::path::PathBuf;
 mod audit;
 mod common;
 mod dag;
+mod diff_html;
 mod eval;
+mod export;
 mod gc;
 pub mod optimise;
 mod run;
 mod run_instance;
+mod show;
 mod slurm;
 mod status;
 
@@ -65,6 +68,11 @@ pub enum Command {
     Verify(audit::VerifyArgs),
     /// What changed between two runs: instances and why, parameters, metrics (exit 1 if any).
     Diff(audit::DiffArgs),
+    /// List a stored instance's artefacts (by id or fingerprint prefix), or print one as CSV or
+    /// JSON.
+    Show(show::ShowArgs),
+    /// Write a run's results as a tidy dataset: Parquet tables, datapackage.json, README.md.
+    Export(export::ExportArgs),
 }
 
 pub fn main() -> i32 {
@@ -88,6 +96,8 @@ pub fn main() -> i32 {
         Command::Provenance(args) => audit::provenance_cmd(&g, args),
         Command::Verify(args) => audit::verify_cmd(&g, args),
         Command::Diff(args) => audit::diff_cmd(&g, args),
+        Command::Show(args) => show::run(&g, args),
+        Command::Export(args) => export::run(&g, args),
     };
     match result {
         Ok(code) => code,

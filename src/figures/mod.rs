@@ -11,6 +11,7 @@
 //!   `<name>.provenance.json` sidecar atomically. Provenance is *supplied by the caller* (the
 //!   pipeline); nothing here computes it.
 //! * [`figs4`], [`figs9`]: the two figures that need only the model library.
+//! * [`html`]: the self-contained HTML pages of a run (`index.html`) and of a diff.
 //!
 //! Text is drawn with DejaVu Sans compiled into the binary ([`style::register_fonts`]): no
 //! fontconfig, freetype or system font is used, so rendering works on a bare machine.
@@ -29,6 +30,7 @@ pub mod figs4;
 pub mod figs6;
 pub mod figs8;
 pub mod figs9;
+pub mod html;
 pub mod output;
 pub mod readme;
 pub mod stage;

@@ -295,6 +295,11 @@ fn run_selection(
     if let Err(e) = super::sidecar::write_sidecars(&session.store, &record, &session.project_root) {
         reporter.warn(&format!("figure provenance sidecars: {e}"));
     }
+    if let Err(e) =
+        crate::figures::html::write_index_html(&session.store, &record, &session.project_root)
+    {
+        reporter.warn(&format!("figures index.html: {e}"));
+    }
     let record_path = write_record(&session.store, &record)?;
     Ok(RunReport {
         record,

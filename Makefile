@@ -1,7 +1,7 @@
 # swimopt: the two commands a new user types are `make figures` and `make test`.
 CARGO ?= cargo
 
-.PHONY: all build test test-slurm bench figures quick report clean
+.PHONY: all build test test-slurm test-browser bench figures quick report clean
 
 all: build
 
@@ -16,6 +16,12 @@ test:
 ## starts the daemons in a temporary directory, stops them): tests/slurm/run-real.sh.
 test-slurm: build
 	tests/slurm/run-real.sh
+
+## The HTML pages (the quick profile's figures/quick/index.html and a diff page) in a real
+## headless Chromium (installs Debian's chromium as root when missing; fails on any console
+## error or missing image; screenshots in target/browser-screenshots): tests/browser/run.sh.
+test-browser:
+	tests/browser/run.sh
 
 ## Benchmarks (criterion): model evaluation and optimiser overhead.
 bench:

@@ -26,7 +26,20 @@ const BIN: &str = env!("CARGO_BIN_EXE_swimopt");
 
 /// A fresh directory below the target's temporary directory.
 fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+    let root = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    static CLEAN: OnceLock<()> = OnceLock::new();
+    CLEAN.get_or_init(|| {
+        // Directories of earlier test processes that have ended.
+        for e in fs::read_dir(root).into_iter().flatten().flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if let Some(pid) = name.strip_prefix("results-") {
+                if !Path::new("/proc").join(pid).exists() {
+                    let _ = fs::remove_dir_all(e.path());
+                }
+            }
+        }
+    });
+    let d = root
         .join(format!("results-{}", std::process::id()))
         .join(name);
     let _ = fs::remove_dir_all(&d);
@@ -171,13 +184,16 @@ fn show_lists_an_instance_and_prints_its_artefacts_in_every_format() {
     assert!(same_bits(&u, &f64s(&front, "U")));
 
     // JSON records, by fingerprint prefix; a JSON document; the stored path.
-    let js: Value = serde_json::from_str(&expect(
-        d,
-        &["show", &fp[..10], "front", "--format", "json"],
-        0,
-    ))
-    .unwrap();
+    let text = expect(d, &["show", &fp[..10], "front", "--format", "json"], 0);
+    let js: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(js.as_array().unwrap().len(), front.height());
+    // Keys in column order, not sorted.
+    let first = text.lines().nth(1).unwrap();
+    let at: Vec<usize> = names
+        .iter()
+        .map(|n| first.find(&format!("\"{n}\": ")).unwrap())
+        .collect();
+    assert!(at.windows(2).all(|w| w[0] < w[1]), "{first}");
     assert_eq!(
         js[0]["U"].as_f64().unwrap().to_bits(),
         f64s(&front, "U")[0].to_bits()
@@ -1031,7 +1047,28 @@ mod cdp {
     const TIMEOUT: Duration = Duration::from_secs(90);
 
     impl Browser {
+        /// Start Chromium and wait until it answers. Headless Chromium here occasionally dies
+        /// at start-up before reading a command (its crash handler's lines in the log); that
+        /// is retried, twice at most, so that only the pages decide the test.
         pub fn launch(exe: &str, log: &std::path::Path) -> Browser {
+            let mut last = String::new();
+            for attempt in 1..=3 {
+                let mut b = Browser::start(exe, log);
+                match b.try_call(None, "Browser.getVersion", json!({})) {
+                    Ok(v) => {
+                        eprintln!("browser: {} (start attempt {attempt})", v["product"]);
+                        return b;
+                    }
+                    Err(e) => {
+                        last = format!("{e}: {}", std::fs::read_to_string(log).unwrap_or_default());
+                        eprintln!("browser: start attempt {attempt} failed: {e}");
+                    }
+                }
+            }
+            panic!("Chromium did not start: {last}");
+        }
+
+        fn start(exe: &str, log: &std::path::Path) -> Browser {
             let profile = tempfile::tempdir().unwrap();
             let (child_in, to) = std::io::pipe().unwrap();
             let (mut from_child, child_out) = std::io::pipe().unwrap();
@@ -1105,6 +1142,16 @@ mod cdp {
 
         /// Send a command (to a page session, if given) and wait for its reply.
         pub fn call(&mut self, session: Option<&str>, method: &str, params: Value) -> Value {
+            self.try_call(session, method, params)
+                .unwrap_or_else(|e| panic!("{e}; log {}", self.log.display()))
+        }
+
+        fn try_call(
+            &mut self,
+            session: Option<&str>,
+            method: &str,
+            params: Value,
+        ) -> Result<Value, String> {
             self.next += 1;
             let id = self.next;
             let mut msg = json!({"id": id, "method": method, "params": params});
@@ -1113,21 +1160,21 @@ mod cdp {
             }
             let mut bytes = serde_json::to_vec(&msg).unwrap();
             bytes.push(0);
-            self.to.write_all(&bytes).expect("write to Chromium");
+            self.to
+                .write_all(&bytes)
+                .map_err(|e| format!("{method}: writing to Chromium: {e}"))?;
             let t0 = Instant::now();
             loop {
                 let left = TIMEOUT.checked_sub(t0.elapsed()).unwrap_or_default();
-                let v = self.from.recv_timeout(left).unwrap_or_else(|e| {
-                    panic!(
-                        "{method}: no reply from Chromium ({e}); log {}",
-                        self.log.display()
-                    )
-                });
+                let v = self
+                    .from
+                    .recv_timeout(left)
+                    .map_err(|e| format!("{method}: no reply from Chromium ({e})"))?;
                 if v.get("id").and_then(Value::as_u64) == Some(id) {
                     if let Some(err) = v.get("error") {
-                        panic!("{method}: {err}");
+                        return Err(format!("{method}: {err}"));
                     }
-                    return v["result"].clone();
+                    return Ok(v["result"].clone());
                 }
                 self.events.push(v);
             }
@@ -1407,9 +1454,9 @@ fn pages_render_in_a_real_browser() {
         }
     };
     let mut b = cdp::Browser::launch(&exe, &shots.join("chromium.log"));
-    let version = b.call(None, "Browser.getVersion", json!({}));
-    eprintln!("browser: {}", version["product"]);
     for (page, stem) in &pages {
+        // The parser's checks first (as `make test` runs them on the test profile's pages).
+        check_self_contained(page, &scan_html(&fs::read_to_string(page).unwrap()));
         let ids = check_in_browser(&mut b, page, &shots, stem);
         eprintln!(
             "{}: {} figures rendered: {}",

@@ -12,7 +12,7 @@ use super::AuditError;
 use crate::pipeline::record::RunRecord;
 use crate::pipeline::store::{read_parquet, ArtefactEntry, ArtefactFormat, Manifest, Store};
 use polars::prelude::*;
-use serde_json::{Map, Value};
+use serde_json::Value;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -360,20 +360,25 @@ pub fn write_csv(df: &DataFrame, out: &mut impl Write) -> std::io::Result<()> {
     out.write_all(&buf)
 }
 
-/// `df` as JSON records: one object per row, keys in column order.
-pub fn table_json(df: &DataFrame) -> Value {
+/// Write `df` as JSON records: an array of one object per row, keys in column order
+/// (serde_json's map would sort them), one row per line.
+pub fn write_json_records(df: &DataFrame, out: &mut impl Write) -> std::io::Result<()> {
     let cols = df.columns();
-    let rows = (0..df.height())
-        .map(|i| {
-            let mut o = Map::new();
-            for c in cols {
-                let v = c.get(i).map(|v| json_cell(&v)).unwrap_or(Value::Null);
-                o.insert(c.name().to_string(), v);
-            }
-            Value::Object(o)
-        })
+    let keys: Vec<String> = cols
+        .iter()
+        .map(|c| Value::String(c.name().to_string()).to_string())
         .collect();
-    Value::Array(rows)
+    out.write_all(b"[")?;
+    for i in 0..df.height() {
+        out.write_all(if i == 0 { b"\n  {" } else { b",\n  {" })?;
+        for (k, c) in cols.iter().enumerate() {
+            let v = c.get(i).map(|v| json_cell(&v)).unwrap_or(Value::Null);
+            let sep = if k == 0 { "" } else { ", " };
+            write!(out, "{sep}{}: {v}", keys[k])?;
+        }
+        out.write_all(b"}")?;
+    }
+    out.write_all(if df.height() == 0 { b"]\n" } else { b"\n]\n" })
 }
 
 /// The listing `show ID` prints: a header naming the instance, then one line per artefact.
@@ -459,14 +464,22 @@ mod tests {
     }
 
     #[test]
-    fn json_records_turn_nan_into_null() {
+    fn json_records_keep_the_column_order_and_turn_nan_into_null() {
         let df = DataFrame::new_infer_height(vec![
             Column::new("x".into(), vec![1.5, f64::NAN]),
             Column::new("ok".into(), vec![true, false]),
         ])
         .unwrap();
+        let mut out = Vec::new();
+        write_json_records(&df, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
         assert_eq!(
-            table_json(&df),
+            text,
+            "[\n  {\"x\": 1.5, \"ok\": true},\n  {\"x\": null, \"ok\": false}\n]\n"
+        );
+        let v: Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(
+            v,
             serde_json::json!([{"x": 1.5, "ok": true}, {"x": null, "ok": false}])
         );
     }

@@ -91,8 +91,7 @@ pub fn run(g: &GlobalArgs, a: ShowArgs) -> anyhow::Result<i32> {
                 Err(e) => return Ok(fail(&e)),
             };
             if f == Some(ShowFormat::Json) {
-                serde_json::to_writer_pretty(&mut out, &show::table_json(&df))?;
-                writeln!(out)?;
+                show::write_json_records(&df, &mut out)?;
             } else {
                 show::write_csv(&df, &mut out)?;
             }

@@ -136,7 +136,8 @@ td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: now
 code, pre { font-family: monospace; font-size: 0.9em; }
 pre { background: #f6f6f6; padding: 0.5em; overflow-x: auto; }
 figure { margin: 1em 0 2.5em; }
-figure svg.figure { width: 100%; height: auto; border: 1px solid #ddd; background: #fff; }
+figure svg.figure { width: 100%; height: auto; border: 1px solid #ddd; background: #fff;
+box-sizing: border-box; }
 figcaption { margin-top: 0.5em; }
 .files a { margin-right: 1em; }
 .verdict { font-weight: bold; white-space: nowrap; padding: 0 0.3em; border-radius: 3px; }
@@ -149,7 +150,8 @@ figcaption { margin-top: 0.5em; }
 table.metrics { font-size: 0.85em; }
 .grid3 { display: grid; grid-template-columns: 1fr 1fr 1fr; gap: 0.8em; align-items: start; }
 .grid3 > div { min-width: 0; }
-.grid3 svg { width: 100%; height: auto; border: 1px solid #ddd; background: #fff; }
+.grid3 svg { width: 100%; height: auto; border: 1px solid #ddd; background: #fff;
+box-sizing: border-box; }
 .overlay-stack { filter: invert(1); background: #000; }
 svg.dag { width: 100%; height: auto; }
 details > summary { cursor: pointer; }

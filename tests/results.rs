@@ -1423,11 +1423,17 @@ fn pages_render_in_a_real_browser() {
         Err(_) => {
             let d = project("browser");
             expect(&d, &["run", "--profile", "quick", "-q"], 0);
+            // The quick profile's seeds, each one up ([1] → [2], [1, 2, 3] → [2, 3, 4]).
             let yaml = fs::read_to_string(d.join("pipeline.yaml")).unwrap();
             let quick = yaml.find("\n  quick:").unwrap();
-            let at = quick + yaml[quick..].find("    seeds: [1]").unwrap();
+            let at = quick + yaml[quick..].find("\n    seeds: [").unwrap() + "\n    seeds: [".len();
+            let end = at + yaml[at..].find(']').unwrap();
+            let shifted: Vec<String> = yaml[at..end]
+                .split(',')
+                .map(|x| (x.trim().parse::<u64>().unwrap() + 1).to_string())
+                .collect();
             let mut changed = yaml.clone();
-            changed.replace_range(at..at + "    seeds: [1]".len(), "    seeds: [2]");
+            changed.replace_range(at..end, &shifted.join(", "));
             fs::write(d.join("pipeline.yaml"), changed).unwrap();
             expect(&d, &["run", "--profile", "quick", "-q"], 0);
             let o = swimopt(

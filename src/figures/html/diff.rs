@@ -4,8 +4,9 @@
 //! overlay of U and COT against m (`figures::diff`).
 //!
 //! It reads the [`Diff`] as `swimopt diff --format json` serialises it, so the optional
-//! noise fields of a metric row (`beyond_noise`, `spread_a`, `spread_b`) are shown when the diff
-//! has them; without them, a metric's verdict is its change beyond the tolerance.
+//! noise fields of a metric row (`beyond_noise`, `spread_a`, `spread_b`, `only_in`) are shown
+//! when the diff has them; without them, a metric's verdict is its change beyond the tolerance.
+//! Rows: beyond noise first, then those finite in one run only, within noise, unchanged.
 
 use super::{anchor, attr, inline_svg, num, page, text, HtmlError};
 use crate::audit::diff::{Change, Diff, RunSummary};
@@ -28,6 +29,10 @@ pub struct MetricRow {
     pub spread_b: String,
     /// Beyond noise (or, without noise fields, changed beyond the tolerance).
     pub significant: bool,
+    /// The order of the rows: 0 beyond noise (or changed), 1 finite in one run only (the
+    /// diff's `only_in`: a number that appeared or vanished, not one that moved), 2 within
+    /// noise, 3 unchanged.
+    pub rank: u8,
     /// The verdict's words.
     pub verdict: &'static str,
 }
@@ -82,12 +87,14 @@ pub fn metric_rows(d: &Diff) -> Vec<MetricRow> {
         .map(|m| {
             let v = serde_json::to_value(m).unwrap_or(Value::Null);
             let beyond = v.get("beyond_noise").and_then(Value::as_bool);
-            let (significant, verdict) = match beyond {
-                Some(true) => (true, "beyond noise"),
-                Some(false) if m.changed => (false, "within noise"),
-                Some(false) => (false, "unchanged"),
-                None if m.changed => (true, "changed"),
-                None => (false, "unchanged"),
+            let only_in = v.get("only_in").and_then(Value::as_str);
+            let (rank, verdict) = match (only_in, beyond) {
+                (Some("a"), _) => (1, "only in run A"),
+                (Some(_), _) => (1, "only in run B"),
+                (None, Some(true)) => (0, "beyond noise"),
+                (None, Some(false)) if m.changed => (2, "within noise"),
+                (None, None) if m.changed => (0, "changed"),
+                _ => (3, "unchanged"),
             };
             MetricRow {
                 scope: m.scope.clone(),
@@ -101,13 +108,14 @@ pub fn metric_rows(d: &Diff) -> Vec<MetricRow> {
                     .unwrap_or_else(|| "–".into()),
                 spread_a: spread_text(v.get("spread_a")),
                 spread_b: spread_text(v.get("spread_b")),
-                significant,
+                significant: rank == 0,
+                rank,
                 verdict,
             }
         })
-        .filter(|r| r.significant || !d.only_changed)
+        .filter(|r| r.rank <= 1 || !d.only_changed)
         .collect();
-    rows.sort_by_key(|r| !r.significant);
+    rows.sort_by_key(|r| r.rank);
     rows
 }
 
@@ -276,10 +284,10 @@ fn metrics_section(d: &Diff, s: &mut String) {
             s,
             "<tr{}><td>{}</td><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td>\
              <td class=\"num\">{}</td><td class=\"num\">{}</td>{spread}<td>{}</td></tr>",
-            if r.significant {
-                " class=\"beyond\""
-            } else {
-                ""
+            match r.rank {
+                0 => " class=\"beyond\"",
+                1 => " class=\"only\"",
+                _ => "",
             },
             text(&r.scope),
             text(&r.name),

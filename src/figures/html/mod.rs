@@ -146,6 +146,7 @@ figcaption { margin-top: 0.5em; }
 .v-not_reproduced { background: #f8d3d3; color: #8a1414; }
 .v-not_testable { background: #e6e6e6; color: #444; }
 .beyond { background: #fff1d6; }
+.only { background: #e8eef6; }
 .scroll { overflow-x: auto; }
 table.metrics { font-size: 0.85em; }
 .grid3 { display: grid; grid-template-columns: 1fr 1fr 1fr; gap: 0.8em; align-items: start; }

@@ -137,7 +137,8 @@ profiles:
       sweep: {sample_generations: [1, 10, 40]}
       alternatives: {generations: 40}
       nsga2: {population: 40, generations: 40}
-  # Seconds: for the test suite.
+  # Seconds: for the test suite. Its figures go to figures/test/ (git-ignored), never over the
+  # paper's.
   test:
     masses: {list: [0.01, 1.0]}
     seeds: [1]
@@ -148,5 +149,6 @@ profiles:
       nsga2: {masses: [1.0], population: 8, generations: 4}
       similarity: {samples: 20}
     figures:
+      out_dir: figures/test
       fig3: {masses: [0.01, 1.0]}
       fig4: {masses: [0.01, 1.0], shapes_per_mass: 2}

@@ -798,7 +798,7 @@ fn every_figure_renders_through_the_pipeline_with_provenance_matching_the_sideca
     use swimopt::figures::style::{grid_size, legend_strip_height};
     let p = figure_project();
     swimopt(p.path(), &["run", "--profile", "test", "-q"]);
-    let dir = p.path().join("figures");
+    let dir = p.path().join("figures/test");
     let expected: BTreeMap<&str, (u32, u32)> = BTreeMap::from([
         ("fig2", {
             let (w, h) = grid_size(3, 2);
@@ -934,7 +934,7 @@ fn every_figure_renders_through_the_pipeline_with_provenance_matching_the_sideca
     let q = figure_project();
     swimopt(q.path(), &["run", "--profile", "test", "-q"]);
     for name in FIGURES {
-        let png = std::fs::read(q.path().join(format!("figures/{name}.png"))).unwrap();
+        let png = std::fs::read(q.path().join(format!("figures/test/{name}.png"))).unwrap();
         assert_eq!(
             sha256(&png),
             store_fingerprints[name].1,
@@ -948,8 +948,11 @@ fn every_figure_renders_through_the_pipeline_with_provenance_matching_the_sideca
     swimopt(q.path(), &["run", "--profile", "test", "-q"]);
     for name in FIGURES {
         let sidecar: Value = serde_json::from_str(
-            &std::fs::read_to_string(q.path().join(format!("figures/{name}.provenance.json")))
-                .unwrap(),
+            &std::fs::read_to_string(
+                q.path()
+                    .join(format!("figures/test/{name}.provenance.json")),
+            )
+            .unwrap(),
         )
         .unwrap();
         let changed = sidecar["fingerprint"].as_str().unwrap() != store_fingerprints[name].0;
@@ -960,7 +963,7 @@ fn every_figure_renders_through_the_pipeline_with_provenance_matching_the_sideca
 #[test]
 fn no_system_font_is_linked() {
     // The font is compiled in: the dependency tree has no font-kit/fontconfig/freetype.
-    let lock = include_str!("../Cargo.lock");
+    let lock = include_str!("../../Cargo.lock");
     for forbidden in [
         "font-kit",
         "yeslogic-fontconfig",

@@ -9,8 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use swimopt::pipeline::fingerprint::sha256_hex;
 
-const BIN: &str = env!("CARGO_BIN_EXE_swimopt");
-const PIPELINE: &str = include_str!("../pipeline.yaml");
+use crate::harness::{copy_outlines, expect_code, pipeline_with_kinds, swimopt_in, BIN};
 
 const TOY: &str = "\
 pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]
@@ -38,22 +37,8 @@ impl Project {
 
     /// The study's pipeline.yaml with the given stage kinds and the outlines.
     fn study(kinds: &str) -> Project {
-        let yaml = PIPELINE.replacen(
-            &PIPELINE[PIPELINE.find("pipeline: [").unwrap()..][..PIPELINE
-                [PIPELINE.find("pipeline: [").unwrap()..]
-                .find(']')
-                .unwrap()
-                + 1],
-            &format!("pipeline: [{kinds}]"),
-            1,
-        );
-        let p = Project::new(&yaml);
-        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/outlines");
-        let dst = p.path().join("data/outlines");
-        fs::create_dir_all(&dst).unwrap();
-        for e in fs::read_dir(src).unwrap().flatten() {
-            fs::copy(e.path(), dst.join(e.file_name())).unwrap();
-        }
+        let p = Project::new(&pipeline_with_kinds(kinds));
+        copy_outlines(p.path());
         p
     }
 
@@ -70,24 +55,13 @@ impl Project {
     }
 
     fn run(&self, args: &[&str]) -> Output {
-        Command::new(BIN)
-            .current_dir(self.path())
-            .args(args)
-            .env_remove("SWIMOPT_TEST_CODE_SALT")
-            .output()
-            .unwrap()
+        swimopt_in(self.path(), args).output().unwrap()
     }
 
     /// Run and expect exit status `code`; returns stdout.
     fn expect(&self, args: &[&str], code: i32) -> String {
         let o = self.run(args);
-        assert_eq!(
-            o.status.code(),
-            Some(code),
-            "swimopt {args:?}:\nstdout:\n{}\nstderr:\n{}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        );
+        expect_code(&o, args, code);
         String::from_utf8(o.stdout).unwrap()
     }
 
@@ -619,7 +593,8 @@ fn the_ro_crate_references_every_figure_data_file_artefact_and_instance() {
     bytes[10] ^= 1;
     fs::write(&stored, bytes).unwrap();
     let o = p.run(&["provenance", "--export", "ro-crate", "crate2"]);
-    assert_eq!(o.status.code(), Some(2));
+    // A corrupt store is a failure of the work (1), not a usage error (2).
+    assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("swimopt verify"));
     assert!(svg.is_file());
 }

@@ -12,7 +12,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const BIN: &str = env!("CARGO_BIN_EXE_swimopt");
+use crate::harness::BIN;
 
 const TOY: &str = "\
 pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]

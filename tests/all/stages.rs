@@ -14,21 +14,7 @@ use swimopt::config::schema::ReferencePoint;
 use swimopt::model::{FLAG_NAMES, OUTPUT_NAMES, VARIABLE_NAMES};
 use swimopt::stages::front::pareto_front;
 
-const BIN: &str = env!("CARGO_BIN_EXE_swimopt");
-const PIPELINE: &str = include_str!("../pipeline.yaml");
-
-/// A temporary project: the repository's pipeline.yaml and a copy of its data/outlines/.
-fn project() -> tempfile::TempDir {
-    let d = tempfile::tempdir().unwrap();
-    fs::write(d.path().join("pipeline.yaml"), PIPELINE).unwrap();
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/outlines");
-    let dst = d.path().join("data/outlines");
-    fs::create_dir_all(&dst).unwrap();
-    for e in fs::read_dir(src).unwrap().flatten() {
-        fs::copy(e.path(), dst.join(e.file_name())).unwrap();
-    }
-    d
-}
+use crate::harness::{study_project as project, BIN};
 
 fn run(dir: &Path, args: &[&str], threads: &str) {
     let o = Command::new(BIN)

@@ -6,25 +6,10 @@
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::fs;
-use std::path::Path;
 use std::process::Command;
 use swimopt::stages::report::checks::{self, Study};
 
-const BIN: &str = env!("CARGO_BIN_EXE_swimopt");
-const PIPELINE: &str = include_str!("../pipeline.yaml");
-
-/// A temporary project: the repository's pipeline.yaml and a copy of its data/outlines/.
-fn project() -> tempfile::TempDir {
-    let d = tempfile::tempdir().unwrap();
-    fs::write(d.path().join("pipeline.yaml"), PIPELINE).unwrap();
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/outlines");
-    let dst = d.path().join("data/outlines");
-    fs::create_dir_all(&dst).unwrap();
-    for e in fs::read_dir(src).unwrap().flatten() {
-        fs::copy(e.path(), dst.join(e.file_name())).unwrap();
-    }
-    d
-}
+use crate::harness::{study_project as project, BIN};
 
 fn claim_ids() -> Vec<&'static str> {
     checks::all(&Study::default())
@@ -56,9 +41,10 @@ fn the_report_lists_every_claim_with_a_computed_verdict() {
     );
     assert!(ids.len() >= 19);
 
-    let doc: Value =
-        serde_json::from_str(&fs::read_to_string(dir.path().join("figures/report.json")).unwrap())
-            .unwrap();
+    let doc: Value = serde_json::from_str(
+        &fs::read_to_string(dir.path().join("figures/test/report.json")).unwrap(),
+    )
+    .unwrap();
     let claims = doc["claims"].as_array().unwrap();
     let listed: Vec<&str> = claims.iter().map(|c| c["id"].as_str().unwrap()).collect();
     assert_eq!(listed, ids);
@@ -80,7 +66,7 @@ fn the_report_lists_every_claim_with_a_computed_verdict() {
     assert_eq!(total as usize, ids.len());
     assert_eq!(doc["masses"].as_array().unwrap().len(), 2);
 
-    let md = fs::read_to_string(dir.path().join("figures/REPORT.md")).unwrap();
+    let md = fs::read_to_string(dir.path().join("figures/test/REPORT.md")).unwrap();
     assert!(md.starts_with("# Reproduction report"));
     let table_rows = md
         .lines()
@@ -111,7 +97,7 @@ fn the_report_lists_every_claim_with_a_computed_verdict() {
     }
 
     // A second run is fresh and republishes nothing different.
-    let before = fs::read(dir.path().join("figures/REPORT.md")).unwrap();
+    let before = fs::read(dir.path().join("figures/test/REPORT.md")).unwrap();
     let o = Command::new(BIN)
         .current_dir(dir.path())
         .args(["run", "--profile", "test", "--only", "report", "-q"])
@@ -120,7 +106,7 @@ fn the_report_lists_every_claim_with_a_computed_verdict() {
         .unwrap();
     assert_eq!(o.status.code(), Some(0));
     assert_eq!(
-        fs::read(dir.path().join("figures/REPORT.md")).unwrap(),
+        fs::read(dir.path().join("figures/test/REPORT.md")).unwrap(),
         before
     );
 }

@@ -31,7 +31,8 @@ use std::path::PathBuf;
 /// SHA-256 of the Cargo.lock the binary was built with (computed by `build.rs`).
 pub const CARGO_LOCK_SHA256: &str = env!("SWIMOPT_CARGO_LOCK_SHA256");
 
-/// An audit error (exit status 2: the question could not be answered).
+/// An audit error: the question could not be answered (a bad name is a usage error, a missing
+/// or unreadable store entry a failure).
 #[derive(Debug, thiserror::Error)]
 pub enum AuditError {
     /// The store failed.

@@ -1,14 +1,14 @@
 //! `swimopt provenance`, `swimopt verify`, `swimopt diff`: audits over the store
-//! (`swimopt::audit`). Exit statuses: 0 ok / nothing changed, 1 a mismatch / a change, 2 an
-//! error (the question could not be answered).
+//! (`swimopt::audit`). Outcomes: success when all is well or nothing changed, failure for a
+//! mismatch or a change (exit statuses: [`super::exit`]).
 
+use super::exit::{Outcome, Usage};
 use super::GlobalArgs;
 use clap::Args;
 use std::path::{Path, PathBuf};
 use swimopt::audit::provenance::{provenance, resolve_figure};
 use swimopt::audit::runs::Runs;
 use swimopt::audit::verify::{self, RecomputeSetup};
-use swimopt::audit::AuditError;
 use swimopt::pipeline::code::CodeFingerprints;
 use swimopt::pipeline::store::Store;
 
@@ -18,11 +18,6 @@ fn locate(g: &GlobalArgs) -> (PathBuf, Store) {
     let root = g.config.parent().map(Path::to_path_buf).unwrap_or_default();
     let store = g.store.clone().unwrap_or_else(|| root.join(".swimopt"));
     (root, Store::at(&store))
-}
-
-fn fail(e: &AuditError) -> i32 {
-    eprintln!("swimopt: error: {e}");
-    2
 }
 
 fn read_runs(store: &Store) -> Runs {
@@ -50,44 +45,35 @@ pub struct ProvenanceArgs {
     pub run: String,
 }
 
-pub fn provenance_cmd(g: &GlobalArgs, a: ProvenanceArgs) -> anyhow::Result<i32> {
+pub fn provenance_cmd(g: &GlobalArgs, a: ProvenanceArgs) -> anyhow::Result<Outcome> {
     let (_root, store) = locate(g);
     let runs = read_runs(&store);
     if let [format, dir] = a.export.as_slice() {
         if format != "ro-crate" {
-            eprintln!("swimopt: error: --export {format}: the only format is `ro-crate`");
-            return Ok(2);
+            return Err(Usage(format!("--export {format}: the only format is `ro-crate`")).into());
         }
         let (root, _) = locate(g);
         let done = runs.resolve(&store, &a.run, &root).and_then(|record| {
             swimopt::audit::rocrate::export(&store, &runs, record, &root, &g.config, dir.as_ref())
                 .map(|s| (record.id.clone(), s))
         });
-        return Ok(match done {
-            Ok((run, s)) => {
-                eprintln!(
-                    "swimopt: run {run} exported as a Workflow Run RO-Crate: {} ({} files, {} actions)",
-                    s.metadata.display(),
-                    s.files,
-                    s.actions
-                );
-                0
-            }
-            Err(e) => fail(&e),
-        });
+        let (run, s) = done?;
+        eprintln!(
+            "swimopt: run {run} exported as a Workflow Run RO-Crate: {} ({} files, {} actions)",
+            s.metadata.display(),
+            s.files,
+            s.actions
+        );
+        return Ok(Outcome::Success);
     }
     let figure = a.figure.expect("clap requires FIGURE without --export");
-    let p = match resolve_figure(&store, &runs, &figure).and_then(|t| provenance(&store, &runs, t))
-    {
-        Ok(p) => p,
-        Err(e) => return Ok(fail(&e)),
-    };
+    let p = resolve_figure(&store, &runs, &figure).and_then(|t| provenance(&store, &runs, t))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&p.to_json())?);
     } else {
         print!("{}", p.to_text());
     }
-    Ok(0)
+    Ok(Outcome::Success)
 }
 
 #[derive(Args, Debug)]
@@ -106,44 +92,31 @@ pub struct VerifyArgs {
     pub profile: Option<String>,
 }
 
-pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
+pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<Outcome> {
     let (root, store) = locate(g);
     let runs = read_runs(&store);
     let resolver = swimopt::audit::lineage::Resolver::new(&store, &runs);
     let mut given = Vec::new();
     let (lin, record) = if a.figures.is_empty() {
-        let latest = match runs.latest(&store) {
-            Ok(r) => r,
-            Err(e) => return Ok(fail(&e)),
-        };
+        let latest = runs.latest(&store)?;
         let fps: Vec<String> = latest
             .instances
             .iter()
             .filter(|e| swimopt::audit::runs::is_done(e))
             .filter_map(|e| e.fingerprint.clone())
             .collect();
-        match resolver.lineage(&fps, Some(latest)) {
-            Ok(l) => (l, Some(latest)),
-            Err(e) => return Ok(fail(&e)),
-        }
+        (resolver.lineage(&fps, Some(latest))?, Some(latest))
     } else {
         let mut fps = Vec::new();
         for f in &a.figures {
-            match resolve_figure(&store, &runs, f) {
-                Ok(t) => {
-                    if let Some(file) = t.file {
-                        given.push(file);
-                    }
-                    fps.push(t.fingerprint);
-                }
-                Err(e) => return Ok(fail(&e)),
+            let t = resolve_figure(&store, &runs, f)?;
+            if let Some(file) = t.file {
+                given.push(file);
             }
+            fps.push(t.fingerprint);
         }
         let record = runs.latest_with(&fps[0]);
-        match resolver.lineage(&fps, record) {
-            Ok(l) => (l, record),
-            Err(e) => return Ok(fail(&e)),
-        }
+        (resolver.lineage(&fps, record)?, record)
     };
     let report = verify::check(&store, &root, &lin, &given);
     for p in &report.problems {
@@ -173,10 +146,7 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
             project_root: &root,
         };
         for i in verify::choose(&lin, a.recompute, a.seed) {
-            let r = match verify::recompute(&store, &lin, i, &setup) {
-                Ok(r) => r,
-                Err(e) => return Ok(fail(&e)),
-            };
+            let r = verify::recompute(&store, &lin, i, &setup)?;
             match &r.outcome {
                 Ok(()) => println!(
                     "recomputed {} ({}): {} artefacts bit-identical",
@@ -191,7 +161,7 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
             }
         }
     }
-    Ok(if bad { 1 } else { 0 })
+    Ok(Outcome::failed_if(bad))
 }
 
 fn short(h: &str) -> &str {
@@ -230,14 +200,14 @@ pub struct DiffArgs {
     pub only_changed: bool,
 }
 
-pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
+pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<Outcome> {
     let (root, store) = locate(g);
     if !(a.tolerance >= 0.0 && a.tolerance.is_finite()) {
-        eprintln!(
-            "swimopt: error: --tolerance {} must be finite and ≥ 0",
+        return Err(Usage(format!(
+            "--tolerance {} must be finite and ≥ 0",
             a.tolerance
-        );
-        return Ok(2);
+        ))
+        .into());
     }
     let runs = read_runs(&store);
     let (name_a, name_b) = match (&a.run_a, &a.run_b) {
@@ -248,14 +218,8 @@ pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
     let resolved = runs
         .resolve(&store, &name_a, &root)
         .and_then(|ra| Ok((ra, runs.resolve(&store, &name_b, &root)?)));
-    let (ra, rb) = match resolved {
-        Ok(x) => x,
-        Err(e) => return Ok(fail(&e)),
-    };
-    let mut d = match swimopt::audit::diff::diff(&store, ra, rb, a.tolerance) {
-        Ok(d) => d,
-        Err(e) => return Ok(fail(&e)),
-    };
+    let (ra, rb) = resolved?;
+    let mut d = swimopt::audit::diff::diff(&store, ra, rb, a.tolerance)?;
     d.only_changed = a.only_changed;
     match a.format {
         DiffFormat::Table => print!("{}", d.to_table()),
@@ -282,12 +246,9 @@ pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
                     w.png.display(),
                     w.svg.display()
                 ),
-                Err(e) => {
-                    eprintln!("swimopt: error: overlay figure: {e}");
-                    return Ok(2);
-                }
+                Err(e) => return Err(anyhow::Error::new(e).context("overlay figure")),
             }
         }
     }
-    Ok(if d.changed { 1 } else { 0 })
+    Ok(Outcome::failed_if(d.changed))
 }

@@ -1,4 +1,4 @@
-//! What the pipeline subcommands share: opening the session and mapping errors to exit codes.
+//! What the pipeline subcommands share: opening the session.
 
 use super::GlobalArgs;
 use swimopt::pipeline::code::CodeFingerprints;
@@ -19,10 +19,4 @@ pub fn open(g: &GlobalArgs, profile: Option<&str>) -> Result<Session, PipelineEr
         profile,
         code,
     })
-}
-
-/// Print an error and return its exit status.
-pub fn fail(e: &PipelineError) -> i32 {
-    eprintln!("swimopt: error: {e}");
-    e.exit_code()
 }

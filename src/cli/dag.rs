@@ -1,6 +1,7 @@
 //! `swimopt dag`.
 
 use super::common;
+use super::exit::Outcome;
 use super::GlobalArgs;
 use clap::{Args, ValueEnum};
 
@@ -24,11 +25,8 @@ pub enum Format {
     Mermaid,
 }
 
-pub fn run(g: &GlobalArgs, a: DagArgs) -> anyhow::Result<i32> {
-    let session = match common::open(g, a.profile.as_deref()) {
-        Ok(s) => s,
-        Err(e) => return Ok(common::fail(&e)),
-    };
+pub fn run(g: &GlobalArgs, a: DagArgs) -> anyhow::Result<Outcome> {
+    let session = common::open(g, a.profile.as_deref())?;
     let d = &session.dag;
     print!(
         "{}",
@@ -38,5 +36,5 @@ pub fn run(g: &GlobalArgs, a: DagArgs) -> anyhow::Result<i32> {
             Format::Mermaid => d.render_mermaid(),
         }
     );
-    Ok(0)
+    Ok(Outcome::Success)
 }

@@ -1,5 +1,6 @@
 //! `swimopt eval`: evaluate swimmers given as JSON lines (C20 outputs out, one line each).
 
+use super::exit::Outcome;
 use anyhow::Context;
 use clap::Args;
 use serde_json::{Map, Value};
@@ -35,7 +36,7 @@ pub struct EvalArgs {
     pub fields: bool,
 }
 
-pub fn run(args: EvalArgs) -> anyhow::Result<i32> {
+pub fn run(args: EvalArgs) -> anyhow::Result<Outcome> {
     let reader: Box<dyn BufRead> = match &args.input {
         Some(p) => Box::new(std::io::BufReader::new(
             std::fs::File::open(p).with_context(|| format!("cannot open input {}", p.display()))?,
@@ -86,10 +87,8 @@ pub fn run(args: EvalArgs) -> anyhow::Result<i32> {
     out.flush().context("cannot write output")?;
     if failures > 0 {
         eprintln!("swimopt eval: {failures} line(s) could not be evaluated");
-        Ok(1)
-    } else {
-        Ok(0)
     }
+    Ok(Outcome::failed_if(failures > 0))
 }
 
 fn write_line(out: &mut impl Write, v: &Map<String, Value>) -> anyhow::Result<()> {

@@ -1,5 +1,6 @@
 //! `swimopt gc`.
 
+use super::exit::Outcome;
 use super::GlobalArgs;
 use clap::Args;
 use std::path::PathBuf;
@@ -12,7 +13,7 @@ pub struct GcArgs {
     pub dry_run: bool,
 }
 
-pub fn run(g: &GlobalArgs, a: GcArgs) -> anyhow::Result<i32> {
+pub fn run(g: &GlobalArgs, a: GcArgs) -> anyhow::Result<Outcome> {
     let store = g.store.clone().unwrap_or_else(|| {
         match g.config.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -20,23 +21,16 @@ pub fn run(g: &GlobalArgs, a: GcArgs) -> anyhow::Result<i32> {
         }
         .join(".swimopt")
     });
-    match ops::gc(&store, a.dry_run) {
-        Ok(r) => {
-            let verb = if a.dry_run { "would remove" } else { "removed" };
-            for (fp, bytes) in &r.removed {
-                println!("{verb} {fp} ({bytes} bytes)");
-            }
-            let total: u64 = r.removed.iter().map(|(_, b)| b).sum();
-            eprintln!(
-                "swimopt: gc {verb} {} instances ({total} bytes), kept {}",
-                r.removed.len(),
-                r.kept
-            );
-            Ok(0)
-        }
-        Err(e) => {
-            eprintln!("swimopt: error: {e}");
-            Ok(e.exit_code())
-        }
+    let r = ops::gc(&store, a.dry_run)?;
+    let verb = if a.dry_run { "would remove" } else { "removed" };
+    for (fp, bytes) in &r.removed {
+        println!("{verb} {fp} ({bytes} bytes)");
     }
+    let total: u64 = r.removed.iter().map(|(_, b)| b).sum();
+    eprintln!(
+        "swimopt: gc {verb} {} instances ({total} bytes), kept {}",
+        r.removed.len(),
+        r.kept
+    );
+    Ok(Outcome::Success)
 }

@@ -1,5 +1,5 @@
-//! Subcommands. Exit codes follow ripgrep's convention: 0 ok, 1 a failure of the work itself
-//! (a bad input line, a failed stage), 2 a usage or configuration error.
+//! Subcommands. Each returns an [`exit::Outcome`] or an error; [`exit`] alone turns them into
+//! exit statuses (0 ok, 1 the work failed, 2 usage or configuration, 130 interrupted).
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
@@ -8,6 +8,7 @@ mod audit;
 mod common;
 mod dag;
 mod eval;
+mod exit;
 mod gc;
 pub mod optimise;
 mod run;
@@ -71,9 +72,12 @@ pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
             let _ = e.print();
-            return code;
+            return if e.use_stderr() {
+                exit::USAGE
+            } else {
+                exit::OK
+            };
         }
     };
     let g = cli.global;
@@ -89,11 +93,8 @@ pub fn main() -> i32 {
         Command::Verify(args) => audit::verify_cmd(&g, args),
         Command::Diff(args) => audit::diff_cmd(&g, args),
     };
-    match result {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("swimopt: error: {e:#}");
-            2
-        }
+    if let Err(e) = &result {
+        eprintln!("swimopt: error: {e:#}");
     }
+    exit::code(&result)
 }

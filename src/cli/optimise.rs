@@ -4,10 +4,11 @@
 //!
 //! Exit codes: 0 ok, 1 the run itself failed (e.g. no feasible start), 2 bad arguments.
 
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use super::exit::{Outcome, Usage};
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -73,33 +74,22 @@ pub struct OptimiseArgs {
     pub log: Option<PathBuf>,
 }
 
-/// A usage error (exit status 2).
-#[derive(Debug)]
-pub struct UsageError(pub String);
-
-impl std::fmt::Display for UsageError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-impl std::error::Error for UsageError {}
-
 /// Builds the named problem. The swimmer is plugged in here by the model work: return its
 /// `Box<dyn Problem>` from the `"swimmer"` arm.
-pub fn build_problem(name: &str, args: &OptimiseArgs) -> Result<Box<dyn Problem>, UsageError> {
+pub fn build_problem(name: &str, args: &OptimiseArgs) -> Result<Box<dyn Problem>, Usage> {
     if name == "swimmer" {
         return Ok(Box::new(SwimmerProblem::paper(swimmer_mass(args)?)));
     }
     let Some(f) = TestFunction::from_name(name) else {
         let names: Vec<&str> = TestFunction::ALL.iter().map(|(n, _)| *n).collect();
-        return Err(UsageError(format!(
+        return Err(Usage(format!(
             "unknown problem `{name}` (expected one of {}, swimmer)",
             names.join(", ")
         )));
     };
     if let Some(d) = args.dim {
         if d < f.min_dim() {
-            return Err(UsageError(format!(
+            return Err(Usage(format!(
                 "--dim {d} is too small for {name} (minimum {})",
                 f.min_dim()
             )));
@@ -108,7 +98,7 @@ pub fn build_problem(name: &str, args: &OptimiseArgs) -> Result<Box<dyn Problem>
     Ok(Box::new(TestProblem::new(f, args.dim)))
 }
 
-pub fn run(args: OptimiseArgs) -> anyhow::Result<i32> {
+pub fn run(args: OptimiseArgs) -> anyhow::Result<Outcome> {
     if args.problem == "swimmer" {
         // Built here (not through the boxed trait object) so the front can list every C20
         // output of each organism.
@@ -146,12 +136,12 @@ pub fn run(args: OptimiseArgs) -> anyhow::Result<i32> {
 }
 
 /// The validated `--mass` of the swimmer problem.
-fn swimmer_mass(args: &OptimiseArgs) -> Result<f64, UsageError> {
+fn swimmer_mass(args: &OptimiseArgs) -> Result<f64, Usage> {
     let Some(m) = args.mass else {
-        return Err(UsageError("--problem swimmer needs --mass M (kg)".into()));
+        return Err(Usage("--problem swimmer needs --mass M (kg)".into()));
     };
     if !(m > 0.0 && m.is_finite()) {
-        return Err(UsageError(format!(
+        return Err(Usage(format!(
             "--mass must be a positive number of kg, got {m}"
         )));
     }
@@ -170,7 +160,7 @@ fn make_optimiser(
     let rng = ChaCha12Rng::seed_from_u64(args.seed);
     let need = |want_multi: bool| -> anyhow::Result<()> {
         match (want_multi, m) {
-            (true, 1) => Err(UsageError(format!(
+            (true, 1) => Err(Usage(format!(
                 "{} needs a multi-objective problem; {} has one objective (use --algorithm cma-es)",
                 args.algorithm
                     .to_possible_value()
@@ -178,7 +168,7 @@ fn make_optimiser(
                 args.problem
             ))
             .into()),
-            (false, k) if k != 1 => Err(UsageError(format!(
+            (false, k) if k != 1 => Err(Usage(format!(
                 "cma-es needs a single-objective problem; {} has {k} objectives",
                 args.problem
             ))
@@ -198,16 +188,14 @@ fn make_optimiser(
         Algorithm::Nsga2 => {
             need(true)?;
             if args.population < 2 {
-                bail!(UsageError(
-                    "--population must be at least 2 for nsga2".into()
-                ));
+                bail!(Usage("--population must be at least 2 for nsga2".into()));
             }
             Box::new(Nsga2::new(problem, Nsga2Params::new(args.population), rng)?)
         }
         Algorithm::CmaEs => {
             need(false)?;
             if args.population < 2 {
-                bail!(UsageError(
+                bail!(Usage(
                     "--population (λ) must be at least 2 for cma-es".into()
                 ));
             }
@@ -222,7 +210,7 @@ fn make_optimiser(
 
 /// Runs the chosen optimiser on an already built problem (the hook for problems built
 /// elsewhere) and writes the output files.
-pub fn run_with_problem(problem: &dyn Problem, args: &OptimiseArgs) -> anyhow::Result<i32> {
+pub fn run_with_problem(problem: &dyn Problem, args: &OptimiseArgs) -> anyhow::Result<Outcome> {
     run_with_problem_described(problem, args, None)
 }
 
@@ -230,15 +218,15 @@ fn run_with_problem_described(
     problem: &dyn Problem,
     args: &OptimiseArgs,
     describe: Option<Describe<'_>>,
-) -> anyhow::Result<i32> {
+) -> anyhow::Result<Outcome> {
     if args.population == 0 {
-        bail!(UsageError("--population must be at least 1".into()));
+        bail!(Usage("--population must be at least 1".into()));
     }
     if args.evaluations == 0 {
-        bail!(UsageError("--evaluations must be at least 1".into()));
+        bail!(Usage("--evaluations must be at least 1".into()));
     }
     if args.threads == Some(0) {
-        bail!(UsageError("--threads must be at least 1".into()));
+        bail!(Usage("--threads must be at least 1".into()));
     }
     let mut opt = make_optimiser(problem, args)?;
     let pool = {
@@ -305,7 +293,7 @@ fn run_with_problem_described(
         Ok(o) => o,
         Err(e) => {
             eprintln!("swimopt optimise: the run failed: {e}");
-            return Ok(1);
+            return Ok(Outcome::Failure);
         }
     };
     let members = match args.algorithm {
@@ -336,18 +324,13 @@ fn run_with_problem_described(
         members.len(),
         args.output.display()
     );
-    Ok(0)
+    Ok(Outcome::Success)
 }
 
-/// Writes `text` to `path` through a temporary file in the same folder and a rename.
+/// Writes `text` to `path` atomically (a temporary file beside it, then a rename).
 fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
-    let tmp = path.with_extension("tmp~");
-    let mut f =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    f.write_all(text.as_bytes())?;
-    f.sync_all().ok();
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+    swimopt::pipeline::atomic::write_atomic(path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 fn write_front(

@@ -1,12 +1,14 @@
 //! `swimopt run`.
 
 use super::common;
+use super::exit::Outcome;
 use super::GlobalArgs;
 use clap::Args;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use swimopt::pipeline::ops::{self, RunOptions};
+use swimopt::pipeline::ops::{self, RunOptions, RunReport};
 use swimopt::pipeline::progress::Mode;
+use swimopt::pipeline::record::InstanceStatus;
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
@@ -34,20 +36,17 @@ pub fn cancel_flag() -> Arc<AtomicBool> {
     let _ = ctrlc::set_handler(move || {
         if f.swap(true, Ordering::SeqCst) {
             eprintln!("swimopt: interrupted again; exiting");
-            std::process::exit(130);
+            std::process::exit(super::exit::INTERRUPTED);
         }
         eprintln!("swimopt: interrupted; finishing what is safe, storing nothing half-done");
     });
     flag
 }
 
-pub fn run(g: &GlobalArgs, a: RunArgs) -> anyhow::Result<i32> {
-    let session = match common::open(g, a.profile.as_deref()) {
-        Ok(s) => s,
-        Err(e) => return Ok(common::fail(&e)),
-    };
-    if let Some(code) = super::slurm::dispatch(g, &a, &session)? {
-        return Ok(code);
+pub fn run(g: &GlobalArgs, a: RunArgs) -> anyhow::Result<Outcome> {
+    let session = common::open(g, a.profile.as_deref())?;
+    if let Some(outcome) = super::slurm::dispatch(g, &a.slurm, &a.only, a.jobs, &session)? {
+        return Ok(outcome);
     }
     let opts = RunOptions {
         jobs: a.jobs,
@@ -55,25 +54,31 @@ pub fn run(g: &GlobalArgs, a: RunArgs) -> anyhow::Result<i32> {
         cancel: cancel_flag(),
         mode: if a.quiet { Mode::Quiet } else { Mode::auto() },
     };
-    match ops::run(&session, &opts) {
-        Ok(report) if a.quiet => Ok(report.exit_code()),
-        Ok(report) => {
-            let r = &report.record;
-            let executed = r.executed().len();
-            eprintln!(
-                "swimopt: run {} {}: {executed} executed, {} fresh of {} instances in {:.2} s (record {})",
-                r.id,
-                r.status,
-                r.instances
-                    .iter()
-                    .filter(|e| e.status == swimopt::pipeline::record::InstanceStatus::Fresh)
-                    .count(),
-                r.instances.len(),
-                r.wall_s,
-                report.record_path.display()
-            );
-            Ok(report.exit_code())
-        }
-        Err(e) => Ok(common::fail(&e)),
+    let report = ops::run(&session, &opts)?;
+    if !a.quiet {
+        let r = &report.record;
+        let executed = r.executed().len();
+        eprintln!(
+            "swimopt: run {} {}: {executed} executed, {} fresh of {} instances in {:.2} s (record {})",
+            r.id,
+            r.status,
+            r.instances
+                .iter()
+                .filter(|e| e.status == InstanceStatus::Fresh)
+                .count(),
+            r.instances.len(),
+            r.wall_s,
+            report.record_path.display()
+        );
+    }
+    Ok(outcome(&report))
+}
+
+/// What a run came to: success, a failed (or skipped) instance, or Ctrl-C.
+pub fn outcome(report: &RunReport) -> Outcome {
+    match report.record.status.as_str() {
+        "ok" => Outcome::Success,
+        "cancelled" => Outcome::Interrupted,
+        _ => Outcome::Failure,
     }
 }

@@ -2,6 +2,7 @@
 //! `swimopt run-instance <fingerprint>` against a shared store).
 
 use super::common;
+use super::exit::Outcome;
 use super::run::cancel_flag;
 use super::GlobalArgs;
 use clap::Args;
@@ -17,19 +18,14 @@ pub struct RunInstanceArgs {
     pub profile: Option<String>,
 }
 
-pub fn run(g: &GlobalArgs, a: RunInstanceArgs) -> anyhow::Result<i32> {
-    let session = match common::open(g, a.profile.as_deref()) {
-        Ok(s) => s,
-        Err(e) => return Ok(common::fail(&e)),
-    };
+pub fn run(g: &GlobalArgs, a: RunInstanceArgs) -> anyhow::Result<Outcome> {
+    let session = common::open(g, a.profile.as_deref())?;
     let opts = RunOptions {
         jobs: 1,
         only: Vec::new(),
         cancel: cancel_flag(),
         mode: Mode::Plain,
     };
-    match ops::run_instance(&session, &a.instance, &opts) {
-        Ok(report) => Ok(report.exit_code()),
-        Err(e) => Ok(common::fail(&e)),
-    }
+    let report = ops::run_instance(&session, &a.instance, &opts)?;
+    Ok(super::run::outcome(&report))
 }

@@ -1,7 +1,7 @@
 //! The CLI side of the Slurm executor: `swimopt run --executor slurm …` and the submitted-work
 //! section of `swimopt status` (the work itself is in `swimopt::pipeline::slurm`).
 
-use super::run::RunArgs;
+use super::exit::{Outcome, Usage};
 use super::GlobalArgs;
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -40,19 +40,23 @@ pub struct SlurmArgs {
     pub dry_run: bool,
 }
 
-fn usage(msg: &str) -> anyhow::Result<Option<i32>> {
-    eprintln!("swimopt: error: {msg}");
-    Ok(Some(2))
+fn usage(msg: &str) -> anyhow::Result<Option<Outcome>> {
+    Err(Usage(msg.to_string()).into())
 }
 
 fn absolute(p: &Path) -> PathBuf {
     std::fs::canonicalize(p).unwrap_or_else(|_| std::path::absolute(p).unwrap_or(p.to_path_buf()))
 }
 
-/// `Some(exit code)` when the run went to Slurm (or its options were wrong); `None` for a local
-/// run.
-pub fn dispatch(g: &GlobalArgs, a: &RunArgs, session: &Session) -> anyhow::Result<Option<i32>> {
-    let s = &a.slurm;
+/// `Some(outcome)` when the run went to Slurm; `None` for a local run. `only` and `jobs` are
+/// `swimopt run`'s.
+pub fn dispatch(
+    g: &GlobalArgs,
+    s: &SlurmArgs,
+    only: &[String],
+    jobs: usize,
+    session: &Session,
+) -> anyhow::Result<Option<Outcome>> {
     let cfg = &session.cfg.executor;
     let kind = match s.executor {
         Some(ExecutorArg::Local) => ExecutorKind::Local,
@@ -92,20 +96,14 @@ pub fn dispatch(g: &GlobalArgs, a: &RunArgs, session: &Session) -> anyhow::Resul
         store: absolute(session.store.root()),
         workdir: absolute(&session.project_root),
         profile: session.cfg.profile.clone(),
-        only: a.only.clone(),
-        jobs: a.jobs,
+        only: only.to_vec(),
+        jobs,
     };
-    let done = match slurm::submit(session, &inv, &settings, s.dry_run) {
-        Ok(d) => d,
-        Err(e) => {
-            eprintln!("swimopt: error: {e}");
-            return Ok(Some(e.exit_code()));
-        }
-    };
+    let done = slurm::submit(session, &inv, &settings, s.dry_run)?;
     let sub = &done.submission;
     if sub.tasks.is_empty() && sub.downstream.is_empty() {
         eprintln!("swimopt: nothing to submit: the selection is fresh in the store");
-        return Ok(Some(0));
+        return Ok(Some(Outcome::Success));
     }
     if s.dry_run {
         println!("# {}", done.dir.join("instances.tsv").display());
@@ -130,7 +128,7 @@ pub fn dispatch(g: &GlobalArgs, a: &RunArgs, session: &Session) -> anyhow::Resul
                 )
             }
         );
-        return Ok(Some(0));
+        return Ok(Some(Outcome::Success));
     }
     if let Some(j) = &sub.array_job {
         eprintln!(
@@ -154,7 +152,7 @@ pub fn dispatch(g: &GlobalArgs, a: &RunArgs, session: &Session) -> anyhow::Resul
         sub.id,
         done.dir.display()
     );
-    Ok(Some(0))
+    Ok(Some(Outcome::Success))
 }
 
 /// After the instance lines of `swimopt status`: the latest Slurm submission, if any.

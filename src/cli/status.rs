@@ -1,6 +1,7 @@
 //! `swimopt status`.
 
 use super::common;
+use super::exit::Outcome;
 use super::GlobalArgs;
 use clap::Args;
 use swimopt::pipeline::ops::{self, State};
@@ -15,15 +16,9 @@ pub struct StatusArgs {
     pub json: bool,
 }
 
-pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<i32> {
-    let session = match common::open(g, a.profile.as_deref()) {
-        Ok(s) => s,
-        Err(e) => return Ok(common::fail(&e)),
-    };
-    let lines = match ops::status(&session) {
-        Ok(l) => l,
-        Err(e) => return Ok(common::fail(&e)),
-    };
+pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<Outcome> {
+    let session = common::open(g, a.profile.as_deref())?;
+    let lines = ops::status(&session)?;
     if a.json {
         let v: Vec<serde_json::Value> = lines
             .iter()
@@ -37,7 +32,7 @@ pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<i32> {
             })
             .collect();
         println!("{}", serde_json::Value::Array(v));
-        return Ok(0);
+        return Ok(Outcome::Success);
     }
     let width = lines.iter().map(|l| l.id.len()).max().unwrap_or(0);
     for l in &lines {
@@ -52,5 +47,5 @@ pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<i32> {
     super::slurm::print_status(&session, &lines);
     let fresh = lines.iter().filter(|l| l.state == State::Fresh).count();
     eprintln!("swimopt: {fresh} of {} instances fresh", lines.len());
-    Ok(0)
+    Ok(Outcome::Success)
 }

@@ -20,7 +20,6 @@
 use super::style::{self, register_fonts};
 use super::{Figure, FigureError};
 use plotters::prelude::*;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// PNG text-chunk keyword of the figure instance's id (e.g. `fig2`).
@@ -207,27 +206,12 @@ impl FigureOutput {
     }
 }
 
-/// Write `bytes` to a temporary file beside `path`, sync it and rename it into place.
+/// [`write_atomic`](crate::pipeline::atomic::write_atomic) with the path in the error.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FigureError> {
-    let io = |source| FigureError::Io {
+    crate::pipeline::atomic::write_atomic(path, bytes).map_err(|source| FigureError::Io {
         path: path.to_path_buf(),
         source,
-    };
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{file_name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
+    })
 }
 
 #[cfg(test)]

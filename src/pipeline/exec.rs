@@ -7,8 +7,9 @@
 use super::code::CodeFingerprints;
 use super::fingerprint::{flatten, sha256_hex, DirtyReason, FingerprintParts, ENGINE_FORMAT};
 use super::graph::Dag;
+use super::host::thread_cpu_seconds;
 use super::progress::Reporter;
-use super::record::{thread_cpu_seconds, unix_now, InstanceStatus, RecordEntry};
+use super::record::{unix_now, InstanceStatus, RecordEntry};
 use super::registry::Registry;
 use super::stage::{Ctx, Inputs, LineageEntry, StageError};
 use super::store::{BuildInfo, Lookup, Manifest, Store};

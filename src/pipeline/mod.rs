@@ -14,11 +14,13 @@
 //! * [`ops`]: the operations behind `run`, `status`, `dag`, `gc`, `run-instance`;
 //! * [`slurm`]: the Slurm executor (job arrays against a shared store).
 
+pub mod atomic;
 pub mod code;
 pub mod codehash;
 pub mod exec;
 pub mod fingerprint;
 pub mod graph;
+pub mod host;
 pub mod ops;
 pub mod progress;
 pub mod record;

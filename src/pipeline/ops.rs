@@ -4,10 +4,11 @@ use super::code::CodeFingerprints;
 use super::exec::{execute, parts_for, ExecOptions};
 use super::fingerprint::{canonical_json, sha256_hex, DirtyReason};
 use super::graph::{Dag, GraphError};
+use super::host::host_name;
 use super::progress::{Mode, Reporter};
 use super::record::{
-    git_info, host_name, new_run_id, previous_builds, read_records, referenced, write_record,
-    InstanceStatus, RunRecord, RECORD_FORMAT,
+    git_info, new_run_id, previous_builds, read_records, referenced, write_record, InstanceStatus,
+    RunRecord, RECORD_FORMAT,
 };
 use super::registry::Registry;
 use super::store::{Lookup, Manifest, Store, StoreError};
@@ -20,31 +21,21 @@ use std::time::Instant;
 /// An error of a pipeline operation.
 #[derive(Debug, thiserror::Error)]
 pub enum PipelineError {
-    /// The config is invalid (exit status 2).
+    /// The config is invalid (a usage error).
     #[error(transparent)]
     Config(#[from] ConfigError),
-    /// The stage declarations do not form a DAG (exit status 2).
+    /// The stage declarations do not form a DAG (a usage error).
     #[error(transparent)]
     Graph(#[from] GraphError),
-    /// `--only` or `run-instance` names nothing (exit status 2).
+    /// `--only` or `run-instance` names nothing (a usage error).
     #[error("no stage kind, instance id or fingerprint `{name}`{}", .suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default())]
     UnknownSelection {
         name: String,
         suggestion: Option<String>,
     },
-    /// The store failed (exit status 1).
+    /// The store failed (a failure of the work).
     #[error(transparent)]
     Store(#[from] StoreError),
-}
-
-impl PipelineError {
-    /// The process exit status for this error.
-    pub fn exit_code(&self) -> i32 {
-        match self {
-            PipelineError::Store(_) => 1,
-            _ => 2,
-        }
-    }
 }
 
 /// A loaded project: the config, its DAG, the registry and the store.
@@ -122,17 +113,6 @@ pub struct RunReport {
     pub record: RunRecord,
     /// Where.
     pub record_path: PathBuf,
-}
-
-impl RunReport {
-    /// 0 ok, 1 a stage failed, 130 cancelled.
-    pub fn exit_code(&self) -> i32 {
-        match self.record.status.as_str() {
-            "ok" => 0,
-            "cancelled" => 130,
-            _ => 1,
-        }
-    }
 }
 
 /// The error for a selection naming nothing, with the closest id or kind.

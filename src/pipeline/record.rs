@@ -189,37 +189,14 @@ pub fn git_info(dir: &Path) -> (Option<String>, Option<bool>) {
     }
 }
 
-/// The host name (`unknown` if it cannot be read).
-pub fn host_name() -> String {
-    let mut buf = [0u8; 256];
-    // SAFETY: the buffer is valid for its length; gethostname NUL-terminates on success.
-    let rc = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) };
-    if rc != 0 {
-        return "unknown".into();
-    }
-    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
-    String::from_utf8_lossy(&buf[..end]).into_owned()
-}
-
-/// CPU time of the calling thread \[s\].
-pub fn thread_cpu_seconds() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid out-pointer.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    if rc != 0 {
-        return 0.0;
-    }
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
-}
-
 /// Write a record atomically.
 pub fn write_record(store: &Store, r: &RunRecord) -> Result<std::path::PathBuf, StoreError> {
     let p = store.runs_dir().join(format!("{}.json", r.id));
     let text = serde_json::to_string_pretty(r).expect("record serialises");
-    super::store::write_atomic(&p, text.as_bytes())?;
+    super::atomic::write_atomic(&p, text.as_bytes()).map_err(|source| StoreError::Io {
+        path: p.display().to_string(),
+        source,
+    })?;
     Ok(p)
 }
 

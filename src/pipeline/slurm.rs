@@ -79,17 +79,6 @@ pub enum SlurmError {
     File { path: String, message: String },
 }
 
-impl SlurmError {
-    /// The process exit status: 2 for configuration and usage errors, 1 otherwise.
-    pub fn exit_code(&self) -> i32 {
-        match self {
-            SlurmError::Pipeline(e) => e.exit_code(),
-            SlurmError::Active { .. } => 2,
-            _ => 1,
-        }
-    }
-}
-
 /// The `sbatch` settings of the jobs.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct SlurmSettings {

@@ -20,6 +20,7 @@
 //! key-value metadata (which holds the fingerprint). Dependants' fingerprints use the content
 //! hash, so a recomputed instance with identical data leaves them fresh (early cutoff).
 
+use super::atomic::{self, remove_dead_temps};
 use super::fingerprint::{canonical_json, sha256_hex, FingerprintParts};
 use super::stage::{Artefacts, InstanceSpec, Outputs};
 use fs4::FileExt;
@@ -29,7 +30,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::{self, File, OpenOptions};
-use std::io::{self, Cursor, Write};
+use std::io::{self, Cursor};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -669,119 +670,21 @@ pub fn parquet_metadata(bytes: &[u8]) -> PolarsResult<BTreeMap<String, String>> 
 }
 
 fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
-    let mut f = File::create(path).map_err(io_err(path))?;
-    f.write_all(bytes).map_err(io_err(path))?;
-    f.sync_all().map_err(io_err(path))?;
-    Ok(())
+    atomic::write_synced(path, bytes).map_err(io_err(path))
 }
 
 fn fsync_dir(dir: &Path) -> Result<(), StoreError> {
-    File::open(dir)
-        .and_then(|f| f.sync_all())
-        .map_err(io_err(dir))
+    atomic::fsync_dir(dir).map_err(io_err(dir))
 }
 
-/// Write a file atomically: a temporary file in the same directory, fsync, rename, fsync the
-/// directory.
+/// [`atomic::write_atomic`] with the path in the error.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(
-        ".{name}.tmp-{}-{}",
-        temp_host(),
-        std::process::id()
-    ));
-    write_synced(&tmp, bytes)?;
-    fs::rename(&tmp, path).map_err(io_err(path))?;
-    fsync_dir(&dir)?;
-    remove_dead_temps(&dir);
-    Ok(())
-}
-
-/// This host's name as it appears in temporary file names (no `/`).
-fn temp_host() -> String {
-    super::record::host_name()
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
-/// Remove `.<name>.tmp-<host>-<pid>` files of [`write_atomic`] whose process is gone (killed
-/// mid-write). Only this host's: on a store shared by cluster nodes, another node's process id
-/// says nothing here.
-pub fn remove_dead_temps(dir: &Path) {
-    let Ok(rd) = fs::read_dir(dir) else { return };
-    let here = temp_host();
-    for e in rd.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        if !name.starts_with('.') {
-            continue;
-        }
-        let Some((_, owner)) = name.rsplit_once(".tmp-") else {
-            continue;
-        };
-        // `<host>-<pid>`, or a bare `<pid>` from before hosts were recorded.
-        let pid = match owner.rsplit_once('-') {
-            Some((host, pid)) if host == here => pid,
-            Some(_) => continue,
-            None => owner,
-        };
-        let Ok(pid) = pid.parse::<i32>() else {
-            continue;
-        };
-        if pid != std::process::id() as i32 && !process_alive(pid) {
-            let _ = fs::remove_file(e.path());
-        }
-    }
-}
-
-fn process_alive(pid: i32) -> bool {
-    // SAFETY: signal 0 only checks for existence and permission.
-    let rc = unsafe { libc::kill(pid, 0) };
-    rc == 0 || io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+    atomic::write_atomic(path, bytes).map_err(io_err(path))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn dead_temporaries_are_removed_only_for_this_host() {
-        let dir = tempfile::tempdir().unwrap();
-        // Beyond any pid_max: no such process.
-        let dead = 2_000_000_000;
-        let files = [
-            format!(".r.json.tmp-{}-{dead}", temp_host()),
-            format!(".r.json.tmp-{dead}"),
-            format!(".r.json.tmp-other-node-{dead}"),
-            format!(".r.json.tmp-{}-{}", temp_host(), std::process::id()),
-        ];
-        for f in &files {
-            fs::write(dir.path().join(f), b"x").unwrap();
-        }
-        remove_dead_temps(dir.path());
-        let left: Vec<bool> = files.iter().map(|f| dir.path().join(f).exists()).collect();
-        assert_eq!(
-            left,
-            [false, false, true, true],
-            "removed: this host's dead writer and the host-less form; kept: another node's \
-             (its pid means nothing here) and a live writer's"
-        );
-        write_atomic(&dir.path().join("r.json"), b"{}").unwrap();
-        assert_eq!(fs::read(dir.path().join("r.json")).unwrap(), b"{}");
-    }
 
     #[test]
     fn floats_round_trip_bit_for_bit_through_parquet() {

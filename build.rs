@@ -1,5 +1,5 @@
-//! Build script: computes the code fingerprints of the source module groups (see
-//! `src/pipeline/codehash.rs`) and the git commit of the checkout, if there is one.
+//! Build script: computes the token hash and the imports of every module of the source tree
+//! (see `src/pipeline/codehash.rs`) and the git commit of the checkout, if there is one.
 
 #[path = "src/pipeline/codehash.rs"]
 #[allow(dead_code)]
@@ -12,11 +12,11 @@ fn main() {
     println!("cargo:rerun-if-changed=src");
     println!("cargo:rerun-if-changed=build.rs");
     let src = Path::new("src");
-    let fps = codehash::fingerprint_tree(src).expect("build.rs: cannot read src/");
+    let modules = codehash::scan_tree(src).unwrap_or_else(|e| panic!("build.rs: {e}"));
     let out = std::env::var("OUT_DIR").expect("OUT_DIR");
     std::fs::write(
         Path::new(&out).join("code_fingerprints.rs"),
-        codehash::render_table(&fps),
+        codehash::render_table(&modules),
     )
     .expect("build.rs: cannot write the code fingerprint table");
 

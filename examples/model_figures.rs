@@ -11,7 +11,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "note": "rendered by examples/model_figures.rs, not by the pipeline",
         "swimopt_version": env!("CARGO_PKG_VERSION"),
     });
-    for path in swimopt::figures::render_model_figures(&dir, &provenance)? {
+    for path in swimopt::figures::model_figures::render_model_figures(&dir, &provenance)? {
         println!("{}", path.display());
     }
     Ok(())

@@ -3,9 +3,11 @@
 //!
 //! Layering (see `ARCHITECTURE.md`): [`model`] and [`optim`] are pure libraries (no I/O, no
 //! clocks, no globals; randomness arrives as a seeded generator). [`config`] reads and validates
-//! `pipeline.yaml`; [`pipeline`] is the engine that runs the study's stages over a
-//! content-addressed artefact store. The CLI in `src/cli/` sits on
-//! top and only parses arguments, reads and writes files, and calls one library function.
+//! `pipeline.yaml`; [`pipeline`] is the engine that runs stages over a content-addressed
+//! artefact store, knowing no study; [`stages`] and [`figures`] are the study's stages, and
+//! [`study`] registers them into the engine (the composition root). [`audit`] reads the store.
+//! The CLI in `src/cli/` sits on top and only parses arguments, reads and writes files, and
+//! calls one library function.
 
 pub mod audit;
 pub mod config;
@@ -14,4 +16,5 @@ pub mod model;
 pub mod optim;
 pub mod pipeline;
 pub mod stages;
+pub mod study;
 pub mod swimmer_problem;

@@ -106,8 +106,8 @@ pub struct Diff {
     pub run_a: RunSummary,
     pub run_b: RunSummary,
     pub tolerance: f64,
-    /// Code groups whose fingerprints differ between the runs' binaries.
-    pub code_groups: Vec<String>,
+    /// Modules whose code fingerprints differ between the runs' binaries.
+    pub code_modules: Vec<String>,
     pub params: Vec<ParamChange>,
     pub instances: Vec<InstanceChange>,
     /// Instances in both runs with the same fingerprint.
@@ -263,15 +263,15 @@ pub fn diff(
             .then(mass_order(x).total_cmp(&mass_order(y)))
             .then(x.name.cmp(&y.name))
     });
-    let mut code_groups: Vec<String> = a
+    let mut code_modules: Vec<String> = a
         .code_fingerprints
         .keys()
         .chain(b.code_fingerprints.keys())
         .filter(|g| a.code_fingerprints.get(*g) != b.code_fingerprints.get(*g))
         .cloned()
         .collect();
-    code_groups.sort();
-    code_groups.dedup();
+    code_modules.sort();
+    code_modules.dedup();
     let changed = if ma.is_empty() && mb.is_empty() {
         instances.iter().any(|i| i.content_changed)
     } else {
@@ -281,7 +281,7 @@ pub fn diff(
         run_a: a.into(),
         run_b: b.into(),
         tolerance,
-        code_groups,
+        code_modules,
         params: params.into_values().collect(),
         instances,
         unchanged,
@@ -383,8 +383,8 @@ impl Diff {
                 &self.run_b.config_hash[..12.min(self.run_b.config_hash.len())]
             );
         }
-        if !self.code_groups.is_empty() {
-            let _ = writeln!(s, "{b}code changed: {}", self.code_groups.join(", "));
+        if !self.code_modules.is_empty() {
+            let _ = writeln!(s, "{b}code changed: {}", self.code_modules.join(", "));
         }
         s
     }

@@ -28,8 +28,7 @@ pub mod verify;
 use crate::pipeline::store::StoreError;
 use std::path::PathBuf;
 
-/// SHA-256 of the Cargo.lock the binary was built with (computed by `build.rs`).
-pub const CARGO_LOCK_SHA256: &str = env!("SWIMOPT_CARGO_LOCK_SHA256");
+pub use crate::pipeline::code::CARGO_LOCK_SHA256;
 
 /// An audit error: the question could not be answered (a bad name is a usage error, a missing
 /// or unreadable store entry a failure).

@@ -15,8 +15,8 @@
 use super::lineage::{Lineage, Resolver};
 use super::runs::{is_done, Runs};
 use super::{io_err, AuditError, CARGO_LOCK_SHA256};
-use crate::pipeline::exec::MISSING_DATA;
 use crate::pipeline::fingerprint::{canonical_json, sha256_hex};
+use crate::pipeline::plan::MISSING_DATA;
 use crate::pipeline::record::{iso8601_utc, RunRecord};
 use crate::pipeline::store::{write_atomic, ArtefactFormat, Store};
 use serde_json::{json, Map, Value};

@@ -6,12 +6,13 @@
 use super::lineage::Lineage;
 use super::{io_err, AuditError};
 use crate::pipeline::code::CodeFingerprints;
-use crate::pipeline::exec::MISSING_DATA;
 use crate::pipeline::fingerprint::sha256_hex;
-use crate::pipeline::ops::{self, RunOptions, SessionOptions};
+use crate::pipeline::ops::{self, RunOptions};
+use crate::pipeline::plan::MISSING_DATA;
 use crate::pipeline::progress::Mode;
 use crate::pipeline::record::InstanceStatus;
 use crate::pipeline::store::{ArtefactFormat, Store};
+use crate::study::{self, SessionOptions};
 use rand::seq::index::sample;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -211,7 +212,7 @@ pub fn recompute(
             outcome,
         })
     };
-    let session = match ops::open(SessionOptions {
+    let session = match study::open(SessionOptions {
         config: &config,
         store: Some(&store_dir),
         profile: s.profile,

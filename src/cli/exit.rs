@@ -17,6 +17,7 @@ use swimopt::config::ConfigError;
 use swimopt::pipeline::graph::GraphError;
 use swimopt::pipeline::ops::PipelineError;
 use swimopt::pipeline::slurm::SlurmError;
+use swimopt::study::OpenError;
 
 /// Success.
 pub const OK: i32 = 0;
@@ -81,6 +82,9 @@ fn is_usage(cause: &(dyn std::error::Error + 'static)) -> bool {
     }
     if let Some(e) = cause.downcast_ref::<PipelineError>() {
         return !matches!(e, PipelineError::Store(_));
+    }
+    if let Some(e) = cause.downcast_ref::<OpenError>() {
+        return !matches!(e, OpenError::Pipeline(PipelineError::Store(_)));
     }
     if let Some(e) = cause.downcast_ref::<SlurmError>() {
         return match e {

@@ -7,6 +7,7 @@ use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 use swimopt::config::resolve::{slurm_partition, slurm_time};
 use swimopt::config::schema::ExecutorKind;
+use swimopt::config::ResolvedConfig;
 use swimopt::pipeline::ops::{Session, StatusLine};
 use swimopt::pipeline::slurm::{self, Invocation, SlurmSettings};
 
@@ -55,7 +56,7 @@ pub fn dispatch(
     s: &SlurmArgs,
     only: &[String],
     jobs: usize,
-    session: &Session,
+    session: &Session<ResolvedConfig>,
 ) -> anyhow::Result<Option<Outcome>> {
     let cfg = &session.cfg.executor;
     let kind = match s.executor {
@@ -73,7 +74,12 @@ pub fn dispatch(
         }
         return Ok(None);
     }
-    let mut settings = SlurmSettings::from_config(cfg);
+    let mut settings = SlurmSettings {
+        partition: cfg.partition.clone(),
+        array_limit: cfg.array_limit,
+        time: cfg.time.clone(),
+        cpus_per_task: cfg.cpus_per_task,
+    };
     if let Some(p) = &s.partition {
         if let Err(m) = slurm_partition(p) {
             return usage(&format!("--partition {p:?}: {m}"));
@@ -156,7 +162,7 @@ pub fn dispatch(
 }
 
 /// After the instance lines of `swimopt status`: the latest Slurm submission, if any.
-pub fn print_status(session: &Session, lines: &[StatusLine]) {
+pub fn print_status(session: &Session<ResolvedConfig>, lines: &[StatusLine]) {
     let Ok(Some(sub)) = slurm::latest(session.store.root()) else {
         return;
     };

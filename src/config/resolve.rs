@@ -57,21 +57,42 @@ pub struct ResolvedConfig {
     pub toy: Toy,
     /// Execution settings.
     pub executor: Executor,
+    /// [`ResolvedConfig::to_json`], computed once: every declared parameter of every instance
+    /// is read from it.
+    #[serde(skip)]
+    json: JsonCache,
+}
+
+/// A lazily computed JSON form; not part of the config's value (equal configs compare equal
+/// whether or not it was computed).
+#[derive(Debug, Clone, Default)]
+struct JsonCache(std::sync::OnceLock<Value>);
+
+impl PartialEq for JsonCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl ResolvedConfig {
     /// The whole config as JSON (field names as in `pipeline.yaml`; `masses` is the resolved list).
     pub fn to_json(&self) -> Value {
-        serde_json::to_value(self).expect("a resolved config always serialises")
+        self.json_ref().clone()
+    }
+
+    fn json_ref(&self) -> &Value {
+        self.json.0.get_or_init(|| {
+            serde_json::to_value(self).expect("a resolved config always serialises")
+        })
     }
 
     /// The value at a dotted path (`model.F0`, `figures.fig3`), or `None`.
     pub fn select(&self, path: &str) -> Option<Value> {
-        let mut v = self.to_json();
+        let mut v = self.json_ref();
         for seg in path.split('.') {
-            v = v.get_mut(seg)?.take();
+            v = v.get(seg)?;
         }
-        Some(v)
+        Some(v.clone())
     }
 
     /// The mass with this label ([`mass_label`]), if it is one of the config's masses.
@@ -198,6 +219,25 @@ fn finish(raw: RawConfig, profile: Option<String>) -> ResolvedConfig {
         figures: raw.figures,
         toy: raw.toy,
         executor: raw.executor,
+        json: JsonCache::default(),
+    }
+}
+
+impl crate::pipeline::study_config::StudyConfig for ResolvedConfig {
+    fn stage_kinds(&self) -> &[String] {
+        &self.pipeline
+    }
+    fn profile(&self) -> Option<&str> {
+        self.profile.as_deref()
+    }
+    fn to_json(&self) -> Value {
+        ResolvedConfig::to_json(self)
+    }
+    fn select(&self, path: &str) -> Option<Value> {
+        ResolvedConfig::select(self, path)
+    }
+    fn default_jobs(&self) -> usize {
+        self.executor.jobs
     }
 }
 

@@ -10,17 +10,17 @@
 //! empirical laws as thin labelled lines; the critical Re on (a).
 
 use super::empirical::{EmpiricalPoint, Group, Relations};
-use super::stage::{
-    fig_err, figure_spec, front_tables, per_mass_id, publish, strs, Caption, FrontTable,
-};
+use super::stage::FigureStage;
+use super::stage::{fig_err, figure_spec, front_tables, strs, Caption, FrontTable};
 use super::style::{
     self, legend_strip, legend_strip_height, panel_grid, panel_tag, Axis, Dash, LegendSymbol,
     LineStyle, Marker, MarkerShape, Panel,
 };
 use super::{empirical, Figure, FigureError};
 use crate::config::ResolvedConfig;
-use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::common::f64s;
+use crate::pipeline::frame::f64s;
+use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, StageError};
+use crate::stages::ids::per_mass_id;
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend, RGBColor};
 use std::collections::BTreeMap;
@@ -502,7 +502,7 @@ pub fn alternative_optima(
 pub fn transitions(a: &Artefacts) -> Result<(Option<Transition>, Option<Transition>), StageError> {
     let df = a.frame("transitions")?;
     let names = strs(df, "optimum")?;
-    let found = crate::stages::common::bools(df, "found")?;
+    let found = crate::pipeline::frame::bools(df, "found")?;
     let (lo, hi) = (f64s(df, "m_lo")?, f64s(df, "m_hi")?);
     let get = |name: &str| {
         names
@@ -564,23 +564,15 @@ pub fn empirical_summary(points: &[EmpiricalPoint], quantities: &[&str]) -> Stri
 /// The `fig2` stage.
 pub struct Fig2;
 
-const FIG2_DEPS: &[&str] = &[
-    "figures/fig2",
-    "figures/stage",
-    "figures/output",
-    "figures/empirical",
-    "figures/style",
-    "stages/outlines",
-];
-
-impl Stage for Fig2 {
+impl FigureStage for Fig2 {
+    type Drawing = MassAxisFigure;
     fn kind(&self) -> &'static str {
         "fig2"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        FIG2_DEPS
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
-    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let mut s = with_empirical_data(figure_spec(cfg, "fig2"))
             .param(cfg, "stages.allometry.Re_cr")
             .input("allometry");
@@ -590,9 +582,9 @@ impl Stage for Fig2 {
         for &m in &cfg.masses {
             s = s.input(per_mass_id("alternatives", m));
         }
-        vec![s]
+        s
     }
-    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+    fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(MassAxisFigure, Caption), StageError> {
         let m_range: [f64; 2] = ctx.param("figures.fig2.m_range")?;
         let re_cr: f64 = ctx.param("stages.allometry.Re_cr")?;
         let quantities: Vec<&str> = FIG2_PANELS.iter().map(|p| p.quantity).collect();
@@ -659,7 +651,7 @@ impl Stage for Fig2 {
                     .into(),
             ],
         };
-        publish(ctx, FIG2_DEPS, &fig, &caption)
+        Ok((fig, caption))
     }
 }
 

@@ -5,14 +5,14 @@
 //! r(x) is the parametrised envelope of S.2, `r(s) = ĥ_T Σ R_n T_n(2s − 1)` with s = x/L and
 //! R2 = 1 − R0 − R1 (MODEL.md C2, C3), from the organism's `hT_param_over_L`, `R0`, `R1`.
 
-use super::stage::{
-    fig_err, figure_spec, front_tables, nice_linear, per_mass_id, publish, Caption, FrontTable,
-};
+use super::stage::FigureStage;
+use super::stage::{fig_err, figure_spec, front_tables, nice_linear, Caption, FrontTable};
 use super::style::{self, legend_strip, legend_strip_height, panel_grid, Axis, LineStyle, Panel};
 use super::{Figure, FigureError};
 use crate::config::{mass_label, ResolvedConfig};
 use crate::model::motion::{envelope, envelope_coefficients};
-use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
+use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
+use crate::stages::ids::per_mass_id;
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend};
 
@@ -132,32 +132,25 @@ impl Figure for Fig3 {
     }
 }
 
-const DEPS: &[&str] = &[
-    "model",
-    "figures/fig3",
-    "figures/stage",
-    "figures/output",
-    "figures/style",
-];
-
 /// The `fig3` stage.
 pub struct Fig3Stage;
 
-impl Stage for Fig3Stage {
+impl FigureStage for Fig3Stage {
+    type Drawing = Fig3;
     fn kind(&self) -> &'static str {
         "fig3"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        DEPS
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
-    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let mut s = figure_spec(cfg, "fig3");
         for &m in &cfg.figures.fig3.masses {
             s = s.input(per_mass_id("front", m));
         }
-        vec![s]
+        s
     }
-    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+    fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(Fig3, Caption), StageError> {
         let masses: Vec<f64> = ctx.param("figures.fig3.masses")?;
         let fronts = front_tables(inputs.of_kind("front"), &["hT_param_over_L", "R0", "R1"])?;
         let fig = Fig3 {
@@ -183,7 +176,7 @@ impl Stage for Fig3Stage {
                     .into(),
             ],
         };
-        publish(ctx, DEPS, &fig, &caption)
+        Ok((fig, caption))
     }
 }
 

@@ -8,12 +8,14 @@
 //! appears longer than its neighbours. d and b are eq. (9) and the NACA-00 width (MODEL.md C4), the full
 //! height and width, drawn symmetric about the body axis.
 
-use super::stage::{fig_err, figure_spec, front_tables, per_mass_id, publish, Caption, FrontTable};
+use super::stage::FigureStage;
+use super::stage::{fig_err, figure_spec, front_tables, Caption, FrontTable};
 use super::style::{self, draw_rich, rich_width};
 use super::{Figure, FigureError};
 use crate::config::{mass_label, ResolvedConfig};
 use crate::model::shape::ShapeParams;
-use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
+use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
+use crate::stages::ids::per_mass_id;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -347,14 +349,6 @@ fn significant(v: f64) -> String {
     format!("{v:.digits$}")
 }
 
-const DEPS: &[&str] = &[
-    "model",
-    "figures/fig4",
-    "figures/stage",
-    "figures/output",
-    "figures/style",
-];
-
 const COLUMNS: [&str; 8] = [
     "L", "U_norm", "D_over_L", "B_over_L", "C0", "C1", "C2", "Re",
 ];
@@ -362,21 +356,22 @@ const COLUMNS: [&str; 8] = [
 /// The `fig4` stage.
 pub struct Fig4Stage;
 
-impl Stage for Fig4Stage {
+impl FigureStage for Fig4Stage {
+    type Drawing = Fig4;
     fn kind(&self) -> &'static str {
         "fig4"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        DEPS
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
-    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let mut s = figure_spec(cfg, "fig4");
         for &m in &cfg.figures.fig4.masses {
             s = s.input(per_mass_id("front", m));
         }
-        vec![s]
+        s
     }
-    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+    fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(Fig4, Caption), StageError> {
         let masses: Vec<f64> = ctx.param("figures.fig4.masses")?;
         let k: usize = ctx.param("figures.fig4.shapes_per_mass")?;
         let fronts = front_tables(inputs.of_kind("front"), &COLUMNS)?;
@@ -407,7 +402,7 @@ impl Stage for Fig4Stage {
                     .into(),
             ],
         };
-        publish(ctx, DEPS, &fig, &caption)
+        Ok((fig, caption))
     }
 }
 

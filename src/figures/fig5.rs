@@ -6,12 +6,13 @@
 //! (dot: the best match's mass).
 
 use super::empirical::{self, EmpiricalPoint};
-use super::stage::{fig_err, figure_spec, nice_linear, publish, strs, Caption};
+use super::stage::FigureStage;
+use super::stage::{fig_err, figure_spec, nice_linear, strs, Caption};
 use super::style::{self, Axis, LineStyle, Panel};
 use super::{Figure, FigureError};
 use crate::config::ResolvedConfig;
-use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::common::f64s;
+use crate::pipeline::frame::f64s;
+use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -211,31 +212,23 @@ impl Figure for Fig5 {
     }
 }
 
-const DEPS: &[&str] = &[
-    "figures/fig5",
-    "figures/stage",
-    "figures/output",
-    "figures/empirical",
-    "figures/style",
-    "stages/outlines",
-];
-
 /// The `fig5` stage.
 pub struct Fig5Stage;
 
-impl Stage for Fig5Stage {
+impl FigureStage for Fig5Stage {
+    type Drawing = Fig5;
     fn kind(&self) -> &'static str {
         "fig5"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        DEPS
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
-    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
-        vec![figure_spec(cfg, "fig5")
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
+        figure_spec(cfg, "fig5")
             .input("similarity")
-            .data_file(empirical::LITERATURE)]
+            .data_file(empirical::LITERATURE)
     }
-    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+    fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(Fig5, Caption), StageError> {
         let species: Vec<String> = ctx.param("figures.fig5.species")?;
         let sim = inputs.get("similarity")?;
         let df = sim.frame("matches")?;
@@ -314,6 +307,6 @@ impl Stage for Fig5Stage {
                     .into(),
             ],
         };
-        publish(ctx, DEPS, &Fig5 { panels }, &caption)
+        Ok((Fig5 { panels }, caption))
     }
 }

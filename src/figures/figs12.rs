@@ -6,9 +6,11 @@ use super::fig2::{
     empirical_summary, load_empirical, mass_axis_data, transitions, with_empirical_data,
     MassAxisFigure, MassAxisInputs, PanelSpec,
 };
-use super::stage::{fig_err, figure_spec, front_tables, per_mass_id, publish, Caption};
+use super::stage::FigureStage;
+use super::stage::{fig_err, figure_spec, front_tables, Caption};
 use crate::config::ResolvedConfig;
-use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
+use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
+use crate::stages::ids::per_mass_id;
 
 /// The panels of Fig. S12.
 pub const FIGS12_PANELS: [PanelSpec; 6] = [
@@ -38,34 +40,25 @@ pub const FIGS12_PANELS: [PanelSpec; 6] = [
     },
 ];
 
-const DEPS: &[&str] = &[
-    "figures/figs12",
-    "figures/fig2",
-    "figures/stage",
-    "figures/output",
-    "figures/empirical",
-    "figures/style",
-    "stages/outlines",
-];
-
 /// The `figs12` stage.
 pub struct FigS12;
 
-impl Stage for FigS12 {
+impl FigureStage for FigS12 {
+    type Drawing = MassAxisFigure;
     fn kind(&self) -> &'static str {
         "figs12"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        DEPS
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
-    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let mut s = with_empirical_data(figure_spec(cfg, "figs12")).input("allometry");
         for &m in &cfg.masses {
             s = s.input(per_mass_id("front", m));
         }
-        vec![s]
+        s
     }
-    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+    fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(MassAxisFigure, Caption), StageError> {
         let m_range: [f64; 2] = ctx.param("figures.figs12.m_range")?;
         let quantities: Vec<&str> = FIGS12_PANELS.iter().map(|p| p.quantity).collect();
         let fronts = front_tables(inputs.of_kind("front"), &quantities)?;
@@ -111,6 +104,6 @@ impl Stage for FigS12 {
                 "No C_P^M/C_P^T lines here (the paper's Fig. S12 has none either).".into(),
             ],
         };
-        publish(ctx, DEPS, &fig, &caption)
+        Ok((fig, caption))
     }
 }

@@ -10,11 +10,15 @@
 //! `Δ_χ(N) = (max χ^N − max χ^{N−1}) / max χ^N` (its absolute value, on a log axis; exact zeros
 //! cannot be shown and leave a gap).
 
+use super::stage::FigureStage;
+use super::stage::{single_panel_spec, Caption};
 use super::style::{self, Axis, LegendPos, LineStyle, Marker, MarkerShape, Panel};
 use super::{Figure, FigureError};
+use crate::config::ResolvedConfig;
 use crate::model::chebyshev::{clenshaw, derivative_coefficients};
 use crate::model::constants::CorrectionConstants;
 use crate::model::motion::{basis_motion, envelope_coefficients, envelope_minimum, MotionSettings};
+use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
 use nalgebra::Complex;
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend};
@@ -226,34 +230,23 @@ impl Figure for FigS4 {
 /// The `figs4` stage: Fig. S4 from the model constants (no upstream instance).
 pub struct FigS4Stage;
 
-const DEPS: &[&str] = &[
-    "model",
-    "figures/figs4",
-    "figures/stage",
-    "figures/output",
-    "figures/style",
-];
-
-impl crate::pipeline::Stage for FigS4Stage {
+impl FigureStage for FigS4Stage {
+    type Drawing = FigS4;
     fn kind(&self) -> &'static str {
         "figs4"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        DEPS
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
-    fn instances(&self, cfg: &crate::config::ResolvedConfig) -> Vec<crate::pipeline::InstanceSpec> {
-        vec![super::stage::single_panel_spec(cfg, "figs4").param(cfg, "model")]
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
+        single_panel_spec(cfg, "figs4").param(cfg, "model")
     }
-    fn run(
-        &self,
-        ctx: &crate::pipeline::Ctx,
-        _inputs: &crate::pipeline::Inputs,
-    ) -> Result<crate::pipeline::Outputs, crate::pipeline::StageError> {
-        use super::stage::{fig_err, publish, single_panel_size, Caption};
+    fn draw(&self, ctx: &Ctx, _inputs: &Inputs) -> Result<(FigS4, Caption), StageError> {
+        use super::stage::{fig_err, single_panel_size, Caption};
         let orders: Vec<usize> = ctx.param("figures.figs4.orders")?;
         let model: crate::model::ModelConstants = ctx.param("model")?;
         let (Some(&n_min), Some(&n_max)) = (orders.iter().min(), orders.iter().max()) else {
-            return Err(crate::pipeline::StageError::Param {
+            return Err(StageError::Param {
                 path: "figures.figs4.orders".into(),
                 message: "empty".into(),
             });
@@ -286,7 +279,7 @@ impl crate::pipeline::Stage for FigS4Stage {
                     .into(),
             ],
         };
-        publish(ctx, DEPS, &fig, &caption)
+        Ok((fig, caption))
     }
 }
 

@@ -2,14 +2,15 @@
 //! with its U-optimal (red) and COT-optimal (blue) ends. Choose a mass in the transition region
 //! R_T to see the non-convex front the ESM shows.
 
+use super::stage::FigureStage;
 use super::stage::{
-    fig_err, front_table, nice_linear, per_mass_id, publish, single_panel_size, single_panel_spec,
-    Caption, FrontTable,
+    fig_err, front_table, nice_linear, single_panel_size, single_panel_spec, Caption, FrontTable,
 };
 use super::style::{self, LegendPos, LineStyle, Marker, MarkerShape, Panel};
 use super::{Figure, FigureError};
 use crate::config::ResolvedConfig;
-use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
+use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
+use crate::stages::ids::per_mass_id;
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend};
 
@@ -110,27 +111,21 @@ impl Figure for FigS6 {
     }
 }
 
-const DEPS: &[&str] = &[
-    "figures/figs6",
-    "figures/stage",
-    "figures/output",
-    "figures/style",
-];
-
 /// The `figs6` stage.
 pub struct FigS6Stage;
 
-impl Stage for FigS6Stage {
+impl FigureStage for FigS6Stage {
+    type Drawing = FigS6;
     fn kind(&self) -> &'static str {
         "figs6"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        DEPS
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
-    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
-        vec![single_panel_spec(cfg, "figs6").input(per_mass_id("front", cfg.figures.figs6.mass))]
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
+        single_panel_spec(cfg, "figs6").input(per_mass_id("front", cfg.figures.figs6.mass))
     }
-    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+    fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(FigS6, Caption), StageError> {
         let a = inputs
             .of_kind("front")
             .next()
@@ -160,6 +155,6 @@ impl Stage for FigS6Stage {
             data,
             size: single_panel_size(ctx)?,
         };
-        publish(ctx, DEPS, &fig, &caption)
+        Ok((fig, caption))
     }
 }

@@ -4,12 +4,13 @@
 //! pooled) in the (U, COT) plane, one line per generation; (b) the logged hypervolume of each
 //! seed's run against the generation.
 
-use super::stage::{fig_err, figure_spec, nice_linear, publish, Caption};
+use super::stage::FigureStage;
+use super::stage::{fig_err, figure_spec, nice_linear, Caption};
 use super::style::{self, LegendPos, LineStyle, Marker, MarkerShape, Panel};
 use super::{Figure, FigureError};
 use crate::config::{mass_label, ResolvedConfig};
-use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::common::{bools, f64s};
+use crate::pipeline::frame::{bools, f64s};
+use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, StageError};
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend};
 use std::collections::BTreeMap;
@@ -159,24 +160,18 @@ fn hypervolume_of(a: &Artefacts) -> Result<Vec<(f64, f64)>, StageError> {
     Ok(g.iter().zip(hv).map(|(&g, h)| (g as f64, h)).collect())
 }
 
-const DEPS: &[&str] = &[
-    "figures/figs8",
-    "figures/stage",
-    "figures/output",
-    "figures/style",
-];
-
 /// The `figs8` stage.
 pub struct FigS8Stage;
 
-impl Stage for FigS8Stage {
+impl FigureStage for FigS8Stage {
+    type Drawing = FigS8;
     fn kind(&self) -> &'static str {
         "figs8"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        DEPS
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
-    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let m = cfg.figures.figs8.mass;
         let mut s = figure_spec(cfg, "figs8");
         for &seed in &cfg.seeds {
@@ -184,9 +179,9 @@ impl Stage for FigS8Stage {
                 InstanceSpec::new("sweep", &[("m", mass_label(m)), ("seed", seed.to_string())]).id,
             );
         }
-        vec![s]
+        s
     }
-    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+    fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(FigS8, Caption), StageError> {
         let m: f64 = ctx.param("figures.figs8.mass")?;
         let mut samples = Vec::new();
         let mut hv = BTreeMap::new();
@@ -225,7 +220,7 @@ impl Stage for FigS8Stage {
                     .into(),
             ],
         };
-        publish(ctx, DEPS, &FigS8 { data }, &caption)
+        Ok((FigS8 { data }, caption))
     }
 }
 

@@ -7,9 +7,14 @@
 //! Points (optional, supplied by the caller from the pipeline's optimal organisms): C_f as
 //! filled and C_D as open circles, U-optimal red, COT-optimal blue.
 
+use super::stage::FigureStage;
+use super::stage::{single_panel_spec, Caption};
 use super::style::{self, Axis, Dash, LegendPos, LineStyle, Marker, MarkerShape, Panel};
 use super::{Figure, FigureError};
+use crate::config::ResolvedConfig;
 use crate::model::drag::{drag_coefficient, friction_coefficient};
+use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
+use crate::stages::ids::per_mass_id;
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend};
 
@@ -308,34 +313,23 @@ pub fn organisms(fronts: &[super::stage::FrontTable]) -> Vec<OrganismPoint> {
 /// The `figs9` stage: Fig. S9 with the optimal organisms of every `front[m]`.
 pub struct FigS9Stage;
 
-const DEPS: &[&str] = &[
-    "model",
-    "figures/figs9",
-    "figures/stage",
-    "figures/output",
-    "figures/style",
-];
-
-impl crate::pipeline::Stage for FigS9Stage {
+impl FigureStage for FigS9Stage {
+    type Drawing = FigS9;
     fn kind(&self) -> &'static str {
         "figs9"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        DEPS
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
-    fn instances(&self, cfg: &crate::config::ResolvedConfig) -> Vec<crate::pipeline::InstanceSpec> {
-        let mut s = super::stage::single_panel_spec(cfg, "figs9").param(cfg, "model.Re_cr");
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
+        let mut s = single_panel_spec(cfg, "figs9").param(cfg, "model.Re_cr");
         for &m in &cfg.masses {
-            s = s.input(super::stage::per_mass_id("front", m));
+            s = s.input(per_mass_id("front", m));
         }
-        vec![s]
+        s
     }
-    fn run(
-        &self,
-        ctx: &crate::pipeline::Ctx,
-        inputs: &crate::pipeline::Inputs,
-    ) -> Result<crate::pipeline::Outputs, crate::pipeline::StageError> {
-        use super::stage::{fig_err, front_tables, publish, single_panel_size, Caption};
+    fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(FigS9, Caption), StageError> {
+        use super::stage::{fig_err, front_tables, single_panel_size, Caption};
         let [re_min, re_max]: [f64; 2] = ctx.param("figures.figs9.re_range")?;
         let re_cr: f64 = ctx.param("model.Re_cr")?;
         let fronts = front_tables(inputs.of_kind("front"), &["Re", "C_f", "C_D"])?;
@@ -360,7 +354,7 @@ impl crate::pipeline::Stage for FigS9Stage {
                 "The organisms are those of the profile's run (masses, seeds, generations).".into(),
             ],
         };
-        publish(ctx, DEPS, &fig, &caption)
+        Ok((fig, caption))
     }
 }
 

@@ -54,12 +54,12 @@ pub fn readme(captions: &[Caption]) -> String {
 /// The `figures_readme` stage.
 pub struct FiguresReadme;
 
-impl Stage for FiguresReadme {
+impl Stage<ResolvedConfig> for FiguresReadme {
     fn kind(&self) -> &'static str {
         "figures_readme"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &["figures/readme", "figures/stage"]
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("figures_readme", &[]).param(cfg, "figures.out_dir");

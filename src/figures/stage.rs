@@ -8,11 +8,11 @@
 
 use super::output::{render_png, render_svg, ProvenanceStamp};
 use super::{Figure, FigureError};
-use crate::config::{mass_label, ResolvedConfig};
+use crate::config::ResolvedConfig;
 use crate::pipeline::code::CodeFingerprints;
 use crate::pipeline::fingerprint::sha256_hex;
-use crate::pipeline::stage::{Artefacts, Ctx, InstanceSpec, Outputs, StageError};
-use crate::stages::common::{bools, f64s};
+use crate::pipeline::frame::{bools, f64s};
+use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -44,27 +44,21 @@ pub fn figure_spec(cfg: &ResolvedConfig, kind: &str) -> InstanceSpec {
         .param(cfg, "figures.out_dir")
 }
 
-/// `kind[m=…]` id.
-pub fn per_mass_id(kind: &str, m: f64) -> String {
-    InstanceSpec::new(kind, &[("m", mass_label(m))]).id
-}
-
-/// One combined hash of the code groups `deps` (group=fingerprint lines, sorted): the
-/// `code_fingerprint` of the provenance. Only the figure's own groups enter, so the image bytes
-/// do not change when unrelated code does.
-pub fn code_fingerprint(deps: &[&str]) -> String {
-    let code = CodeFingerprints::builtin();
-    let mut groups: Vec<&str> = deps.to_vec();
-    groups.sort_unstable();
-    let text: String = groups
+/// One combined hash of the import closure of the figure's module `module` (its
+/// `module_path!()`; module=hash lines, sorted): the `code_fingerprint` of the provenance. Only
+/// what the figure's code reaches enters, so the image bytes do not change when unrelated code
+/// does.
+pub fn code_fingerprint(module: &str) -> String {
+    let text: String = CodeFingerprints::builtin()
+        .closure(module)
         .iter()
-        .map(|g| format!("{g}={}\n", code.get(g)))
+        .map(|(m, h)| format!("{m}={h}\n"))
         .collect();
     sha256_hex(text.as_bytes())
 }
 
 /// The provenance a figure embeds (deterministic: nothing run-specific).
-pub fn provenance(ctx: &Ctx, deps: &[&str]) -> Value {
+pub fn provenance(ctx: &Ctx, module: &str) -> Value {
     let data: BTreeMap<String, String> = ctx
         .spec()
         .data
@@ -81,7 +75,7 @@ pub fn provenance(ctx: &Ctx, deps: &[&str]) -> Value {
         "instance": ctx.spec().id,
         "fingerprint": ctx.fingerprint(),
         "swimopt_version": env!("CARGO_PKG_VERSION"),
-        "code_fingerprint": code_fingerprint(deps),
+        "code_fingerprint": code_fingerprint(module),
         "params": ctx.spec().params,
         "data": data,
         "lineage": ctx.lineage(),
@@ -92,12 +86,12 @@ pub fn provenance(ctx: &Ctx, deps: &[&str]) -> Value {
 /// `provenance` and `caption` JSON artefacts.
 pub fn publish<F: Figure>(
     ctx: &Ctx,
-    deps: &[&str],
+    module: &str,
     fig: &F,
     caption: &Caption,
 ) -> Result<Outputs, StageError> {
     let out_dir: String = ctx.param("figures.out_dir")?;
-    let prov = provenance(ctx, deps);
+    let prov = provenance(ctx, module);
     let stamp = ProvenanceStamp::from_value(&prov).map_err(fig_err)?;
     let png = render_png(fig, &stamp).map_err(fig_err)?;
     let svg = render_svg(fig, &stamp).map_err(fig_err)?;
@@ -108,6 +102,41 @@ pub fn publish<F: Figure>(
         .json("caption", caption)
         .publish(&format!("{out_dir}/{name}.png"), png)
         .publish(&format!("{out_dir}/{name}.svg"), svg.into_bytes()))
+}
+
+/// A figure of the paper as a pipeline stage: one instance, drawn from its inputs, published
+/// with its provenance and caption by [`FigureKind`] (every figure shares that part).
+pub trait FigureStage: Send + Sync {
+    /// What is drawn.
+    type Drawing: Figure;
+    /// The stage kind (`fig2`), as listed in `pipeline:`.
+    fn kind(&self) -> &'static str;
+    /// The implementing module: write `module_path!()` (its import closure is the figure's code
+    /// fingerprint).
+    fn code_module(&self) -> &'static str;
+    /// The figure's one instance (start from [`figure_spec`] or [`single_panel_spec`]).
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec;
+    /// The drawing and its caption, from the declared parameters and the inputs.
+    fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(Self::Drawing, Caption), StageError>;
+}
+
+/// The pipeline stage of a [`FigureStage`].
+pub struct FigureKind<F>(pub F);
+
+impl<F: FigureStage> Stage<ResolvedConfig> for FigureKind<F> {
+    fn kind(&self) -> &'static str {
+        self.0.kind()
+    }
+    fn code_module(&self) -> &'static str {
+        self.0.code_module()
+    }
+    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
+        vec![self.0.declare(cfg)]
+    }
+    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+        let (drawing, caption) = self.0.draw(ctx, inputs)?;
+        publish(ctx, self.0.code_module(), &drawing, &caption)
+    }
 }
 
 /// Π(m) of one `front[m]` instance, as columns by name.
@@ -182,15 +211,7 @@ pub fn front_tables<'a>(
     Ok(v)
 }
 
-/// A string column (nulls as empty strings).
-pub fn strs(df: &polars::prelude::DataFrame, col: &str) -> Result<Vec<String>, StageError> {
-    Ok(df
-        .column(col)?
-        .str()?
-        .iter()
-        .map(|s| s.unwrap_or("").to_string())
-        .collect())
-}
+pub use crate::pipeline::frame::strs;
 
 /// The canvas of a single-panel figure: `figures.width_px` × `figures.height_px` (declare both
 /// with [`single_panel_spec`]); at least 2000 px wide (print quality) and 1200 px high (the

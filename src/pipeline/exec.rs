@@ -5,16 +5,17 @@
 //! have just stored it), loads the inputs, runs the stage and commits atomically.
 
 use super::code::CodeFingerprints;
-use super::fingerprint::{flatten, sha256_hex, DirtyReason, FingerprintParts, ENGINE_FORMAT};
+use super::fingerprint::{sha256_hex, DirtyReason, FingerprintParts};
 use super::graph::Dag;
 use super::host::thread_cpu_seconds;
+use super::plan::{parts_for, reasons};
 use super::progress::Reporter;
 use super::record::{unix_now, InstanceStatus, RecordEntry};
 use super::registry::Registry;
 use super::stage::{Ctx, Inputs, LineageEntry, StageError};
 use super::store::{BuildInfo, Lookup, Manifest, Store};
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
@@ -40,51 +41,6 @@ pub struct ExecOptions {
     pub host: String,
 }
 
-/// Marks a declared data file that does not exist.
-pub const MISSING_DATA: &str = "missing";
-
-/// The fingerprint parts of a node given its inputs' manifests; data files are hashed from
-/// `project_root`.
-pub fn parts_for(
-    dag: &Dag,
-    registry: &Registry,
-    code: &CodeFingerprints,
-    project_root: &Path,
-    i: usize,
-    inputs: &[&Manifest],
-) -> FingerprintParts {
-    let spec = &dag.nodes[i].spec;
-    let mut params = BTreeMap::new();
-    for (k, v) in &spec.params {
-        flatten(k, v, &mut params);
-    }
-    let deps = registry
-        .get(&spec.kind)
-        .map(|s| s.code_deps())
-        .unwrap_or(&[]);
-    FingerprintParts {
-        engine: ENGINE_FORMAT,
-        kind: spec.kind.clone(),
-        params,
-        seed: spec.seed,
-        inputs: inputs
-            .iter()
-            .map(|m| (m.spec.id.clone(), m.content_hashes()))
-            .collect(),
-        code: deps.iter().map(|g| (g.to_string(), code.get(g))).collect(),
-        data: spec
-            .data
-            .iter()
-            .map(|rel| {
-                let h = std::fs::read(project_root.join(rel))
-                    .map(|b| sha256_hex(&b))
-                    .unwrap_or_else(|_| MISSING_DATA.to_string());
-                (rel.clone(), h)
-            })
-            .collect(),
-    }
-}
-
 struct Job {
     index: usize,
     parts: FingerprintParts,
@@ -100,10 +56,14 @@ enum Outcome {
     Cancelled,
 }
 
+/// What a worker reports back: the node, its parts, the outcome, wall and CPU time \[s\] and
+/// evaluations.
+type Done = (usize, FingerprintParts, Outcome, f64, f64, u64);
+
 /// Run the selected nodes; one entry per selected node, in topological order.
-pub fn execute(
+pub fn execute<C>(
     dag: &Dag,
-    registry: &Registry,
+    registry: &Registry<C>,
     store: &Store,
     previous: &BTreeMap<String, FingerprintParts>,
     opts: &ExecOptions,
@@ -116,7 +76,7 @@ pub fn execute(
     let mut failed = vec![false; n];
     let (job_tx, job_rx) = mpsc::channel::<Job>();
     let job_rx = Arc::new(Mutex::new(job_rx));
-    let (res_tx, res_rx) = mpsc::channel::<(usize, FingerprintParts, Outcome, f64, f64, u64)>();
+    let (res_tx, res_rx) = mpsc::channel::<Done>();
 
     std::thread::scope(|s| {
         for _ in 0..jobs {
@@ -137,9 +97,7 @@ pub fn execute(
         }
         drop(res_tx);
 
-        let ready_now = |i: usize, manifests: &[Option<Manifest>]| {
-            dag.nodes[i].inputs.iter().all(|&j| manifests[j].is_some())
-        };
+        // Always dispatch the ready node that comes first in topological order.
         let mut ready: BTreeSet<usize> = (0..n)
             .filter(|&i| opts.selected[i] && dag.nodes[i].inputs.is_empty())
             .collect();
@@ -147,48 +105,8 @@ pub fn execute(
         loop {
             while running < jobs && !opts.cancel.load(Ordering::Relaxed) {
                 let Some(i) = ready.pop_first() else { break };
-                let inputs: Vec<Manifest> = dag.nodes[i]
-                    .inputs
-                    .iter()
-                    .map(|&j| manifests[j].clone().expect("inputs are done"))
-                    .collect();
-                let refs: Vec<&Manifest> = inputs.iter().collect();
-                let parts = parts_for(dag, registry, &opts.code, &opts.project_root, i, &refs);
-                let lineage = dag
-                    .ancestors(i)
-                    .into_iter()
-                    .filter_map(|j| manifests[j].as_ref())
-                    .map(|m| LineageEntry {
-                        id: m.spec.id.clone(),
-                        kind: m.spec.kind.clone(),
-                        fingerprint: m.fingerprint.clone(),
-                        params: m.spec.params.clone(),
-                        seed: m.spec.seed,
-                        artefacts: m.content_hashes(),
-                        data: m.parts.data.clone(),
-                    })
-                    .collect();
-                let id = &dag.nodes[i].spec.id;
-                let reasons = match previous.get(id) {
-                    Some(old) => {
-                        let r = parts.dirty_reasons(old);
-                        if r.is_empty() {
-                            vec![DirtyReason::NotInStore]
-                        } else {
-                            r
-                        }
-                    }
-                    None => vec![DirtyReason::NeverBuilt],
-                };
-                job_tx
-                    .send(Job {
-                        index: i,
-                        parts,
-                        inputs,
-                        lineage,
-                        reasons,
-                    })
-                    .expect("workers are alive");
+                let job = prepare(dag, registry, previous, opts, &manifests, i);
+                job_tx.send(job).expect("workers are alive");
                 running += 1;
             }
             if running == 0 {
@@ -198,43 +116,14 @@ pub fn execute(
                 break;
             };
             running -= 1;
-            let spec = &dag.nodes[i].spec;
-            let mut entry = RecordEntry {
-                id: spec.id.clone(),
-                kind: spec.kind.clone(),
-                status: InstanceStatus::Fresh,
-                fingerprint: Some(parts.hash()),
-                parts: Some(parts),
-                artefacts: BTreeMap::new(),
-                reasons: Vec::new(),
-                error: None,
-                wall_s: wall,
-                cpu_s: cpu,
-                evaluations: evals,
-            };
-            match outcome {
-                Outcome::Fresh(m) => {
-                    entry.artefacts = m.artefacts.clone();
-                    manifests[i] = Some(*m);
-                }
-                Outcome::Executed(m, reasons) => {
-                    entry.status = InstanceStatus::Executed;
-                    entry.reasons = reasons;
-                    entry.artefacts = m.artefacts.clone();
-                    manifests[i] = Some(*m);
-                }
-                Outcome::Failed(e) => {
-                    entry.status = InstanceStatus::Failed;
-                    entry.error = Some(e);
-                    failed[i] = true;
-                }
-                Outcome::Cancelled => entry.status = InstanceStatus::Cancelled,
-            }
+            let entry = entry_of(dag, i, parts, outcome, (wall, cpu, evals), &mut manifests);
+            failed[i] = entry.status == InstanceStatus::Failed;
             reporter.finished(&entry);
             entries[i] = Some(entry);
             if manifests[i].is_some() {
                 for &d in &dag.nodes[i].dependants {
-                    if opts.selected[d] && entries[d].is_none() && ready_now(d, &manifests) {
+                    let inputs_done = dag.nodes[d].inputs.iter().all(|&j| manifests[j].is_some());
+                    if opts.selected[d] && entries[d].is_none() && inputs_done {
                         ready.insert(d);
                     }
                 }
@@ -242,21 +131,115 @@ pub fn execute(
         }
         drop(job_tx);
     });
+    finish_entries(dag, opts, entries, &failed, reporter)
+}
 
-    // Whatever did not run: skipped (an input failed) or cancelled.
+/// The job of node `i`, whose inputs are done: its fingerprint parts, inputs, lineage and the
+/// reasons it may have to be computed.
+fn prepare<C>(
+    dag: &Dag,
+    registry: &Registry<C>,
+    previous: &BTreeMap<String, FingerprintParts>,
+    opts: &ExecOptions,
+    manifests: &[Option<Manifest>],
+    i: usize,
+) -> Job {
+    let inputs: Vec<Manifest> = dag.nodes[i]
+        .inputs
+        .iter()
+        .map(|&j| manifests[j].clone().expect("inputs are done"))
+        .collect();
+    let refs: Vec<&Manifest> = inputs.iter().collect();
+    let parts = parts_for(dag, registry, &opts.code, &opts.project_root, i, &refs);
+    let lineage = dag
+        .ancestors(i)
+        .into_iter()
+        .filter_map(|j| manifests[j].as_ref())
+        .map(|m| LineageEntry {
+            id: m.spec.id.clone(),
+            kind: m.spec.kind.clone(),
+            fingerprint: m.fingerprint.clone(),
+            params: m.spec.params.clone(),
+            seed: m.spec.seed,
+            artefacts: m.content_hashes(),
+            data: m.parts.data.clone(),
+        })
+        .collect();
+    let reasons = reasons(previous, &dag.nodes[i].spec.id, &parts);
+    Job {
+        index: i,
+        parts,
+        inputs,
+        lineage,
+        reasons,
+    }
+}
+
+/// The record entry of a node a worker finished; a stored result becomes its manifest.
+fn entry_of(
+    dag: &Dag,
+    i: usize,
+    parts: FingerprintParts,
+    outcome: Outcome,
+    (wall, cpu, evals): (f64, f64, u64),
+    manifests: &mut [Option<Manifest>],
+) -> RecordEntry {
+    let spec = &dag.nodes[i].spec;
+    let mut entry = RecordEntry {
+        id: spec.id.clone(),
+        kind: spec.kind.clone(),
+        status: InstanceStatus::Fresh,
+        fingerprint: Some(parts.hash()),
+        parts: Some(parts),
+        artefacts: BTreeMap::new(),
+        reasons: Vec::new(),
+        error: None,
+        wall_s: wall,
+        cpu_s: cpu,
+        evaluations: evals,
+    };
+    match outcome {
+        Outcome::Fresh(m) => {
+            entry.artefacts = m.artefacts.clone();
+            manifests[i] = Some(*m);
+        }
+        Outcome::Executed(m, reasons) => {
+            entry.status = InstanceStatus::Executed;
+            entry.reasons = reasons;
+            entry.artefacts = m.artefacts.clone();
+            manifests[i] = Some(*m);
+        }
+        Outcome::Failed(e) => {
+            entry.status = InstanceStatus::Failed;
+            entry.error = Some(e);
+        }
+        Outcome::Cancelled => entry.status = InstanceStatus::Cancelled,
+    }
+    entry
+}
+
+/// One entry per selected node in topological order; what did not run is *skipped* (an input
+/// failed) or *cancelled*.
+fn finish_entries(
+    dag: &Dag,
+    opts: &ExecOptions,
+    mut entries: Vec<Option<RecordEntry>>,
+    failed: &[bool],
+    reporter: &Reporter,
+) -> Vec<RecordEntry> {
     let cancelled = opts.cancel.load(Ordering::Relaxed);
-    let mut upstream_failed = failed.clone();
-    for i in 0..n {
+    let mut upstream_failed = failed.to_vec();
+    for i in 0..dag.nodes.len() {
         if dag.nodes[i].inputs.iter().any(|&j| upstream_failed[j]) {
             upstream_failed[i] = true;
         }
     }
     let mut out = Vec::new();
-    for i in 0..n {
+    for (i, slot) in entries.iter_mut().enumerate() {
         if !opts.selected[i] {
             continue;
         }
-        let e = entries[i].take().unwrap_or_else(|| {
+        let e = slot.take().unwrap_or_else(|| {
             let spec = &dag.nodes[i].spec;
             let status = if upstream_failed[i] && !cancelled {
                 InstanceStatus::Skipped
@@ -284,9 +267,9 @@ pub fn execute(
     out
 }
 
-fn work(
+fn work<C>(
     dag: &Dag,
-    registry: &Registry,
+    registry: &Registry<C>,
     store: &Store,
     opts: &ExecOptions,
     reporter: &Reporter,

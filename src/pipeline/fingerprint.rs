@@ -13,7 +13,8 @@
 //! * `inputs`: for every input instance, the *content* hash of each artefact (not its
 //!   fingerprint: a recomputed input with unchanged content leaves this instance fresh, the
 //!   early cutoff);
-//! * `code`: the code fingerprints of the module groups the stage depends on.
+//! * `code`: every module of the stage module's import closure with its token hash
+//!   ([`super::code`]), so a reason can name the module that changed;
 //!
 //! Not in the key: mtimes, paths, the host, the git commit, timings, untracked settings.
 
@@ -39,7 +40,7 @@ pub struct FingerprintParts {
     pub seed: Option<u64>,
     /// Input id → artefact name → content hash.
     pub inputs: BTreeMap<String, BTreeMap<String, String>>,
-    /// Module group → code fingerprint.
+    /// Module (of the stage's import closure) → its token hash.
     pub code: BTreeMap<String, String>,
     /// Data file (relative to the project root) → SHA-256 of its content (`missing` if absent).
     #[serde(default)]
@@ -99,9 +100,9 @@ impl FingerprintParts {
             (None, _) => r.push(DirtyReason::InputAdded { id: id.to_string() }),
             (_, None) => r.push(DirtyReason::InputRemoved { id: id.to_string() }),
         });
-        diff_maps(&old.code, &self.code, |group, _, _| {
+        diff_maps(&old.code, &self.code, |module, _, _| {
             r.push(DirtyReason::Code {
-                group: group.to_string(),
+                module: module.to_string(),
             })
         });
         diff_maps(&old.data, &self.data, |path, _, _| {
@@ -157,8 +158,9 @@ pub enum DirtyReason {
     InputAdded { id: String },
     /// An input dropped.
     InputRemoved { id: String },
-    /// A code module group changed.
-    Code { group: String },
+    /// The code of a module of the stage's import closure changed (or the module entered or
+    /// left the closure).
+    Code { module: String },
     /// A data file changed (or was added or removed).
     Data { path: String },
 }
@@ -187,7 +189,7 @@ impl fmt::Display for DirtyReason {
             }
             DirtyReason::InputAdded { id } => write!(f, "new input {id}"),
             DirtyReason::InputRemoved { id } => write!(f, "input {id} removed"),
-            DirtyReason::Code { group } => write!(f, "code of {group} changed"),
+            DirtyReason::Code { module } => write!(f, "code of {module} changed"),
             DirtyReason::Data { path } => write!(f, "data file {path} changed"),
         }
     }

@@ -1,9 +1,8 @@
 //! The DAG of stage instances, built from the config's `pipeline:` kinds and their declared
 //! inputs, and its text, DOT and Mermaid renderings.
 
-use super::registry::Registry;
+use super::registry::{Registry, StudyConfig};
 use super::stage::InstanceSpec;
-use crate::config::ResolvedConfig;
 use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write;
 
@@ -22,6 +21,11 @@ pub enum GraphError {
     /// A kind of `pipeline:` is not registered.
     #[error("stage kind `{0}` is not registered")]
     UnknownKind(String),
+    /// An instance declared a parameter path the config does not have.
+    #[error(
+        "instance `{instance}` reads the config path `{path}`, which the config does not have"
+    )]
+    UnknownParam { instance: String, path: String },
 }
 
 /// One instance in the DAG.
@@ -45,13 +49,19 @@ pub struct Dag {
 
 impl Dag {
     /// Build the DAG of `cfg`'s pipeline.
-    pub fn build(cfg: &ResolvedConfig, registry: &Registry) -> Result<Dag, GraphError> {
+    pub fn build<C: StudyConfig>(cfg: &C, registry: &Registry<C>) -> Result<Dag, GraphError> {
         let mut specs = Vec::new();
-        for kind in &cfg.pipeline {
+        for kind in cfg.stage_kinds() {
             let stage = registry
                 .get(kind)
                 .ok_or_else(|| GraphError::UnknownKind(kind.clone()))?;
             specs.extend(stage.instances(cfg));
+        }
+        if let Some(s) = specs.iter().find(|s| !s.missing_params.is_empty()) {
+            return Err(GraphError::UnknownParam {
+                instance: s.id.clone(),
+                path: s.missing_params[0].clone(),
+            });
         }
         Self::from_specs(specs)
     }

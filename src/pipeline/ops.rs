@@ -1,99 +1,21 @@
 //! The operations behind the subcommands: each CLI verb builds options and calls one of these.
 
-use super::code::CodeFingerprints;
-use super::exec::{execute, parts_for, ExecOptions};
-use super::fingerprint::{canonical_json, sha256_hex, DirtyReason};
-use super::graph::{Dag, GraphError};
+use super::exec::{execute, ExecOptions};
+use super::fingerprint::{canonical_json, sha256_hex};
 use super::host::host_name;
+pub use super::plan::{State, StatusLine};
 use super::progress::{Mode, Reporter};
 use super::record::{
     git_info, new_run_id, previous_builds, read_records, referenced, write_record, InstanceStatus,
     RunRecord, RECORD_FORMAT,
 };
-use super::registry::Registry;
-use super::store::{Lookup, Manifest, Store, StoreError};
-use crate::config::{self, ConfigError, ResolvedConfig};
+use super::registry::StudyConfig;
+pub use super::session::{PipelineError, Session};
+use super::store::Store;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
-
-/// An error of a pipeline operation.
-#[derive(Debug, thiserror::Error)]
-pub enum PipelineError {
-    /// The config is invalid (a usage error).
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// The stage declarations do not form a DAG (a usage error).
-    #[error(transparent)]
-    Graph(#[from] GraphError),
-    /// `--only` or `run-instance` names nothing (a usage error).
-    #[error("no stage kind, instance id or fingerprint `{name}`{}", .suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default())]
-    UnknownSelection {
-        name: String,
-        suggestion: Option<String>,
-    },
-    /// The store failed (a failure of the work).
-    #[error(transparent)]
-    Store(#[from] StoreError),
-}
-
-/// A loaded project: the config, its DAG, the registry and the store.
-pub struct Session {
-    /// The resolved config.
-    pub cfg: ResolvedConfig,
-    /// The instance DAG.
-    pub dag: Dag,
-    /// The stage kinds.
-    pub registry: Registry,
-    /// The store.
-    pub store: Store,
-    /// The config file as given.
-    pub config_file: PathBuf,
-    /// The project root (the config file's directory): published files go below it.
-    pub project_root: PathBuf,
-    /// Code fingerprints in force.
-    pub code: CodeFingerprints,
-}
-
-/// Where the session's files are.
-pub struct SessionOptions<'a> {
-    /// The config file.
-    pub config: &'a Path,
-    /// The store directory (`<project root>/.swimopt` when `None`).
-    pub store: Option<&'a Path>,
-    /// The profile.
-    pub profile: Option<&'a str>,
-    /// Code fingerprints (normally [`CodeFingerprints::builtin`]).
-    pub code: CodeFingerprints,
-}
-
-/// Load the config and build the DAG; open the store.
-pub fn open(o: SessionOptions) -> Result<Session, PipelineError> {
-    let registry = Registry::standard();
-    let kinds = registry.kinds();
-    let cfg = config::load(o.config, o.profile, &kinds)?;
-    let dag = Dag::build(&cfg, &registry)?;
-    let project_root = match o.config.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let store_dir = o
-        .store
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| project_root.join(".swimopt"));
-    // Created by the first run: `dag` and `status` leave no trace.
-    let store = Store::at(&store_dir);
-    Ok(Session {
-        cfg,
-        dag,
-        registry,
-        store,
-        config_file: o.config.to_path_buf(),
-        project_root,
-        code: o.code,
-    })
-}
 
 /// Options of `run`.
 pub struct RunOptions {
@@ -115,54 +37,30 @@ pub struct RunReport {
     pub record_path: PathBuf,
 }
 
-/// The error for a selection naming nothing, with the closest id or kind.
-pub fn unknown_selection(session: &Session, name: &str) -> PipelineError {
-    let ids: Vec<&str> = session
-        .dag
-        .nodes
-        .iter()
-        .map(|n| n.spec.id.as_str())
-        .chain(session.registry.kinds())
-        .collect();
-    PipelineError::UnknownSelection {
-        name: name.to_string(),
-        suggestion: config::error::closest(name, ids),
-    }
-}
-
-fn jobs_for(session: &Session, jobs: usize) -> usize {
-    if jobs > 0 {
-        jobs
-    } else if session.cfg.executor.jobs > 0 {
-        session.cfg.executor.jobs
-    } else {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    }
-}
-
 /// `swimopt run`: bring the selected instances up to date, write a run record.
-pub fn run(session: &Session, o: &RunOptions) -> Result<RunReport, PipelineError> {
+pub fn run<C: StudyConfig>(
+    session: &Session<C>,
+    o: &RunOptions,
+) -> Result<RunReport, PipelineError> {
     let selected = session
         .dag
         .select(&o.only)
-        .map_err(|name| unknown_selection(session, &name))?;
+        .map_err(|name| session.unknown_selection(&name))?;
     let reuse_only = vec![false; selected.len()];
     run_selection(
         session,
         "run",
         selected,
         reuse_only,
-        jobs_for(session, o.jobs),
+        session.jobs(o.jobs),
         o,
     )
 }
 
 /// `swimopt run-instance`: compute one instance (by id or fingerprint prefix) whose inputs are
 /// already in the store; for cluster executors.
-pub fn run_instance(
-    session: &Session,
+pub fn run_instance<C: StudyConfig>(
+    session: &Session<C>,
     selector: &str,
     o: &RunOptions,
 ) -> Result<RunReport, PipelineError> {
@@ -183,7 +81,7 @@ pub fn run_instance(
                 .collect();
             match hits.as_slice() {
                 [i] => *i,
-                _ => return Err(unknown_selection(session, selector)),
+                _ => return Err(session.unknown_selection(selector)),
             }
         }
     };
@@ -198,8 +96,8 @@ pub fn run_instance(
     run_selection(session, "run-instance", selected, reuse_only, 1, o)
 }
 
-fn run_selection(
-    session: &Session,
+fn run_selection<C: StudyConfig>(
+    session: &Session<C>,
     command: &str,
     selected: Vec<bool>,
     reuse_only: Vec<bool>,
@@ -260,7 +158,7 @@ fn run_selection(
         started_utc: started,
         wall_s: t0.elapsed().as_secs_f64(),
         status: status.to_string(),
-        profile: session.cfg.profile.clone(),
+        profile: session.cfg.profile().map(str::to_string),
         config_file: session.config_file.display().to_string(),
         config_hash: config_hash(&session.cfg),
         code_fingerprints: session.code.all().clone(),
@@ -271,9 +169,11 @@ fn run_selection(
         jobs,
         instances: entries,
     };
-    // Figure sidecars carry the run id, so they are written per run, outside the store.
-    if let Err(e) = super::sidecar::write_sidecars(&session.store, &record, &session.project_root) {
-        reporter.warn(&format!("figure provenance sidecars: {e}"));
+    // What carries the run id (e.g. figure sidecars) is written per run, outside the store.
+    for observer in session.registry.observers() {
+        if let Err(e) = observer.after_run(&session.store, &record, &session.project_root) {
+            reporter.warn(&format!("{}: {e}", observer.name()));
+        }
     }
     let record_path = write_record(&session.store, &record)?;
     Ok(RunReport {
@@ -283,123 +183,13 @@ fn run_selection(
 }
 
 /// SHA-256 of the resolved config's canonical JSON.
-pub fn config_hash(cfg: &ResolvedConfig) -> String {
+pub fn config_hash(cfg: &impl StudyConfig) -> String {
     sha256_hex(canonical_json(&cfg.to_json()).as_bytes())
 }
 
-/// The state of an instance, as `status` reports it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum State {
-    /// In the store and verified.
-    Fresh,
-    /// Built before with different parts (or gone from the store).
-    Stale,
-    /// Never built.
-    Missing,
-    /// In the store but failing verification.
-    Corrupt,
-    /// Depends on an instance that will be recomputed: its fingerprint is not known until then
-    /// (it may stay fresh through early cutoff).
-    Pending,
-}
-
-impl State {
-    /// Lower-case name.
-    pub fn name(self) -> &'static str {
-        match self {
-            State::Fresh => "fresh",
-            State::Stale => "stale",
-            State::Missing => "missing",
-            State::Corrupt => "corrupt",
-            State::Pending => "pending",
-        }
-    }
-}
-
-/// One line of `status`.
-#[derive(Debug, Clone)]
-pub struct StatusLine {
-    /// Instance id.
-    pub id: String,
-    /// Its state.
-    pub state: State,
-    /// Its fingerprint, when computable now.
-    pub fingerprint: Option<String>,
-    /// Why it is not fresh.
-    pub reasons: Vec<String>,
-}
-
 /// `swimopt status`: what is fresh, stale, missing, and why; one line per DAG node.
-pub fn status(session: &Session) -> Result<Vec<StatusLine>, PipelineError> {
-    let (records, _) = read_records(&session.store);
-    let previous = previous_builds(&records);
-    let dag = &session.dag;
-    let mut manifests: Vec<Option<Manifest>> = vec![None; dag.nodes.len()];
-    let mut out: Vec<StatusLine> = Vec::new();
-    for i in 0..dag.nodes.len() {
-        let node = &dag.nodes[i];
-        let waiting: Vec<&str> = node
-            .inputs
-            .iter()
-            .filter(|&&j| manifests[j].is_none())
-            .map(|&j| dag.nodes[j].spec.id.as_str())
-            .collect();
-        if !waiting.is_empty() {
-            out.push(StatusLine {
-                id: node.spec.id.clone(),
-                state: State::Pending,
-                fingerprint: None,
-                reasons: vec![format!(
-                    "waits on {} (may stay fresh by early cutoff)",
-                    waiting.join(", ")
-                )],
-            });
-            continue;
-        }
-        let refs: Vec<&Manifest> = node
-            .inputs
-            .iter()
-            .map(|&j| manifests[j].as_ref().expect("checked"))
-            .collect();
-        let parts = parts_for(
-            dag,
-            &session.registry,
-            &session.code,
-            &session.project_root,
-            i,
-            &refs,
-        );
-        let fp = parts.hash();
-        let (state, reasons) = match session.store.lookup(&fp) {
-            Lookup::Valid(m) => {
-                manifests[i] = Some(*m);
-                (State::Fresh, Vec::new())
-            }
-            Lookup::Corrupt(p) => (
-                State::Corrupt,
-                vec![DirtyReason::Corrupt { problems: p }.to_string()],
-            ),
-            Lookup::Missing => match previous.get(&node.spec.id) {
-                Some(old) => {
-                    let r = parts.dirty_reasons(old);
-                    let r = if r.is_empty() {
-                        vec![DirtyReason::NotInStore]
-                    } else {
-                        r
-                    };
-                    (State::Stale, r.iter().map(|r| r.to_string()).collect())
-                }
-                None => (State::Missing, vec![DirtyReason::NeverBuilt.to_string()]),
-            },
-        };
-        out.push(StatusLine {
-            id: node.spec.id.clone(),
-            state,
-            fingerprint: Some(fp),
-            reasons,
-        });
-    }
-    Ok(out)
+pub fn status<C: StudyConfig>(session: &Session<C>) -> Result<Vec<StatusLine>, PipelineError> {
+    super::plan::status(session)
 }
 
 /// What `gc` removed (or would).

@@ -81,7 +81,7 @@ pub struct RunRecord {
     pub config_file: String,
     /// SHA-256 of the resolved config (canonical JSON).
     pub config_hash: String,
-    /// Code fingerprints of every module group of the binary.
+    /// Code fingerprints (token hashes) of every module of the binary.
     pub code_fingerprints: BTreeMap<String, String>,
     /// swimopt version.
     pub swimopt_version: String,

@@ -22,10 +22,11 @@
 //! Nothing here is needed by a local run, and nothing in the model, optimisers or stages knows
 //! about Slurm.
 
-use super::ops::{self, PipelineError, Session, State, StatusLine};
+use super::plan::{self, State, StatusLine};
 use super::record::new_run_id;
+use super::registry::StudyConfig;
+use super::session::{PipelineError, Session};
 use super::store::{write_atomic, StoreError};
-use crate::config::schema::Executor;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -92,18 +93,6 @@ pub struct SlurmSettings {
     pub cpus_per_task: usize,
 }
 
-impl SlurmSettings {
-    /// The settings of the config's `executor:` section.
-    pub fn from_config(e: &Executor) -> SlurmSettings {
-        SlurmSettings {
-            partition: e.partition.clone(),
-            array_limit: e.array_limit,
-            time: e.time.clone(),
-            cpus_per_task: e.cpus_per_task,
-        }
-    }
-}
-
 /// How the jobs call `swimopt`: every path absolute, since jobs start elsewhere.
 #[derive(Debug, Clone)]
 pub struct Invocation {
@@ -153,20 +142,20 @@ impl Plan {
 }
 
 /// Plan a submission of the selection `only` (empty = everything) from the store's state.
-pub fn plan(session: &Session, only: &[String]) -> Result<Plan, PipelineError> {
+pub fn plan<C: StudyConfig>(session: &Session<C>, only: &[String]) -> Result<Plan, PipelineError> {
     let selected = session
         .dag
         .select(only)
-        .map_err(|name| ops::unknown_selection(session, &name))?;
-    let lines = ops::status(session)?;
-    Ok(plan_from(session, &selected, &lines))
+        .map_err(|name| session.unknown_selection(&name))?;
+    let lines = plan::status(session)?;
+    Ok(plan_from(&session.dag, &selected, &lines))
 }
 
-fn plan_from(session: &Session, selected: &[bool], lines: &[StatusLine]) -> Plan {
+fn plan_from(dag: &super::graph::Dag, selected: &[bool], lines: &[StatusLine]) -> Plan {
     let mut sources = Vec::new();
     let mut missing = Vec::new();
     let mut downstream = Vec::new();
-    for (i, node) in session.dag.nodes.iter().enumerate() {
+    for (i, node) in dag.nodes.iter().enumerate() {
         if !selected[i] {
             continue;
         }
@@ -510,8 +499,8 @@ fn sbatch(script: &Path) -> Result<String, SlurmError> {
 
 /// Plan, write the scripts and submit (or with `dry_run` only plan and render, writing and
 /// submitting nothing). Refuses while jobs of the latest submission are still queued.
-pub fn submit(
-    session: &Session,
+pub fn submit<C: StudyConfig>(
+    session: &Session<C>,
     inv: &Invocation,
     settings: &SlurmSettings,
     dry_run: bool,
@@ -769,7 +758,7 @@ pub struct JobLine {
 }
 
 /// The state of submission `sub`: Slurm's view (`squeue`, then `scontrol` for jobs that left
-/// the queue) next to the store's (`lines`, from [`ops::status`]). `Err` when Slurm cannot be
+/// the queue) next to the store's (`lines`, from [`plan::status`]). `Err` when Slurm cannot be
 /// asked; the caller can still show the store's side.
 pub fn job_lines(sub: &Submission, lines: &[StatusLine]) -> (Vec<JobLine>, Option<SlurmError>) {
     let mut known: BTreeMap<(String, Option<usize>), JobState> = BTreeMap::new();

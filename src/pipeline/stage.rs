@@ -1,14 +1,15 @@
 //! The stage abstraction the scientific stages implement.
 //!
-//! A [`Stage`] is a *kind* of work (`sweep`, `merge`, `fig2` …). From the resolved config it
-//! declares its [`InstanceSpec`]s: the unit of caching and parallelism, each with an id such as
-//! `sweep[m=0.1,seed=3]`, the parameters it reads (and only those: they enter its fingerprint),
-//! its inputs (other instances' ids), its seed and the code module groups it depends on. The
+//! A [`Stage`] is a *kind* of work (`sweep`, `merge`, `fig2` …). From the study's resolved
+//! config (any type `C`) it declares its [`InstanceSpec`]s: the unit of caching and parallelism,
+//! each with an id such as `sweep[m=0.1,seed=3]`, the parameters it reads (and only those: they
+//! enter its fingerprint), its inputs (other instances' ids) and its seed; the module that
+//! implements the kind gives its code fingerprint (its import closure, [`super::code`]). The
 //! engine runs an instance by calling [`Stage::run`] with a [`Ctx`] and its loaded [`Inputs`];
 //! the stage returns [`Outputs`]: named DataFrames (stored as Parquet), small JSON documents and
 //! files to publish outside the store (figures). Stages never touch the store or the clock.
 
-use crate::config::ResolvedConfig;
+use super::study_config::StudyConfig;
 use polars::prelude::{DataFrame, PolarsError};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -40,6 +41,10 @@ pub struct InstanceSpec {
     /// content hashes enter the fingerprint; read them with [`Ctx::data_file`].
     #[serde(default)]
     pub data: Vec<String>,
+    /// Config paths [`InstanceSpec::param`] did not find: the DAG is not built while any
+    /// instance has one (a bug in the stage's declaration, reported as an error, not a panic).
+    #[serde(skip)]
+    pub missing_params: Vec<String>,
 }
 
 impl InstanceSpec {
@@ -64,18 +69,19 @@ impl InstanceSpec {
             inputs: Vec::new(),
             seed: None,
             data: Vec::new(),
+            missing_params: Vec::new(),
         }
     }
 
-    /// Read the config value at a dotted `path` into the parameters.
-    ///
-    /// # Panics
-    /// If the path does not exist in the resolved config: a bug in the stage, caught by its tests.
-    pub fn param(mut self, cfg: &ResolvedConfig, path: &str) -> Self {
-        let v = cfg
-            .select(path)
-            .unwrap_or_else(|| panic!("stage {}: no config path `{path}`", self.kind));
-        self.params.insert(path.to_string(), v);
+    /// Read the config value at a dotted `path` into the parameters. A path the config does not
+    /// have is recorded in [`InstanceSpec::missing_params`], and building the DAG fails naming it.
+    pub fn param(mut self, cfg: &(impl StudyConfig + ?Sized), path: &str) -> Self {
+        match cfg.select(path) {
+            Some(v) => {
+                self.params.insert(path.to_string(), v);
+            }
+            None => self.missing_params.push(path.to_string()),
+        }
         self
     }
 
@@ -114,16 +120,17 @@ fn to_json(v: impl Serialize) -> Value {
     serde_json::to_value(v).expect("a parameter always serialises to JSON")
 }
 
-/// A stage kind. Implementations are stateless; register them in a
-/// [`Registry`](super::registry::Registry).
-pub trait Stage: Send + Sync {
+/// A stage kind of a study whose resolved config is a `C`. Implementations are stateless;
+/// register them in a [`Registry`](super::registry::Registry).
+pub trait Stage<C>: Send + Sync {
     /// The kind, as listed in `pipeline:` (e.g. `sweep`).
     fn kind(&self) -> &'static str;
-    /// Code module groups (see [`codehash`](super::codehash)) whose fingerprints enter this
-    /// stage's fingerprint, e.g. `["model", "optim", "stages/sweep"]`.
-    fn code_deps(&self) -> &'static [&'static str];
+    /// The module that implements the kind: write `module_path!()`. Its import closure is the
+    /// stage's code fingerprint ([`CodeFingerprints::closure`](super::code::CodeFingerprints)),
+    /// so no dependency list is kept by hand.
+    fn code_module(&self) -> &'static str;
     /// The instances for this config. Inputs may name instances of any kind in `pipeline:`.
-    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec>;
+    fn instances(&self, cfg: &C) -> Vec<InstanceSpec>;
     /// Compute one instance. Must be a pure function of `ctx.spec()` (params, seed) and
     /// `inputs`: no clock, no environment, no files.
     fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError>;
@@ -144,9 +151,6 @@ pub enum StageError {
     /// An input is not among the instance's inputs.
     #[error("`{0}` is not an input of this instance")]
     UnknownInput(String),
-    /// The stage kind is declared but its computation is not written yet.
-    #[error("stage kind `{0}` is not implemented yet")]
-    NotImplemented(String),
     /// A DataFrame operation failed.
     #[error("polars: {0}")]
     Polars(#[from] PolarsError),
@@ -179,16 +183,17 @@ impl ProgressSink for NoProgress {
     fn progress(&self, _id: &str, _p: Progress, _evaluations: u64) {}
 }
 
-/// A 32-byte seed for a random stream derived from (stage kind, seed, mass) only, so that a
-/// stage's results never depend on scheduling or thread count (STYLE.md principle 8). Feed it
-/// to e.g. `rand_chacha::ChaCha8Rng::from_seed`.
-pub fn derived_seed(kind: &str, seed: u64, m: f64) -> [u8; 32] {
+/// A 32-byte seed for a random stream derived from (stream name, seed, key) only, so that a
+/// stage's results never depend on scheduling or thread count (STYLE.md principle 8). `key`
+/// tells the instances of one seed apart (the swimmer study passes its mass's bits,
+/// `m.to_bits()`). Feed it to e.g. `rand_chacha::ChaCha8Rng::from_seed`.
+pub fn derived_seed(stream: &str, seed: u64, key: u64) -> [u8; 32] {
     use sha2::{Digest, Sha256};
     let mut h = Sha256::new();
-    h.update(kind.as_bytes());
+    h.update(stream.as_bytes());
     h.update([0u8]);
     h.update(seed.to_le_bytes());
-    h.update(m.to_bits().to_le_bytes());
+    h.update(key.to_le_bytes());
     h.finalize().into()
 }
 

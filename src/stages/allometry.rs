@@ -24,7 +24,7 @@ use super::stats::{fit_line, LineFit};
 use crate::config::schema::AllometryStage;
 use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::pipeline::study::per_mass_id;
+use crate::stages::ids::per_mass_id;
 use polars::prelude::DataFrame;
 
 /// The quantities of Figs. 2 and S12 (C20 column names of the front).
@@ -64,12 +64,12 @@ pub fn empirical_laws() -> [(&'static str, &'static str, f64, f64); 4] {
 /// The allometry stage.
 pub struct Allometry;
 
-impl Stage for Allometry {
+impl Stage<ResolvedConfig> for Allometry {
     fn kind(&self) -> &'static str {
         "allometry"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/common", "stages/stats", "stages/allometry"]
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("allometry", &[]).param(cfg, "stages.allometry");

@@ -6,7 +6,7 @@
 //! feasible uniform random points (σ0 = `sigma0`) with λ = `population` (0 = 4 + ⌊3 ln 9⌋ = 10)
 //! doubled each time (IPOP). One CMA-ES run with λ = 10 from a random point (5 000 evaluations)
 //! stalled far from Π's extremes at every mass: most of the box is infeasible. Stream of run r:
-//! `ChaCha12Rng::from_seed(derived_seed("alternatives/<o>/<r>", seed, m))`. The result is the
+//! `ChaCha12Rng::from_seed(derived_seed("alternatives/<o>/<r>", seed, m.to_bits()))`. The result is the
 //! best member seen over the runs (penalised fitness, so feasible whenever any feasible point
 //! was found).
 //!
@@ -24,7 +24,7 @@ use crate::optim::cmaes::{CmaEs, CmaEsParams};
 use crate::optim::constraints::Member;
 use crate::optim::driver::{self, Budget, GenerationRecord};
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::pipeline::study::{per_mass, per_mass_id};
+use crate::stages::ids::{per_mass, per_mass_id};
 use crate::swimmer_problem::SwimmerObjective;
 use polars::prelude::*;
 use rand::SeedableRng;
@@ -44,18 +44,12 @@ pub fn objective(name: &str) -> Option<SwimmerObjective> {
 /// The alternatives stage.
 pub struct Alternatives;
 
-impl Stage for Alternatives {
+impl Stage<ResolvedConfig> for Alternatives {
     fn kind(&self) -> &'static str {
         "alternatives"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &[
-            "model",
-            "optim",
-            "swimmer_problem",
-            "stages/common",
-            "stages/alternatives",
-        ]
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.masses
@@ -112,7 +106,7 @@ impl Stage for Alternatives {
                 let rng = ChaCha12Rng::from_seed(derived_seed(
                     &format!("alternatives/{name}/{run}"),
                     ctx.seed(),
-                    m,
+                    m.to_bits(),
                 ));
                 let mut es = CmaEs::new(&problem, p, rng).map_err(fail)?;
                 let mut reporter = GenerationReporter::new(ctx);

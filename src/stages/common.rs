@@ -1,6 +1,6 @@
-//! Helpers shared by the study's stages: DataFrame building and reading, the swimmer problem
-//! from the config, and the population table (variables + every C20 output) of a set of
-//! optimiser members.
+//! Helpers shared by the study's stages: the swimmer problem from the config and the population
+//! table (variables + every C20 output) of a set of optimiser members. DataFrame building and
+//! reading are the engine's ([`crate::pipeline::frame`], re-exported here).
 
 use crate::config::schema::{Bounds, CovarianceUpdate, Optimiser, ReferencePolicy, SuccessRule};
 use crate::model::{Model, ModelConstants, FLAG_NAMES, OUTPUT_NAMES, VARIABLE_NAMES};
@@ -10,75 +10,10 @@ use crate::pipeline::stage::{Ctx, StageError};
 use crate::swimmer_problem::{SwimmerBounds, SwimmerObjective, SwimmerProblem};
 use polars::prelude::*;
 
-/// A `StageError::Failed` from any displayable error.
-pub fn fail(e: impl std::fmt::Display) -> StageError {
-    StageError::Failed(e.to_string())
-}
+pub use crate::pipeline::frame::{bools, f64s, fail, strs, u64s, FrameBuilder};
 
 /// The optimiser-coordinate name of variable 0 (the others are the model's own variables).
 pub const LOG10_RE: &str = "log10_Re";
-
-/// Builds a DataFrame column by column, in order.
-#[derive(Default)]
-pub struct FrameBuilder {
-    columns: Vec<Column>,
-}
-
-impl FrameBuilder {
-    /// An empty builder.
-    pub fn new() -> Self {
-        Self::default()
-    }
-    /// A Float64 column.
-    pub fn f64(mut self, name: &str, v: Vec<f64>) -> Self {
-        self.columns.push(Column::new(name.into(), v));
-        self
-    }
-    /// A UInt64 column.
-    pub fn u64(mut self, name: &str, v: Vec<u64>) -> Self {
-        self.columns.push(Column::new(name.into(), v));
-        self
-    }
-    /// A UInt32 column.
-    pub fn u32(mut self, name: &str, v: Vec<u32>) -> Self {
-        self.columns.push(Column::new(name.into(), v));
-        self
-    }
-    /// A Boolean column.
-    pub fn bool(mut self, name: &str, v: Vec<bool>) -> Self {
-        self.columns.push(Column::new(name.into(), v));
-        self
-    }
-    /// A String column.
-    pub fn str(mut self, name: &str, v: Vec<String>) -> Self {
-        self.columns.push(Column::new(name.into(), v));
-        self
-    }
-    /// The frame.
-    pub fn build(self) -> Result<DataFrame, StageError> {
-        Ok(DataFrame::new_infer_height(self.columns)?)
-    }
-}
-
-/// A Float64 column as values (nulls read as NaN).
-pub fn f64s(df: &DataFrame, col: &str) -> Result<Vec<f64>, StageError> {
-    Ok(df
-        .column(col)?
-        .f64()?
-        .iter()
-        .map(|v| v.unwrap_or(f64::NAN))
-        .collect())
-}
-
-/// A Boolean column as values (nulls read as false).
-pub fn bools(df: &DataFrame, col: &str) -> Result<Vec<bool>, StageError> {
-    Ok(df
-        .column(col)?
-        .bool()?
-        .iter()
-        .map(|v| v.unwrap_or(false))
-        .collect())
-}
 
 /// The config's box as the problem's bounds.
 pub fn swimmer_bounds(b: &Bounds) -> SwimmerBounds {

@@ -14,19 +14,19 @@ use crate::config::schema::{ReferencePoint, ReferencePolicy};
 use crate::config::ResolvedConfig;
 use crate::optim::pareto;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::pipeline::study::{per_mass, per_mass_id};
+use crate::stages::ids::{per_mass, per_mass_id};
 use polars::prelude::*;
 use serde_json::json;
 
 /// The front stage.
 pub struct Front;
 
-impl Stage for Front {
+impl Stage<ResolvedConfig> for Front {
     fn kind(&self) -> &'static str {
         "front"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &["optim", "stages/common", "stages/front"]
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.masses

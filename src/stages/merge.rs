@@ -6,19 +6,19 @@
 use super::common::{f64s, fail, variable_columns};
 use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::pipeline::study::{per_mass, sweep_id};
+use crate::stages::ids::{per_mass, sweep_id};
 use polars::prelude::*;
 use std::collections::HashSet;
 
 /// The merge stage.
 pub struct Merge;
 
-impl Stage for Merge {
+impl Stage<ResolvedConfig> for Merge {
     fn kind(&self) -> &'static str {
         "merge"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/common", "stages/merge"]
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.masses

@@ -1,7 +1,7 @@
 //! `nsga2[m]` for the masses of `stages.nsga2.masses`: the NSGA-II cross-check of ESM 1.3.1.
 //! NSGA-II (`optim::nsga2`, population `stages.nsga2.population`, SBX with
 //! `crossover_prob`/`crossover_eta`, polynomial mutation with `mutation_eta` and p_m = 1/9) on
-//! the same problem as the sweep, stream `ChaCha12Rng::from_seed(derived_seed("nsga2", seed, m))`
+//! the same problem as the sweep, stream `ChaCha12Rng::from_seed(derived_seed("nsga2", seed, m.to_bits()))`
 //! with the first of `seeds`. Equal evaluations: the run stops after `stages.nsga2.generations`
 //! or before a generation would take it past the evaluations of all the MO-CMA-ES runs of that
 //! mass together (the runs whose union is Π(m); read from their `generations` logs), whichever
@@ -25,7 +25,7 @@ use crate::optim::driver::{self, Budget, GenerationRecord, Optimiser as _};
 use crate::optim::nsga2::{Nsga2, Nsga2Params};
 use crate::optim::pareto;
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::pipeline::study::{per_mass, per_mass_id, sweep_id};
+use crate::stages::ids::{per_mass, per_mass_id, sweep_id};
 use crate::swimmer_problem::SwimmerObjective;
 use polars::prelude::DataFrame;
 use rand::SeedableRng;
@@ -40,19 +40,12 @@ fn normalised(front: &DataFrame) -> Result<Vec<[f64; 2]>, StageError> {
     Ok(u.iter().zip(&c).map(|(u, c)| [-u, *c]).collect())
 }
 
-impl Stage for Nsga2Run {
+impl Stage<ResolvedConfig> for Nsga2Run {
     fn kind(&self) -> &'static str {
         "nsga2"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &[
-            "model",
-            "optim",
-            "swimmer_problem",
-            "stages/common",
-            "stages/front",
-            "stages/nsga2",
-        ]
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.stages
@@ -91,7 +84,7 @@ impl Stage for Nsga2Run {
         p.eta_c = s.crossover_eta;
         p.eta_m = s.mutation_eta;
         p.log_reference = log_reference(&opt);
-        let rng = ChaCha12Rng::from_seed(derived_seed("nsga2", ctx.seed(), m));
+        let rng = ChaCha12Rng::from_seed(derived_seed("nsga2", ctx.seed(), m.to_bits()));
         let mut es = Nsga2::new(&problem, p, rng).map_err(fail)?;
         let mut log: Vec<GenerationRecord> = Vec::new();
         let mut reporter = GenerationReporter::new(ctx);

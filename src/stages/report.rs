@@ -11,12 +11,12 @@
 
 pub mod checks;
 
-use super::common::{bools, f64s, fail, swimmer_bounds, FrameBuilder, LOG10_RE};
+use super::common::{bools, f64s, fail, strs, swimmer_bounds, u64s, FrameBuilder, LOG10_RE};
 use crate::config::schema::Bounds;
 use crate::config::ResolvedConfig;
 use crate::model::{muscle, ModelConstants, VARIABLE_NAMES};
 use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::pipeline::study::{per_mass_id, sweep_id};
+use crate::stages::ids::{per_mass_id, sweep_id};
 use checks::{
     Claim, EmpiricalFit, Fit, MassData, Match, Nsga2Comparison, Organism, Study, SweepRun, Verdict,
 };
@@ -27,12 +27,12 @@ use std::collections::BTreeMap;
 /// The report stage.
 pub struct Report;
 
-impl Stage for Report {
+impl Stage<ResolvedConfig> for Report {
     fn kind(&self) -> &'static str {
         "report"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &["model", "stages/common", "stages/report"]
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let has = |k: &str| cfg.pipeline.iter().any(|p| p == k);
@@ -88,24 +88,6 @@ fn mass_of(a: &Artefacts) -> Result<f64, StageError> {
         .get("m")
         .and_then(|v| v.as_f64())
         .ok_or_else(|| fail(format!("{} has no mass parameter", a.spec.id)))
-}
-
-fn strs(df: &DataFrame, col: &str) -> Result<Vec<String>, StageError> {
-    Ok(df
-        .column(col)?
-        .str()?
-        .iter()
-        .map(|s| s.unwrap_or("").to_string())
-        .collect())
-}
-
-fn u64s(df: &DataFrame, col: &str) -> Result<Vec<u64>, StageError> {
-    Ok(df
-        .column(col)?
-        .u64()?
-        .iter()
-        .map(|v| v.unwrap_or(0))
-        .collect())
 }
 
 /// The organisms of a population-like frame (front, CMA-ES optima).

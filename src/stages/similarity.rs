@@ -18,7 +18,7 @@ use crate::config::schema::SimilarityStage;
 use crate::config::ResolvedConfig;
 use crate::model::shape::ShapeParams;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::pipeline::study::per_mass_id;
+use crate::stages::ids::per_mass_id;
 use polars::prelude::DataFrame;
 
 /// Half-width of a specimen's mass range, in decades.
@@ -65,17 +65,12 @@ fn species_key(o: &Outline) -> String {
     o.species.clone()
 }
 
-impl Stage for Similarity {
+impl Stage<ResolvedConfig> for Similarity {
     fn kind(&self) -> &'static str {
         "similarity"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &[
-            "model",
-            "stages/common",
-            "stages/outlines",
-            "stages/similarity",
-        ]
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("similarity", &[])

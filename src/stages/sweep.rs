@@ -1,6 +1,6 @@
 //! `sweep[m, seed]`: one MO-CMA-ES run on (maximise Ũ, minimise COT~) for one body mass and one
 //! seed (ESM 1.3), with the settings of `optimiser:`. The random stream is
-//! `ChaCha12Rng::from_seed(derived_seed("sweep", seed, m))`: it depends on (seed, mass) only, and
+//! `ChaCha12Rng::from_seed(derived_seed("sweep", seed, m.to_bits()))`: it depends on (seed, mass) only, and
 //! the driver evaluates batches in order-preserving parallel, so the artefacts are bit-identical
 //! whatever the scheduling and the thread count.
 //!
@@ -35,18 +35,12 @@ struct Samples {
     feasible: Vec<bool>,
 }
 
-impl Stage for Sweep {
+impl Stage<ResolvedConfig> for Sweep {
     fn kind(&self) -> &'static str {
         "sweep"
     }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &[
-            "model",
-            "optim",
-            "swimmer_problem",
-            "stages/common",
-            "stages/sweep",
-        ]
+    fn code_module(&self) -> &'static str {
+        module_path!()
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut v = Vec::new();
@@ -70,7 +64,7 @@ impl Stage for Sweep {
         let opt: Optimiser = ctx.param("optimiser")?;
         let settings: SweepStage = ctx.param("stages.sweep")?;
         let problem = super::common::problem(ctx, m, SwimmerObjective::SpeedAndCost)?;
-        let rng = ChaCha12Rng::from_seed(derived_seed("sweep", ctx.seed(), m));
+        let rng = ChaCha12Rng::from_seed(derived_seed("sweep", ctx.seed(), m.to_bits()));
         let mut es = MoCmaEs::new(&problem, mocmaes_params(&opt), rng).map_err(fail)?;
 
         let total = opt.generations as u64;

@@ -437,11 +437,11 @@ fn diff_without_metrics_counts_changed_artefacts_and_runs_are_named_by_git_revis
     p.expect(&["run-instance", "toy_merge[m=1]"], 0);
     let again = diff_json(&p, &[], 0);
     assert_eq!(again["run_b"]["id"], d["run_b"]["id"]);
-    // A code change is named per instance and per group.
+    // A code change is named per instance and per module.
     let o = Command::new(BIN)
         .current_dir(p.path())
         .args(["run"])
-        .env("SWIMOPT_TEST_CODE_SALT", "figures/style=edited")
+        .env("SWIMOPT_TEST_CODE_SALT", "stages::toy::fig=edited")
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(0));
@@ -449,9 +449,9 @@ fn diff_without_metrics_counts_changed_artefacts_and_runs_are_named_by_git_revis
     assert_eq!(changed_ids(&d), BTreeSet::from(["toy_fig".to_string()]));
     assert_eq!(
         d["instances"][0]["reasons"][0],
-        "code of figures/style changed"
+        "code of stages::toy::fig changed"
     );
-    assert_eq!(d["code_groups"], serde_json::json!(["figures/style"]));
+    assert_eq!(d["code_modules"], serde_json::json!(["stages::toy::fig"]));
     let o = p.run(&["diff", "no-such-rev"]);
     assert_eq!(o.status.code(), Some(2));
 }

@@ -9,7 +9,7 @@ use swimopt::figures::figs9::{s9_data, FigS9, Optimum, OrganismPoint, S9Params};
 use swimopt::figures::output::{KEY_FINGERPRINT, KEY_INSTANCE, KEY_PROVENANCE, SVG_NAMESPACE};
 use swimopt::figures::style::SINGLE_PANEL;
 use swimopt::figures::{
-    render_model_figures, render_png, render_svg, Figure, FigureError, FigureOutput,
+    model_figures::render_model_figures, render_png, render_svg, Figure, FigureError, FigureOutput,
     ProvenanceStamp,
 };
 

@@ -8,6 +8,7 @@ mod harness;
 mod audit;
 mod cli_eval;
 mod figures;
+mod layering;
 mod model;
 mod optim;
 mod pipeline;

@@ -223,12 +223,12 @@ fn early_cutoff_an_unchanged_output_leaves_its_dependants_fresh() {
 }
 
 #[test]
-fn a_code_change_in_the_figure_style_reruns_only_the_figure() {
+fn a_code_change_in_the_figure_module_reruns_only_the_figure() {
     let p = Project::new(TOY);
     p.ok(&["run"]);
     let o = p
         .cmd(&["run"])
-        .env("SWIMOPT_TEST_CODE_SALT", "figures/style=edited")
+        .env("SWIMOPT_TEST_CODE_SALT", "stages::toy::fig=edited")
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(0));
@@ -241,7 +241,15 @@ fn a_code_change_in_the_figure_style_reruns_only_the_figure() {
         .find(|e| e["id"] == "toy_fig")
         .unwrap();
     assert_eq!(fig["reasons"][0]["reason"], "code");
-    assert_eq!(fig["reasons"][0]["group"], "figures/style");
+    assert_eq!(fig["reasons"][0]["module"], "stages::toy::fig");
+    // A module in every toy stage's closure reruns them all.
+    let o = p
+        .cmd(&["run"])
+        .env("SWIMOPT_TEST_CODE_SALT", "pipeline::frame=edited")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(executed(&p.store()), all_ids());
 }
 
 #[test]

@@ -9,19 +9,29 @@
 //! the run that computed it, which for a fresh instance is an earlier run). Sidecars are not
 //! store artefacts, so they never enter a fingerprint.
 
-use super::fingerprint::sha256_hex;
-use super::record::RunRecord;
-use super::store::{write_atomic, Store};
+use crate::pipeline::code::CARGO_LOCK_SHA256;
+use crate::pipeline::record::RunRecord;
+use crate::pipeline::registry::RunObserver;
+use crate::pipeline::store::{write_atomic, Store};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// The Cargo.lock this binary was built from.
-const CARGO_LOCK: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.lock"));
+/// The run observer that writes the sidecars ([`write_sidecars`]).
+pub struct Sidecars;
 
-/// SHA-256 of the Cargo.lock compiled into this binary.
-pub fn cargo_lock_sha256() -> String {
-    sha256_hex(CARGO_LOCK)
+impl RunObserver for Sidecars {
+    fn name(&self) -> &'static str {
+        "figure provenance sidecars"
+    }
+    fn after_run(
+        &self,
+        store: &Store,
+        record: &RunRecord,
+        project_root: &Path,
+    ) -> Result<(), String> {
+        write_sidecars(store, record, project_root).map(|_| ())
+    }
 }
 
 /// Write the sidecar of every figure (an instance that published a `<name>.png` and a
@@ -134,7 +144,7 @@ fn sidecar_json(
     out.insert("files".into(), Value::Object(files));
     out.insert("git_commit".into(), json!(record.git_commit));
     out.insert("git_dirty".into(), json!(record.git_dirty));
-    out.insert("cargo_lock_sha256".into(), json!(cargo_lock_sha256()));
+    out.insert("cargo_lock_sha256".into(), json!(CARGO_LOCK_SHA256));
     out.insert("profile".into(), json!(record.profile));
     out.insert("config_hash".into(), json!(record.config_hash));
     out.insert("lineage".into(), Value::Array(lineage));

@@ -1,0 +1,30 @@
+//! Instance ids of the study's per-mass and per-(mass, seed) stages: `kind[m=…]`,
+//! `sweep[m=…,seed=…]`, with masses written by [`mass_label`].
+
+use crate::config::mass_label;
+use crate::pipeline::stage::InstanceSpec;
+
+/// `kind[m=…]` id.
+pub fn per_mass_id(kind: &str, m: f64) -> String {
+    InstanceSpec::new(kind, &[("m", mass_label(m))]).id
+}
+
+/// `kind[m=…,seed=…]` id (`sweep` and the engine demonstration's `toy_sweep`).
+pub fn per_seed_id(kind: &str, m: f64, seed: u64) -> String {
+    InstanceSpec::new(kind, &[("m", mass_label(m)), ("seed", seed.to_string())]).id
+}
+
+/// `sweep[m=…,seed=…]` id.
+pub fn sweep_id(m: f64, seed: u64) -> String {
+    per_seed_id("sweep", m, seed)
+}
+
+/// A per-mass spec `kind[m=…]` with the mass `m` as a parameter.
+pub fn per_mass(kind: &str, m: f64) -> InstanceSpec {
+    InstanceSpec::new(kind, &[("m", mass_label(m))]).value("m", m)
+}
+
+/// The body mass \[kg\] an instance declared as its parameter `m`, if any.
+pub fn mass_param(spec: &InstanceSpec) -> Option<f64> {
+    spec.params.get("m").and_then(serde_json::Value::as_f64)
+}

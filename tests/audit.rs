@@ -482,6 +482,15 @@ fn diff_without_metrics_counts_changed_artefacts_and_runs_are_named_by_git_revis
     assert_eq!(o.status.code(), Some(2));
 }
 
+/// A property's values: RO-Crate writes a single value without the array (RO-Crate 1.1).
+fn one_or_many(v: &Value) -> Vec<&Value> {
+    match v {
+        Value::Array(a) => a.iter().collect(),
+        Value::Null => Vec::new(),
+        x => vec![x],
+    }
+}
+
 /// Parse a crate and check it: the context, the root, every File present in the crate with its
 /// sha256; returns the graph by @id.
 fn check_crate(dir: &Path) -> BTreeMap<String, Value> {
@@ -575,10 +584,8 @@ fn the_ro_crate_references_every_figure_data_file_artefact_and_instance() {
         assert_eq!(a["@type"], "CreateAction");
         assert_eq!(a["name"], n["id"]);
         assert!(graph.contains_key(a["instrument"]["@id"].as_str().unwrap()));
-        assert!(!a["object"].as_array().unwrap().is_empty(), "{a}");
-        let results: BTreeSet<&str> = a["result"]
-            .as_array()
-            .unwrap()
+        assert!(!one_or_many(&a["object"]).is_empty(), "{a}");
+        let results: BTreeSet<&str> = one_or_many(&a["result"])
             .iter()
             .map(|r| r["@id"].as_str().unwrap())
             .collect();

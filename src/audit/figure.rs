@@ -23,18 +23,44 @@ pub struct FigureStamp {
     pub instance: Option<String>,
 }
 
-/// Read the stamp of a PNG or SVG file (by content, not by extension).
+/// Largest SVG file read for its stamp \[bytes\] (the study's figures are below 1 MB).
+pub const MAX_SVG_BYTES: u64 = 64 << 20;
+
+/// Read the stamp of a PNG or SVG file (by content, not by extension). Only a PNG's chunks up to
+/// its image data are read, and an SVG only if it starts like XML and is at most
+/// [`MAX_SVG_BYTES`]: `provenance` of a 3 GB file that is neither reads a few bytes of it.
 pub fn read_stamp(path: &Path) -> Result<FigureStamp, AuditError> {
-    let bytes = std::fs::read(path).map_err(super::io_err(path))?;
+    use std::io::Read;
+    let io = super::io_err(path);
     let err = |message: String| AuditError::Figure {
         path: path.display().to_string(),
         message,
     };
-    let stamp = if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
-        png_stamp(&bytes).map_err(err)?
+    let mut file = std::fs::File::open(path).map_err(super::io_err(path))?;
+    let mut head = Vec::with_capacity(512);
+    (&mut file)
+        .take(512)
+        .read_to_end(&mut head)
+        .map_err(super::io_err(path))?;
+    let not_figure = || err("not a figure file (neither a PNG nor an SVG)".into());
+    let stamp = if head.starts_with(b"\x89PNG\r\n\x1a\n") {
+        let file = std::fs::File::open(path).map_err(super::io_err(path))?;
+        png_stamp_from(std::io::BufReader::new(file)).map_err(err)?
     } else {
-        let text = std::str::from_utf8(&bytes)
-            .map_err(|_| err("neither a PNG nor a UTF-8 SVG file".into()))?;
+        let start = String::from_utf8_lossy(&head);
+        let start = start.trim_start_matches('\u{feff}').trim_start();
+        if !start.starts_with('<') {
+            return Err(not_figure());
+        }
+        let len = file.metadata().map_err(super::io_err(path))?.len();
+        if len > MAX_SVG_BYTES {
+            return Err(err(format!(
+                "not a figure file: {len} bytes, more than any SVG figure ({MAX_SVG_BYTES})"
+            )));
+        }
+        let mut bytes = head;
+        file.read_to_end(&mut bytes).map_err(io)?;
+        let text = std::str::from_utf8(&bytes).map_err(|_| not_figure())?;
         svg_stamp(text).map_err(err)?
     };
     if !is_hex(&stamp.fingerprint) {
@@ -52,7 +78,12 @@ fn is_hex(s: &str) -> bool {
 
 /// The stamp of PNG bytes.
 pub fn png_stamp(bytes: &[u8]) -> Result<FigureStamp, String> {
-    let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    png_stamp_from(std::io::Cursor::new(bytes))
+}
+
+/// The stamp of a PNG read from `r` (only up to its image data).
+fn png_stamp_from<R: std::io::BufRead + std::io::Seek>(r: R) -> Result<FigureStamp, String> {
+    let dec = png::Decoder::new(r);
     let reader = dec
         .read_info()
         .map_err(|e| format!("not a readable PNG: {e}"))?;

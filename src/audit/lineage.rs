@@ -165,12 +165,63 @@ impl<'a> Resolver<'a> {
         let mut lin = Lineage::default();
         let mut index: BTreeMap<String, usize> = BTreeMap::new();
         for fp in roots {
-            let i = self.visit(fp, prefer, &mut lin, &mut index, &mut Vec::new())?;
+            let i = self
+                .visit(fp, prefer, &mut lin, &mut index, &mut Vec::new(), &mut None)?
+                .expect("strict visits find every instance or fail");
             if !lin.roots.contains(&i) {
                 lin.roots.push(i);
             }
         }
         Ok(lin)
+    }
+
+    /// Like [`Resolver::lineage`], but an instance that cannot be read (its object is gone, its
+    /// manifest is garbage) or an input not in the store is listed as a problem (file, message)
+    /// and left out, and the rest of the lineage is still found: `verify` reports every one.
+    pub fn lineage_checked(
+        &self,
+        roots: &[String],
+        prefer: Option<&RunRecord>,
+    ) -> Result<(Lineage, Vec<(String, String)>), AuditError> {
+        let mut lin = Lineage::default();
+        let mut index: BTreeMap<String, usize> = BTreeMap::new();
+        let mut problems = Vec::new();
+        for fp in roots {
+            let found = self.visit(
+                fp,
+                prefer,
+                &mut lin,
+                &mut index,
+                &mut Vec::new(),
+                &mut Some(&mut problems),
+            )?;
+            if let Some(i) = found.filter(|i| !lin.roots.contains(i)) {
+                lin.roots.push(i);
+            }
+        }
+        Ok((lin, problems))
+    }
+
+    /// The fingerprint a run record gives input `id` with these content hashes (stored or not).
+    fn recorded_fingerprint(
+        &self,
+        id: &str,
+        hashes: &BTreeMap<String, String>,
+        prefer: Option<&RunRecord>,
+    ) -> Option<String> {
+        prefer
+            .into_iter()
+            .chain(self.runs.records.iter().rev())
+            .flat_map(|r| r.instances.iter())
+            .filter(|e| e.id == id && is_done(e))
+            .find(|e| {
+                e.artefacts
+                    .iter()
+                    .map(|(k, a)| (k.clone(), a.content_hash.clone()))
+                    .collect::<BTreeMap<_, _>>()
+                    == *hashes
+            })
+            .and_then(|e| e.fingerprint.clone())
     }
 
     fn visit(
@@ -180,30 +231,59 @@ impl<'a> Resolver<'a> {
         lin: &mut Lineage,
         index: &mut BTreeMap<String, usize>,
         path: &mut Vec<String>,
-    ) -> Result<usize, AuditError> {
+        lenient: &mut Option<&mut Vec<(String, String)>>,
+    ) -> Result<Option<usize>, AuditError> {
         if let Some(&i) = index.get(fp) {
-            return Ok(i);
+            return Ok(Some(i));
         }
         if path.iter().any(|p| p == fp) {
             return Err(AuditError::Lineage(format!(
                 "the manifests form a cycle at {fp}"
             )));
         }
-        let manifest = self
-            .store
-            .read_manifest(fp)
-            .map_err(|e| AuditError::Lineage(format!("instance {fp} is not in the store: {e}")))?;
+        let manifest = match self.store.read_manifest(fp) {
+            Ok(m) => m,
+            Err(e) => {
+                let msg = format!("instance {fp} is not in the store: {e}");
+                return match lenient {
+                    Some(p) => {
+                        if !p.iter().any(|(f, _)| f.ends_with(fp)) {
+                            p.push((self.store.object_dir(fp).display().to_string(), msg));
+                        }
+                        Ok(None)
+                    }
+                    None => Err(AuditError::Lineage(msg)),
+                };
+            }
+        };
         path.push(fp.to_string());
         let mut inputs = Vec::new();
+        let mut missing = 0;
         for (id, hashes) in &manifest.parts.inputs {
             let Some(ifp) = self.input_fingerprint(id, hashes, prefer)? else {
-                return Err(AuditError::Lineage(format!(
+                let recorded = self
+                    .recorded_fingerprint(id, hashes, prefer)
+                    .map(|f| format!(", fingerprint {f} in the run records"))
+                    .unwrap_or_default();
+                let msg = format!(
                     "input {id} of {} (fingerprint {fp}) is not in the store with the artefacts \
-                     it read (removed by gc?)",
+                     it read{recorded} (removed by gc?)",
                     manifest.spec.id
-                )));
+                );
+                match lenient {
+                    Some(p) => {
+                        let file = self.store.object_dir(fp).join("manifest.json");
+                        p.push((file.display().to_string(), msg));
+                        missing += 1;
+                        inputs.push(None);
+                        continue;
+                    }
+                    None => return Err(AuditError::Lineage(msg)),
+                }
             };
-            inputs.push(self.visit(&ifp, prefer, lin, index, path)?);
+            let found = self.visit(&ifp, prefer, lin, index, path, lenient)?;
+            missing += usize::from(found.is_none());
+            inputs.push(found);
         }
         path.pop();
         // The manifest's input order follows the spec's declaration order.
@@ -217,19 +297,20 @@ impl<'a> Resolver<'a> {
                     .inputs
                     .keys()
                     .position(|k| k == id)
-                    .map(|p| inputs[p])
+                    .and_then(|p| inputs[p])
             })
             .collect();
+        let found: Vec<usize> = inputs.into_iter().flatten().collect();
         let i = lin.nodes.len();
         lin.nodes.push(Node {
             manifest,
-            inputs: if order.len() == inputs.len() {
+            inputs: if order.len() == found.len() || missing > 0 {
                 order
             } else {
-                inputs
+                found
             },
         });
         index.insert(fp.to_string(), i);
-        Ok(i)
+        Ok(Some(i))
     }
 }

@@ -336,6 +336,7 @@ pub fn export(
     });
     let mut graph = vec![descriptor, root];
     graph.extend(b.graph.into_values());
+    graph.iter_mut().for_each(unpack_singletons);
     let mut doc = Map::new();
     doc.insert("@context".into(), json!(CONTEXT));
     doc.insert("@graph".into(), Value::Array(graph));
@@ -347,4 +348,23 @@ pub fn export(
         actions: actions.len() + 1,
         metadata,
     })
+}
+
+/// A one-element array property as its single value: the compacted JSON-LD form RO-Crate 1.1
+/// recommends (the RO-Crate validator's check `ro-crate-1.1_24.1` warned about every
+/// `result` with one artefact). JSON-LD keywords (`@type` …) are left as they are.
+fn unpack_singletons(entity: &mut Value) {
+    let Some(o) = entity.as_object_mut() else {
+        return;
+    };
+    for (k, v) in o.iter_mut() {
+        if k.starts_with('@') {
+            continue;
+        }
+        if let Value::Array(a) = v {
+            if a.len() == 1 {
+                *v = a.pop().expect("one element");
+            }
+        }
+    }
 }

@@ -20,6 +20,16 @@ fn locate(g: &GlobalArgs) -> (PathBuf, Store) {
     (root, Store::at(&store))
 }
 
+/// A store path that is a file or a dangling symlink: a usage error (exit 2), before any work.
+fn bad_store(store: &Store) -> Option<i32> {
+    swimopt::pipeline::ops::check_store_path(store.root())
+        .err()
+        .map(|e| {
+            eprintln!("swimopt: error: {e}");
+            2
+        })
+}
+
 fn fail(e: &AuditError) -> i32 {
     eprintln!("swimopt: error: {e}");
     2
@@ -52,6 +62,9 @@ pub struct ProvenanceArgs {
 
 pub fn provenance_cmd(g: &GlobalArgs, a: ProvenanceArgs) -> anyhow::Result<i32> {
     let (_root, store) = locate(g);
+    if let Some(code) = bad_store(&store) {
+        return Ok(code);
+    }
     let runs = read_runs(&store);
     if let [format, dir] = a.export.as_slice() {
         if format != "ro-crate" {
@@ -83,9 +96,9 @@ pub fn provenance_cmd(g: &GlobalArgs, a: ProvenanceArgs) -> anyhow::Result<i32> 
         Err(e) => return Ok(fail(&e)),
     };
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&p.to_json())?);
+        outln!("{}", serde_json::to_string_pretty(&p.to_json())?);
     } else {
-        print!("{}", p.to_text());
+        out!("{}", p.to_text());
     }
     Ok(0)
 }
@@ -108,9 +121,22 @@ pub struct VerifyArgs {
 
 pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
     let (root, store) = locate(g);
+    if let Some(code) = bad_store(&store) {
+        return Ok(code);
+    }
+    // An unknown profile is a usage error, found before any work.
+    if let Some(p) = &a.profile {
+        let registry = swimopt::pipeline::registry::Registry::standard();
+        if let Err(e) = swimopt::config::load(&g.config, Some(p), &registry.kinds()) {
+            eprintln!("swimopt: error: {e}");
+            return Ok(2);
+        }
+    }
     let runs = read_runs(&store);
     let resolver = swimopt::audit::lineage::Resolver::new(&store, &runs);
     let mut given = Vec::new();
+    // Instances that cannot be read are mismatches too, listed with the rest.
+    let mut unreadable: Vec<(String, String)> = Vec::new();
     let (lin, record) = if a.figures.is_empty() {
         let latest = match runs.latest(&store) {
             Ok(r) => r,
@@ -122,8 +148,11 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
             .filter(|e| swimopt::audit::runs::is_done(e))
             .filter_map(|e| e.fingerprint.clone())
             .collect();
-        match resolver.lineage(&fps, Some(latest)) {
-            Ok(l) => (l, Some(latest)),
+        match resolver.lineage_checked(&fps, Some(latest)) {
+            Ok((l, problems)) => {
+                unreadable = problems;
+                (l, Some(latest))
+            }
             Err(e) => return Ok(fail(&e)),
         }
     } else {
@@ -136,21 +165,36 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
                     }
                     fps.push(t.fingerprint);
                 }
+                // A figure file whose instance is gone from the store: a mismatch.
+                Err(AuditError::Figure { path, message })
+                    if Path::new(f).is_file() && message.contains("is not in the store") =>
+                {
+                    unreadable.push((path, message));
+                }
                 Err(e) => return Ok(fail(&e)),
             }
         }
-        let record = runs.latest_with(&fps[0]);
-        match resolver.lineage(&fps, record) {
-            Ok(l) => (l, record),
+        let record = fps.first().and_then(|fp| runs.latest_with(fp));
+        match resolver.lineage_checked(&fps, record) {
+            Ok((l, problems)) => {
+                unreadable.extend(problems);
+                (l, record)
+            }
             Err(e) => return Ok(fail(&e)),
         }
     };
-    let report = verify::check(&store, &root, &lin, &given);
+    let mut report = verify::check(&store, &root, &lin, &given);
+    let mut problems: Vec<verify::Problem> = unreadable
+        .into_iter()
+        .map(|(file, message)| verify::Problem { file, message })
+        .collect();
+    problems.append(&mut report.problems);
+    report.problems = problems;
     for p in &report.problems {
-        println!("MISMATCH {}: {}", p.file, p.message);
+        outln!("MISMATCH {}: {}", p.file, p.message);
     }
     let mut bad = !report.problems.is_empty();
-    println!(
+    outln!(
         "{} {} instances, {} files checked, {} mismatches",
         if bad { "FAILED" } else { "ok" },
         report.instances,
@@ -178,7 +222,7 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
                 Err(e) => return Ok(fail(&e)),
             };
             match &r.outcome {
-                Ok(()) => println!(
+                Ok(()) => outln!(
                     "recomputed {} ({}): {} artefacts bit-identical",
                     r.id,
                     short(&r.fingerprint),
@@ -186,7 +230,7 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
                 ),
                 Err(why) => {
                     bad = true;
-                    println!("NOT REPRODUCED {} ({}): {why}", r.id, short(&r.fingerprint));
+                    outln!("NOT REPRODUCED {} ({}): {why}", r.id, short(&r.fingerprint));
                 }
             }
         }
@@ -232,6 +276,9 @@ pub struct DiffArgs {
 
 pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
     let (root, store) = locate(g);
+    if let Some(code) = bad_store(&store) {
+        return Ok(code);
+    }
     if !(a.tolerance >= 0.0 && a.tolerance.is_finite()) {
         eprintln!(
             "swimopt: error: --tolerance {} must be finite and ≥ 0",
@@ -258,9 +305,9 @@ pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
     };
     d.only_changed = a.only_changed;
     match a.format {
-        DiffFormat::Table => print!("{}", d.to_table()),
-        DiffFormat::Markdown => print!("{}", d.to_markdown()),
-        DiffFormat::Json => println!("{}", serde_json::to_string_pretty(&d.to_json())?),
+        DiffFormat::Table => out!("{}", d.to_table()),
+        DiffFormat::Markdown => out!("{}", d.to_markdown()),
+        DiffFormat::Json => outln!("{}", serde_json::to_string_pretty(&d.to_json())?),
     }
     if !a.no_figures {
         if let Some(fig) = d.overlay() {

@@ -30,7 +30,7 @@ pub fn run(g: &GlobalArgs, a: DagArgs) -> anyhow::Result<i32> {
         Err(e) => return Ok(common::fail(&e)),
     };
     let d = &session.dag;
-    print!(
+    out!(
         "{}",
         match a.format {
             Format::Text => d.render_text(),

@@ -10,6 +10,10 @@ pub struct GcArgs {
     /// List what would be removed, remove nothing.
     #[arg(long)]
     pub dry_run: bool,
+    /// Go on when a run record cannot be read, as if it did not exist: what only it refers
+    /// to is removed. Without it, gc stops at such a record (exit 1) and removes nothing.
+    #[arg(long)]
+    pub ignore_unreadable_records: bool,
 }
 
 pub fn run(g: &GlobalArgs, a: GcArgs) -> anyhow::Result<i32> {
@@ -20,11 +24,11 @@ pub fn run(g: &GlobalArgs, a: GcArgs) -> anyhow::Result<i32> {
         }
         .join(".swimopt")
     });
-    match ops::gc(&store, a.dry_run) {
+    match ops::gc(&store, a.dry_run, a.ignore_unreadable_records) {
         Ok(r) => {
             let verb = if a.dry_run { "would remove" } else { "removed" };
             for (fp, bytes) in &r.removed {
-                println!("{verb} {fp} ({bytes} bytes)");
+                outln!("{verb} {fp} ({bytes} bytes)");
             }
             let total: u64 = r.removed.iter().map(|(_, b)| b).sum();
             eprintln!(

@@ -1,9 +1,14 @@
 //! Subcommands. Exit codes follow ripgrep's convention: 0 ok, 1 a failure of the work itself
-//! (a bad input line, a failed stage), 2 a usage or configuration error.
+//! (a bad input line, a failed stage, output that cannot be written), 2 a usage or
+//! configuration error; an interrupted run exits 128 + the signal (130 Ctrl-C, 143 SIGTERM,
+//! 129 SIGHUP).
 
-use clap::{Args, Parser, Subcommand};
+use clap::parser::ValueSource;
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::path::PathBuf;
 
+#[macro_use]
+mod output;
 mod audit;
 mod common;
 mod dag;
@@ -68,18 +73,34 @@ pub enum Command {
 }
 
 pub fn main() -> i32 {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
+    let parsed = Cli::command()
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m).map(|c| (c, m)));
+    let (cli, matches) = match parsed {
+        Ok(x) => x,
         Err(e) => {
             let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return code;
+            // `--help > /dev/full` is a failed write too.
+            return if e.print().is_err() { 1 } else { code };
         }
     };
+    // Was a global option typed (not its default)? `eval` and `optimise` take `--config` only
+    // when given.
+    let given = |id: &str| {
+        let typed = |m: &clap::ArgMatches| m.value_source(id) == Some(ValueSource::CommandLine);
+        typed(&matches) || matches.subcommand().is_some_and(|(_, m)| typed(m))
+    };
     let g = cli.global;
+    let config = given("config").then(|| g.config.clone());
     let result = match cli.command {
-        Command::Eval(args) => eval::run(args),
-        Command::Optimise(args) => optimise::run(args),
+        _ if given("store") && matches!(cli.command, Command::Eval(_) | Command::Optimise(_)) => {
+            Err(optimise::UsageError(
+                "--store is for the pipeline commands; eval and optimise use no store".into(),
+            )
+            .into())
+        }
+        Command::Eval(args) => eval::run(args, config.as_deref()),
+        Command::Optimise(args) => optimise::run(args, config.as_deref()),
         Command::Run(args) => run::run(&g, args),
         Command::Status(args) => status::run(&g, args),
         Command::Dag(args) => dag::run(&g, args),
@@ -89,11 +110,26 @@ pub fn main() -> i32 {
         Command::Verify(args) => audit::verify_cmd(&g, args),
         Command::Diff(args) => audit::diff_cmd(&g, args),
     };
-    match result {
+    let code = match result {
         Ok(code) => code,
         Err(e) => {
             eprintln!("swimopt: error: {e:#}");
-            2
+            if e.downcast_ref::<output::OutputError>().is_some() {
+                1
+            } else {
+                2
+            }
+        }
+    };
+    match output::finish() {
+        Ok(()) => code,
+        Err(e) => {
+            eprintln!("swimopt: error: {e}");
+            if code == 0 {
+                1
+            } else {
+                code
+            }
         }
     }
 }

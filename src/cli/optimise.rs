@@ -4,7 +4,7 @@
 //!
 //! Exit codes: 0 ok, 1 the run itself failed (e.g. no feasible start), 2 bad arguments.
 
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -13,7 +13,10 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::SeedableRng;
 use rand_chacha::ChaCha12Rng;
-use swimopt::model::{FLAG_NAMES, OUTPUT_NAMES, VARIABLE_NAMES};
+use swimopt::config::limits::{
+    MAX_DIM, MAX_EVALUATIONS, MAX_OPTIMISER_BYTES, MAX_POPULATION, MAX_THREADS,
+};
+use swimopt::model::{Model, FLAG_NAMES, OUTPUT_NAMES, VARIABLE_NAMES};
 use swimopt::optim::cmaes::{CmaEs, CmaEsParams};
 use swimopt::optim::constraints::Member;
 use swimopt::optim::driver::{self, Budget, Control, GenerationRecord, Optimiser};
@@ -21,7 +24,7 @@ use swimopt::optim::mocmaes::{MoCmaEs, MoCmaEsParams};
 use swimopt::optim::nsga2::{Nsga2, Nsga2Params};
 use swimopt::optim::problems::{TestFunction, TestProblem};
 use swimopt::optim::Problem;
-use swimopt::swimmer_problem::SwimmerProblem;
+use swimopt::swimmer_problem::{SwimmerObjective, SwimmerProblem};
 
 /// Which optimiser.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -108,11 +111,80 @@ pub fn build_problem(name: &str, args: &OptimiseArgs) -> Result<Box<dyn Problem>
     Ok(Box::new(TestProblem::new(f, args.dim)))
 }
 
-pub fn run(args: OptimiseArgs) -> anyhow::Result<i32> {
+/// The swimmer problem for `--mass`: the paper's, or with `--config FILE` the study's `model:`
+/// constants and `bounds:` box (its base config).
+fn swimmer_problem(args: &OptimiseArgs, config: Option<&Path>) -> anyhow::Result<SwimmerProblem> {
+    let m = swimmer_mass(args)?;
+    let Some(file) = config else {
+        return Ok(SwimmerProblem::paper(m));
+    };
+    let registry = swimopt::pipeline::registry::Registry::standard();
+    let cfg = swimopt::config::load(file, None, &registry.kinds())?;
+    let model =
+        Model::new(cfg.model).map_err(|e| UsageError(format!("{}: {e}", file.display())))?;
+    Ok(SwimmerProblem::new(
+        model,
+        m,
+        swimopt::stages::common::swimmer_bounds(&cfg.bounds),
+        SwimmerObjective::SpeedAndCost,
+    ))
+}
+
+/// The sizes against their documented maxima (config::limits) and the memory the optimiser's
+/// state implies: MO-CMA-ES keeps a covariance matrix and its Cholesky factor per parent and
+/// per offspring (2 μ · 2 n² numbers), CMA-ES one matrix and its eigen decomposition (3 n²)
+/// plus λ points, NSGA-II 2 N points.
+fn check_sizes(args: &OptimiseArgs) -> Result<(), UsageError> {
+    let over = |opt: &str, x: usize, max: usize| {
+        UsageError(format!(
+            "{opt} {x}: must be at most {max} (README, \"Limits\")"
+        ))
+    };
+    if args.population > MAX_POPULATION {
+        return Err(over("--population", args.population, MAX_POPULATION));
+    }
+    if args.evaluations > MAX_EVALUATIONS {
+        return Err(over("--evaluations", args.evaluations, MAX_EVALUATIONS));
+    }
+    if let Some(t) = args.threads.filter(|&t| t > MAX_THREADS) {
+        return Err(over("--threads", t, MAX_THREADS));
+    }
+    if let Some(d) = args.dim.filter(|&d| d > MAX_DIM) {
+        return Err(over("--dim", d, MAX_DIM));
+    }
+    let n = args.dim.unwrap_or(30) as u64;
+    let p = args.population as u64;
+    let numbers = match args.algorithm {
+        Algorithm::MoCmaEs => 4 * p * n * n,
+        Algorithm::CmaEs => 3 * n * n + p * n,
+        Algorithm::Nsga2 => 2 * p * n,
+    };
+    let bytes = numbers.saturating_mul(8);
+    if bytes > MAX_OPTIMISER_BYTES {
+        return Err(UsageError(format!(
+            "--population {} with --dim {n}: the optimiser's state needs about {:.1} GiB of \
+             memory, more than the limit of {} GiB (README, \"Limits\")",
+            args.population,
+            bytes as f64 / (1u64 << 30) as f64,
+            MAX_OPTIMISER_BYTES >> 30
+        )));
+    }
+    Ok(())
+}
+
+pub fn run(args: OptimiseArgs, config: Option<&Path>) -> anyhow::Result<i32> {
+    check_sizes(&args)?;
+    if config.is_some() && args.problem != "swimmer" {
+        return Err(UsageError(format!(
+            "--config applies to --problem swimmer (its model constants and bounds); {} has none",
+            args.problem
+        ))
+        .into());
+    }
     if args.problem == "swimmer" {
         // Built here (not through the boxed trait object) so the front can list every C20
         // output of each organism.
-        let problem = SwimmerProblem::paper(swimmer_mass(&args)?);
+        let problem = swimmer_problem(&args, config)?;
         let describe = |x: &[f64]| -> Vec<f64> {
             let xi = SwimmerProblem::variables(x);
             let mut row: Vec<f64> = xi.to_vec();
@@ -339,17 +411,6 @@ fn run_with_problem_described(
     Ok(0)
 }
 
-/// Writes `text` to `path` through a temporary file in the same folder and a rename.
-fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
-    let tmp = path.with_extension("tmp~");
-    let mut f =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    f.write_all(text.as_bytes())?;
-    f.sync_all().ok();
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
-}
-
 fn write_front(
     path: &Path,
     members: &[Member],
@@ -378,7 +439,7 @@ fn write_front(
         s.push_str(&row.join(","));
         s.push('\n');
     }
-    write_atomic(path, &s)
+    super::output::write_file(path, s.as_bytes())
 }
 
 fn write_log(path: &Path, rows: &[GenerationRecord]) -> anyhow::Result<()> {
@@ -396,5 +457,5 @@ fn write_log(path: &Path, rows: &[GenerationRecord]) -> anyhow::Result<()> {
             r.best_fitness
         ));
     }
-    write_atomic(path, &s)
+    super::output::write_file(path, s.as_bytes())
 }

@@ -3,8 +3,9 @@
 use super::common;
 use super::GlobalArgs;
 use clap::Args;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::sync::Arc;
+use swimopt::config::limits::MAX_JOBS;
 use swimopt::pipeline::ops::{self, RunOptions};
 use swimopt::pipeline::progress::Mode;
 
@@ -26,22 +27,64 @@ pub struct RunArgs {
     pub slurm: super::slurm::SlurmArgs,
 }
 
-/// Ctrl-C sets the flag: no new instance starts, running ones stop at their next check,
-/// nothing half-written is left (commits are atomic).
-pub fn cancel_flag() -> Arc<AtomicBool> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = Arc::clone(&flag);
-    let _ = ctrlc::set_handler(move || {
-        if f.swap(true, Ordering::SeqCst) {
-            eprintln!("swimopt: interrupted again; exiting");
-            std::process::exit(130);
+/// What stops a run: Ctrl-C (SIGINT), SIGTERM or SIGHUP set the flag: no new instance starts,
+/// running ones stop at their next check, nothing half-written is left (commits are atomic),
+/// and the run record says `cancelled`. A second signal exits at once. The exit status is
+/// 128 + the signal's number (130, 143, 129), as a shell reports a process the signal killed.
+pub struct Cancel {
+    /// Set by the first signal.
+    pub flag: Arc<AtomicBool>,
+    /// The first signal's number (0: none).
+    signal: Arc<AtomicI32>,
+}
+
+impl Cancel {
+    /// The exit status of a run that ended with `code` (130 for a cancelled run).
+    pub fn exit_code(&self, code: i32) -> i32 {
+        match self.signal.load(Ordering::SeqCst) {
+            s if code == 130 && s > 0 => 128 + s,
+            _ => code,
         }
-        eprintln!("swimopt: interrupted; finishing what is safe, storing nothing half-done");
-    });
-    flag
+    }
+}
+
+/// Install the signal handling (see [`Cancel`]).
+pub fn cancel_flag() -> Cancel {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let flag = Arc::new(AtomicBool::new(false));
+    let signal = Arc::new(AtomicI32::new(0));
+    match signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) {
+        Ok(mut signals) => {
+            let (f, s) = (Arc::clone(&flag), Arc::clone(&signal));
+            std::thread::spawn(move || {
+                for sig in signals.forever() {
+                    if f.swap(true, Ordering::SeqCst) {
+                        eprintln!("swimopt: interrupted again; exiting");
+                        std::process::exit(128 + sig);
+                    }
+                    s.store(sig, Ordering::SeqCst);
+                    let name = match sig {
+                        SIGTERM => "terminated (SIGTERM)",
+                        SIGHUP => "hung up (SIGHUP)",
+                        _ => "interrupted",
+                    };
+                    eprintln!("swimopt: {name}; finishing what is safe, storing nothing half-done");
+                }
+            });
+        }
+        Err(e) => eprintln!("swimopt: warning: cannot handle Ctrl-C, SIGTERM and SIGHUP: {e}"),
+    }
+    Cancel { flag, signal }
 }
 
 pub fn run(g: &GlobalArgs, a: RunArgs) -> anyhow::Result<i32> {
+    if a.jobs > MAX_JOBS {
+        eprintln!(
+            "swimopt: error: --jobs {}: must be at most {MAX_JOBS} (README, \"Limits\")",
+            a.jobs
+        );
+        return Ok(2);
+    }
     let session = match common::open(g, a.profile.as_deref()) {
         Ok(s) => s,
         Err(e) => return Ok(common::fail(&e)),
@@ -49,14 +92,15 @@ pub fn run(g: &GlobalArgs, a: RunArgs) -> anyhow::Result<i32> {
     if let Some(code) = super::slurm::dispatch(g, &a, &session)? {
         return Ok(code);
     }
+    let cancel = cancel_flag();
     let opts = RunOptions {
         jobs: a.jobs,
         only: a.only,
-        cancel: cancel_flag(),
+        cancel: Arc::clone(&cancel.flag),
         mode: if a.quiet { Mode::Quiet } else { Mode::auto() },
     };
     match ops::run(&session, &opts) {
-        Ok(report) if a.quiet => Ok(report.exit_code()),
+        Ok(report) if a.quiet => Ok(cancel.exit_code(report.exit_code())),
         Ok(report) => {
             let r = &report.record;
             let executed = r.executed().len();
@@ -72,7 +116,7 @@ pub fn run(g: &GlobalArgs, a: RunArgs) -> anyhow::Result<i32> {
                 r.wall_s,
                 report.record_path.display()
             );
-            Ok(report.exit_code())
+            Ok(cancel.exit_code(report.exit_code()))
         }
         Err(e) => Ok(common::fail(&e)),
     }

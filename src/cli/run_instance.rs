@@ -22,14 +22,15 @@ pub fn run(g: &GlobalArgs, a: RunInstanceArgs) -> anyhow::Result<i32> {
         Ok(s) => s,
         Err(e) => return Ok(common::fail(&e)),
     };
+    let cancel = cancel_flag();
     let opts = RunOptions {
         jobs: 1,
         only: Vec::new(),
-        cancel: cancel_flag(),
+        cancel: std::sync::Arc::clone(&cancel.flag),
         mode: Mode::Plain,
     };
     match ops::run_instance(&session, &a.instance, &opts) {
-        Ok(report) => Ok(report.exit_code()),
+        Ok(report) => Ok(cancel.exit_code(report.exit_code())),
         Err(e) => Ok(common::fail(&e)),
     }
 }

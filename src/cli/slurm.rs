@@ -108,15 +108,15 @@ pub fn dispatch(g: &GlobalArgs, a: &RunArgs, session: &Session) -> anyhow::Resul
         return Ok(Some(0));
     }
     if s.dry_run {
-        println!("# {}", done.dir.join("instances.tsv").display());
-        print!("{}", done.list);
+        outln!("# {}", done.dir.join("instances.tsv").display());
+        out!("{}", done.list);
         if let Some(text) = &done.array_script {
-            println!("# {}", done.dir.join("array.sbatch").display());
-            print!("{text}");
+            outln!("# {}", done.dir.join("array.sbatch").display());
+            out!("{text}");
         }
         if let Some(text) = &done.downstream_script {
-            println!("# {}", done.dir.join("downstream.sbatch").display());
-            print!("{text}");
+            outln!("# {}", done.dir.join("downstream.sbatch").display());
+            out!("{text}");
         }
         eprintln!(
             "swimopt: dry run: would submit {} array task(s){}",
@@ -163,8 +163,8 @@ pub fn print_status(session: &Session, lines: &[StatusLine]) {
         return;
     };
     let (jobs, error) = slurm::job_lines(&sub, lines);
-    println!();
-    println!(
+    outln!();
+    outln!(
         "slurm submission {} ({}){}",
         sub.id,
         sub.submitted_utc,
@@ -182,7 +182,7 @@ pub fn print_status(session: &Session, lines: &[StatusLine]) {
             .map(|s| format!("  store: {}", s.name()))
             .unwrap_or_default();
         let line = format!("  {:<wj$}  {:<ww$}  {:<ws$}{store}", j.job, j.what, j.slurm);
-        println!("{}", line.trim_end());
+        outln!("{}", line.trim_end());
     }
     if let Some(e) = error {
         eprintln!("swimopt: warning: cannot ask Slurm about the jobs: {e}");

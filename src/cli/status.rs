@@ -36,7 +36,7 @@ pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<i32> {
                 })
             })
             .collect();
-        println!("{}", serde_json::Value::Array(v));
+        outln!("{}", serde_json::Value::Array(v));
         return Ok(0);
     }
     let width = lines.iter().map(|l| l.id.len()).max().unwrap_or(0);
@@ -47,7 +47,7 @@ pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<i32> {
             format!("  {}", l.reasons.join("; "))
         };
         let line = format!("{:<8} {:<width$}{why}", l.state.name(), l.id);
-        println!("{}", line.trim_end());
+        outln!("{}", line.trim_end());
     }
     super::slurm::print_status(&session, &lines);
     let fresh = lines.iter().filter(|l| l.state == State::Fresh).count();

@@ -94,3 +94,25 @@ pub fn closest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
     let limit = (word.chars().count().max(c.chars().count()) / 2).max(2);
     (d <= limit).then(|| c.to_string())
 }
+
+/// `s` cut to at most `max` bytes (at a character boundary) with what was left out, for error
+/// messages that quote a bad value: a 1 MB value is not repeated whole.
+pub fn brief(s: &str, max: usize) -> String {
+    if s.len() <= max {
+        return s.to_string();
+    }
+    let mut end = max;
+    while !s.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}… ({} bytes in all)", &s[..end], s.len())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn brief_cuts_long_values_at_a_character_boundary() {
+        assert_eq!(super::brief("abc", 3), "abc");
+        assert_eq!(super::brief("ééé", 3), "é… (6 bytes in all)");
+    }
+}

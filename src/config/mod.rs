@@ -3,8 +3,10 @@
 //! into a [`ResolvedConfig`], whose errors name the file, line, field path and bad value.
 
 pub mod error;
+pub mod limits;
 pub mod resolve;
 pub mod schema;
+pub mod text;
 
 pub use error::{ConfigError, Location};
 pub use resolve::{load, load_str, mass_label, ResolvedConfig};

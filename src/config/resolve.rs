@@ -1,6 +1,6 @@
 //! The resolved, validated config: a profile applied to the base, every value range-checked.
 
-use super::error::{closest, ConfigError, Location};
+use super::error::{brief, closest, ConfigError, Location};
 use super::schema::*;
 use crate::model::ModelConstants;
 use serde::Serialize;
@@ -65,10 +65,29 @@ impl ResolvedConfig {
         serde_json::to_value(self).expect("a resolved config always serialises")
     }
 
-    /// The value at a dotted path (`model.F0`, `figures.fig3`), or `None`.
+    /// The value at a dotted path (`model.F0`, `figures.fig3`), or `None`. Only the top-level
+    /// section named is serialised (every instance's every parameter is read through here: the
+    /// whole config, with a list of 10 000 masses, each time made planning quadratic).
     pub fn select(&self, path: &str) -> Option<Value> {
-        let mut v = self.to_json();
-        for seg in path.split('.') {
+        let mut segs = path.split('.');
+        fn json(v: &impl Serialize) -> Value {
+            serde_json::to_value(v).expect("a resolved config always serialises")
+        }
+        let mut v = match segs.next()? {
+            "profile" => json(&self.profile),
+            "pipeline" => json(&self.pipeline),
+            "model" => json(&self.model),
+            "bounds" => json(&self.bounds),
+            "masses" => json(&self.masses),
+            "seeds" => json(&self.seeds),
+            "optimiser" => json(&self.optimiser),
+            "stages" => json(&self.stages),
+            "figures" => json(&self.figures),
+            "toy" => json(&self.toy),
+            "executor" => json(&self.executor),
+            _ => return None,
+        };
+        for seg in segs {
             v = v.get_mut(seg)?.take();
         }
         Some(v)
@@ -90,6 +109,14 @@ pub fn mass_label(m: f64) -> String {
         return format!("{m}");
     }
     let e = m.abs().log10().floor() as i32;
+    if !(-9..=15).contains(&e) {
+        // Far outside any body mass: `1e-310`, `1.234e300` (the decimal form had 301 digits,
+        // and 10^313 overflowed to NaN for subnormal masses).
+        let s = format!("{m:.3e}");
+        let (mantissa, exponent) = s.split_once('e').expect("exponent form");
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
+    }
     let k = 3 - e;
     let r = if k >= 0 {
         let s = 10f64.powi(k);
@@ -122,7 +149,18 @@ pub fn load_str(
     profile: Option<&str>,
     kinds: &[&str],
 ) -> Result<ResolvedConfig, ConfigError> {
-    let raw: RawConfig = serde_norway::from_str(text).map_err(|e| schema_error(&e, file))?;
+    let text = super::text::strip_bom(text);
+    super::text::check(text).map_err(|t| ConfigError::Schema {
+        at: Box::new(Location {
+            file: file.to_string(),
+            line: Some(t.line),
+            column: Some(t.column),
+        }),
+        path: "(document)".into(),
+        message: t.message,
+        suggestion: None,
+    })?;
+    let raw: RawConfig = serde_norway::from_str(text).map_err(|e| schema_error(&e, text, file))?;
     let invalid = |issue: Issue, prefix: &str| {
         let path = format!("{prefix}{}", issue.path);
         ConfigError::Invalid {
@@ -137,24 +175,30 @@ pub fn load_str(
         }
     };
     // The base first, then every profile (so a broken profile is reported whichever is run).
-    let base = finish(raw.clone(), None);
-    validate(&base, kinds).map_err(|i| invalid(i, ""))?;
+    let base = resolved(raw.clone(), None, kinds).map_err(|i| invalid(i, ""))?;
     let mut selected = None;
     for (pname, p) in &raw.profiles {
         let mut r = raw.clone();
         p.apply(&mut r);
-        let resolved = finish(r, Some(pname.clone()));
-        if let Err(issue) = validate(&resolved, kinds) {
+        let resolved = resolved(r, Some(pname.clone()), kinds);
+        if let Err(issue) = &resolved {
             let set = serde_json::to_value(p).unwrap_or(Value::Null);
             let prefix = if sets(&set, &issue.path) {
                 format!("profiles.{pname}.")
             } else {
                 String::new()
             };
-            return Err(invalid(issue, &prefix));
+            return Err(invalid(
+                Issue {
+                    path: issue.path.clone(),
+                    value: issue.value.clone(),
+                    message: issue.message.clone(),
+                },
+                &prefix,
+            ));
         }
         if Some(pname.as_str()) == profile {
-            selected = Some(resolved);
+            selected = resolved.ok();
         }
     }
     match profile {
@@ -169,6 +213,34 @@ pub fn load_str(
             }
         }),
     }
+}
+
+/// Check the sizes, generate the masses, validate: a raw config (with a profile applied) resolved.
+fn resolved(
+    raw: RawConfig,
+    profile: Option<String>,
+    kinds: &[&str],
+) -> Result<ResolvedConfig, Issue> {
+    super::limits::check_raw(&raw).map_err(Issue::from)?;
+    let c = finish(raw, profile);
+    validate(&c, kinds)?;
+    super::limits::check(&c).map_err(Issue::from)?;
+    Ok(c)
+}
+
+/// `figures.out_dir` without empty and `.` segments (`figs/`, `./figs`, `figs//x` →
+/// `figs`, `figs`, `figs/x`); `validate` rejects what is left if it is not a plain relative
+/// path (`.` alone becomes empty and is rejected).
+pub fn normalise_out_dir(dir: &str) -> String {
+    let segs: Vec<&str> = dir
+        .split('/')
+        .filter(|s| !s.is_empty() && *s != ".")
+        .collect();
+    if dir.starts_with('/') {
+        // Absolute: left for validate to reject as written.
+        return dir.to_string();
+    }
+    segs.join("/")
 }
 
 fn finish(raw: RawConfig, profile: Option<String>) -> ResolvedConfig {
@@ -195,7 +267,10 @@ fn finish(raw: RawConfig, profile: Option<String>) -> ResolvedConfig {
         seeds: raw.seeds.unwrap_or_else(|| DEFAULT_SEEDS.to_vec()),
         optimiser: raw.optimiser,
         stages: raw.stages,
-        figures: raw.figures,
+        figures: Figures {
+            out_dir: normalise_out_dir(&raw.figures.out_dir),
+            ..raw.figures
+        },
         toy: raw.toy,
         executor: raw.executor,
     }
@@ -225,11 +300,27 @@ struct Issue {
     message: String,
 }
 
+/// Longest bad value quoted in a message \[bytes\].
+const MAX_QUOTED: usize = 200;
+
 fn issue(path: &str, value: impl Serialize, message: impl Into<String>) -> Issue {
     Issue {
         path: path.to_string(),
-        value: serde_json::to_string(&value).unwrap_or_else(|_| "?".into()),
-        message: message.into(),
+        value: brief(
+            &serde_json::to_string(&value).unwrap_or_else(|_| "?".into()),
+            MAX_QUOTED,
+        ),
+        message: brief(&message.into(), 4 * MAX_QUOTED),
+    }
+}
+
+impl From<super::limits::Exceeded> for Issue {
+    fn from(e: super::limits::Exceeded) -> Issue {
+        Issue {
+            path: e.path,
+            value: e.value,
+            message: e.message,
+        }
     }
 }
 
@@ -287,6 +378,27 @@ fn masses_in(path: &str, list: &[f64], cfg: &ResolvedConfig) -> Result<(), Issue
                 &format!("{path}[{i}]"),
                 m,
                 "must be one of the masses of `masses`",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Each entry of `list` must be one of the outline files `known` (stems in `data/outlines/`).
+fn known_outlines(path: &str, list: &[String], known: &[&str]) -> Result<(), Issue> {
+    for (i, name) in list.iter().enumerate() {
+        if !known.contains(&name.as_str()) {
+            let hint = closest(name, known.iter().copied())
+                .map(|h| format!("; did you mean `{h}`?"))
+                .unwrap_or_default();
+            return Err(issue(
+                &format!("{path}[{i}]"),
+                name,
+                format!(
+                    "no outline `data/outlines/{}.csv` (known: {}){hint}",
+                    brief(name, 60),
+                    known.join(", ")
+                ),
             ));
         }
     }
@@ -553,6 +665,11 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
         1.0,
     )?;
     at_least("stages.similarity.samples", s.similarity.samples, 10)?;
+    known_outlines(
+        "stages.similarity.species",
+        &s.similarity.species,
+        &crate::stages::outlines::OUTLINES,
+    )?;
     // figures
     let f = &c.figures;
     if f.out_dir.is_empty()
@@ -562,7 +679,22 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
         return Err(issue(
             "figures.out_dir",
             &f.out_dir,
-            "must be a relative path inside the project",
+            "must be a directory below the project root (a relative path, not `.`, no `..`)",
+        ));
+    }
+    if let Some(seg) = f.out_dir.split('/').find(|seg| {
+        seg.starts_with('.')
+            || !seg
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+    }) {
+        return Err(issue(
+            "figures.out_dir",
+            &f.out_dir,
+            format!(
+                "`{seg}`: each directory name must use [A-Za-z0-9_.-] and not start with a dot \
+                 (the names published files may have)"
+            ),
         ));
     }
     for (k, x) in [("width_px", f.width_px), ("height_px", f.height_px)] {
@@ -617,9 +749,9 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
 }
 
 /// Turn a serde_norway error into a typed error with file, line, field path and suggestion.
-fn schema_error(e: &serde_norway::Error, file: &str) -> ConfigError {
+fn schema_error(e: &serde_norway::Error, text: &str, file: &str) -> ConfigError {
     let loc = e.location();
-    let full = e.to_string();
+    let full = brief(&e.to_string(), 4 * MAX_QUOTED);
     let msg = match full.rfind(" at line ") {
         Some(i) => &full[..i],
         None => full.as_str(),
@@ -648,16 +780,77 @@ fn schema_error(e: &serde_norway::Error, file: &str) -> ConfigError {
     if path.is_empty() {
         path = "(document)".into();
     }
+    let mut line = loc.as_ref().map(|l| l.line());
+    let mut column = loc.as_ref().map(|l| l.column());
+    if let (Some(key), Some(l), Some(c)) = (
+        message
+            .strip_prefix("duplicate field `")
+            .and_then(|r| r.split('`').next()),
+        line,
+        column,
+    ) {
+        // The parser names the mapping's first key; the second occurrence is the duplicate.
+        if let Some(dup) = duplicate_key_line(text, l, c, key) {
+            (line, column) = (Some(dup.0), Some(dup.1));
+        }
+    }
     ConfigError::Schema {
         at: Box::new(Location {
             file: file.to_string(),
-            line: loc.as_ref().map(|l| l.line()),
-            column: loc.as_ref().map(|l| l.column()),
+            line,
+            column,
         }),
         path,
         message,
         suggestion,
     }
+}
+
+/// Where `key` occurs a second time in the mapping whose first key is at (`line`, `column`)
+/// (1-based): the same line for a flow mapping, else the following lines at the same indentation.
+fn duplicate_key_line(text: &str, line: usize, column: usize, key: &str) -> Option<(usize, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let first = lines.get(line.checked_sub(1)?)?;
+    let is_key = |t: &str| {
+        let t = t.trim_start_matches(['"', '\'']);
+        t.strip_prefix(key).is_some_and(|r| {
+            r.trim_start_matches(['"', '\''])
+                .trim_start()
+                .starts_with(':')
+        })
+    };
+    let start: usize = first.char_indices().nth(column - 1).map(|(b, _)| b)?;
+    let before = &first[..start];
+    if before.contains('{') {
+        // Flow style: the second `key:` after the first on this line.
+        let mut seen = 0;
+        for (b, _) in first.char_indices().skip(column - 1) {
+            let t = &first[b..];
+            let boundary = b == start || matches!(first[..b].chars().last(), Some(',' | ' ' | '{'));
+            if boundary && is_key(t) {
+                seen += 1;
+                if seen == 2 {
+                    return Some((line, first[..b].chars().count() + 1));
+                }
+            }
+        }
+        return None;
+    }
+    let indent = column - 1;
+    for (i, l) in lines.iter().enumerate().skip(line) {
+        let t = l.trim_start_matches(' ');
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        let ind = l.len() - t.len();
+        if ind < indent {
+            break;
+        }
+        if ind == indent && is_key(t) {
+            return Some((i + 1, indent + 1));
+        }
+    }
+    None
 }
 
 /// The 1-based line of the key at a dotted `path` in block-style YAML (list indices ignored);

@@ -118,10 +118,13 @@ pub fn execute(
     let (res_tx, res_rx) = mpsc::channel::<(usize, FingerprintParts, Outcome, f64, f64, u64)>();
 
     std::thread::scope(|s| {
-        for _ in 0..jobs {
+        let mut started = 0;
+        for k in 0..jobs {
             let job_rx = Arc::clone(&job_rx);
             let res_tx = res_tx.clone();
-            s.spawn(move || loop {
+            // A thread the system refuses ends the pool there (at least one is needed); the
+            // CLI caps `jobs` at config::limits::MAX_JOBS, so this is a last resort.
+            let spawned = std::thread::Builder::new().spawn_scoped(s, move || loop {
                 let job = {
                     let rx = job_rx.lock().expect("job queue");
                     rx.recv()
@@ -133,7 +136,18 @@ pub fn execute(
                     break;
                 }
             });
+            match spawned {
+                Ok(_) => started += 1,
+                Err(e) if k > 0 => {
+                    reporter.warn(&format!(
+                        "only {started} of {jobs} worker threads could be started: {e}"
+                    ));
+                    break;
+                }
+                Err(e) => panic!("cannot start a worker thread: {e}"),
+            }
         }
+        let jobs = started;
         drop(res_tx);
 
         let ready_now = |i: usize, manifests: &[Option<Manifest>]| {

@@ -148,17 +148,21 @@ impl Dag {
         Ok(sel)
     }
 
-    /// Every node upstream of `i` (transitively), in topological order.
+    /// Every node upstream of `i` (transitively), in topological order. Costs O(k log k) for
+    /// k ancestors, not O(nodes): the executor asks it for every instance it dispatches.
     pub fn ancestors(&self, i: usize) -> Vec<usize> {
-        let mut mark = vec![false; self.nodes.len()];
+        let mut seen = std::collections::HashSet::new();
         let mut stack = self.nodes[i].inputs.clone();
+        let mut out = Vec::new();
         while let Some(j) = stack.pop() {
-            if !mark[j] {
-                mark[j] = true;
+            if seen.insert(j) {
+                out.push(j);
                 stack.extend(self.nodes[j].inputs.iter().copied());
             }
         }
-        (0..self.nodes.len()).filter(|&j| mark[j]).collect()
+        // Node indices are a topological order.
+        out.sort_unstable();
+        out
     }
 
     /// A text tree from each sink down to its inputs; a subtree already shown is marked `(*)`.

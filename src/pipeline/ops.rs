@@ -32,6 +32,15 @@ pub enum PipelineError {
         name: String,
         suggestion: Option<String>,
     },
+    /// `run-instance` names a stage kind, not one instance (exit status 2).
+    #[error("`{kind}` is a stage kind; run-instance computes one instance: give its id (e.g. `{example}`) or fingerprint")]
+    KindNotInstance { kind: String, example: String },
+    /// The store path is not a directory (exit status 2).
+    #[error("the store {path}: {why}")]
+    BadStore { path: String, why: String },
+    /// `gc` found run records it cannot read: what they refer to is unknown (exit status 1).
+    #[error("cannot read the run record(s) {}: gc would remove what they refer to; repair or remove them, or run `swimopt gc --ignore-unreadable-records`", .0.join("; "))]
+    UnreadableRecords(Vec<String>),
     /// The store failed (exit status 1).
     #[error(transparent)]
     Store(#[from] StoreError),
@@ -41,7 +50,7 @@ impl PipelineError {
     /// The process exit status for this error.
     pub fn exit_code(&self) -> i32 {
         match self {
-            PipelineError::Store(_) => 1,
+            PipelineError::Store(_) | PipelineError::UnreadableRecords(_) => 1,
             _ => 2,
         }
     }
@@ -77,6 +86,26 @@ pub struct SessionOptions<'a> {
     pub code: CodeFingerprints,
 }
 
+/// A store path must be a directory or not exist yet (then the first run creates it); a file
+/// or a dangling symlink there is a usage error, found before any work.
+pub fn check_store_path(path: &Path) -> Result<(), PipelineError> {
+    let bad = |why: &str| {
+        Err(PipelineError::BadStore {
+            path: path.display().to_string(),
+            why: why.to_string(),
+        })
+    };
+    match (std::fs::symlink_metadata(path), std::fs::metadata(path)) {
+        (Err(_), _) => Ok(()),
+        (Ok(l), Err(_)) if l.file_type().is_symlink() => {
+            bad("a symbolic link to nothing (create its target or give another --store)")
+        }
+        (Ok(_), Ok(m)) if !m.is_dir() => bad("not a directory"),
+        (Ok(_), Err(e)) => bad(&e.to_string()),
+        _ => Ok(()),
+    }
+}
+
 /// Load the config and build the DAG; open the store.
 pub fn open(o: SessionOptions) -> Result<Session, PipelineError> {
     let registry = Registry::standard();
@@ -91,6 +120,7 @@ pub fn open(o: SessionOptions) -> Result<Session, PipelineError> {
         .store
         .map(Path::to_path_buf)
         .unwrap_or_else(|| project_root.join(".swimopt"));
+    check_store_path(&store_dir)?;
     // Created by the first run: `dag` and `status` leave no trace.
     let store = Store::at(&store_dir);
     Ok(Session {
@@ -203,7 +233,15 @@ pub fn run_instance(
                 .collect();
             match hits.as_slice() {
                 [i] => *i,
-                _ => return Err(unknown_selection(session, selector)),
+                _ => {
+                    if let Some(n) = session.dag.nodes.iter().find(|n| n.spec.kind == selector) {
+                        return Err(PipelineError::KindNotInstance {
+                            kind: selector.to_string(),
+                            example: n.spec.id.clone(),
+                        });
+                    }
+                    return Err(unknown_selection(session, selector));
+                }
             }
         }
     };
@@ -430,11 +468,20 @@ pub struct GcReport {
     pub kept: usize,
 }
 
-/// `swimopt gc`: remove stored instances no run record refers to.
-pub fn gc(store_dir: &Path, dry_run: bool) -> Result<GcReport, PipelineError> {
+/// `swimopt gc`: remove stored instances no run record refers to. An unreadable record stops
+/// it (what it refers to is unknown) unless `ignore_unreadable`.
+pub fn gc(
+    store_dir: &Path,
+    dry_run: bool,
+    ignore_unreadable: bool,
+) -> Result<GcReport, PipelineError> {
+    check_store_path(store_dir)?;
     let store = Store::open(store_dir)?;
     let _lock = store.lock_store(true)?;
-    let (records, _) = read_records(&store);
+    let (records, unreadable) = read_records(&store);
+    if !unreadable.is_empty() && !ignore_unreadable {
+        return Err(PipelineError::UnreadableRecords(unreadable));
+    }
     let keep = referenced(&records);
     let removed = store.gc(&keep, dry_run)?;
     let kept = store.objects_list()?.len() - if dry_run { removed.len() } else { 0 };

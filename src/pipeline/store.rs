@@ -219,8 +219,16 @@ impl Store {
     /// Look an instance up and verify every artefact's hash.
     pub fn lookup(&self, fp: &str) -> Lookup {
         let dir = self.object_dir(fp);
-        if !dir.exists() {
-            return Lookup::Missing;
+        match fs::symlink_metadata(&dir) {
+            Err(_) => return Lookup::Missing,
+            // A file, a symlink, anything but a directory: not an object (moved aside by commit).
+            Ok(md) if !md.is_dir() => {
+                return Lookup::Corrupt(vec![format!(
+                    "{} is not an object directory",
+                    dir.display()
+                )])
+            }
+            Ok(_) => {}
         }
         let m = match self.read_manifest(fp) {
             Ok(m) => m,
@@ -309,9 +317,7 @@ impl Store {
     ) -> Result<Manifest, StoreError> {
         let fp = parts.hash();
         let tmp = self.objects().join(format!(".tmp-{fp}"));
-        if tmp.exists() {
-            fs::remove_dir_all(&tmp).map_err(io_err(&tmp))?;
-        }
+        remove_any(&tmp)?;
         fs::create_dir_all(&tmp).map_err(io_err(&tmp))?;
         let mut artefacts = BTreeMap::new();
         for (name, df) in &outputs.frames {
@@ -402,14 +408,13 @@ impl Store {
         }
         fsync_dir(&tmp)?;
         let dest = self.object_dir(&fp);
-        if dest.exists() {
-            // A corrupt old copy: move it aside, then drop it.
+        if fs::symlink_metadata(&dest).is_ok() {
+            // A corrupt old copy, or anything else at its path (a file, a symlink): move it
+            // aside, then drop it.
             let trash = self.objects().join(format!(".trash-{fp}"));
-            if trash.exists() {
-                fs::remove_dir_all(&trash).map_err(io_err(&trash))?;
-            }
+            remove_any(&trash)?;
             fs::rename(&dest, &trash).map_err(io_err(&dest))?;
-            fs::remove_dir_all(&trash).map_err(io_err(&trash))?;
+            remove_any(&trash)?;
         }
         fs::rename(&tmp, &dest).map_err(io_err(&dest))?;
         fsync_dir(&self.objects())?;
@@ -520,8 +525,7 @@ impl Store {
                 None => continue,
             };
             if let Some(_lock) = self.try_lock_instance(&fp)? {
-                let p = entry.path();
-                fs::remove_dir_all(&p).map_err(io_err(&p))?;
+                remove_any(&entry.path())?;
                 removed.push(name);
             }
         }
@@ -546,16 +550,14 @@ impl Store {
     /// Remove a stored instance (under its lock, via a rename so that it disappears at once).
     pub fn remove(&self, fp: &str) -> Result<(), StoreError> {
         let dir = self.object_dir(fp);
-        if !dir.exists() {
+        if fs::symlink_metadata(&dir).is_err() {
             return Ok(());
         }
         let trash = self.objects().join(format!(".trash-{fp}"));
-        if trash.exists() {
-            fs::remove_dir_all(&trash).map_err(io_err(&trash))?;
-        }
+        remove_any(&trash)?;
         fs::rename(&dir, &trash).map_err(io_err(&dir))?;
         fsync_dir(&self.objects())?;
-        fs::remove_dir_all(&trash).map_err(io_err(&trash))?;
+        remove_any(&trash)?;
         Ok(())
     }
 
@@ -584,6 +586,18 @@ impl Store {
         }
         Ok(out)
     }
+}
+
+/// Remove whatever is at `p` (a directory tree, a file, a symlink, not what it points to);
+/// nothing there is fine.
+fn remove_any(p: &Path) -> Result<(), StoreError> {
+    let r = match fs::symlink_metadata(p) {
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => Err(e),
+        Ok(md) if md.is_dir() => fs::remove_dir_all(p),
+        Ok(_) => fs::remove_file(p),
+    };
+    r.map_err(io_err(p))
 }
 
 fn dir_size(dir: &Path) -> u64 {

@@ -306,14 +306,29 @@ fn anything_at_an_objects_path_that_is_not_an_object_is_moved_aside_and_recomput
 #[test]
 fn sizes_beyond_their_documented_maximum_exit_2_naming_the_field() {
     for (yaml, field) in [
-        ("optimiser: {population: 1000000000000}", "optimiser.population"),
+        (
+            "optimiser: {population: 1000000000000}",
+            "optimiser.population",
+        ),
         ("optimiser: {generations: 1e15}", "optimiser.generations"),
         ("masses: {b_to: 1000000000}", "masses"),
-        ("stages: {nsga2: {population: 100000000}}", "stages.nsga2.population"),
-        ("stages: {similarity: {samples: 1000000000}}", "stages.similarity.samples"),
+        (
+            "stages: {nsga2: {population: 100000000}}",
+            "stages.nsga2.population",
+        ),
+        (
+            "stages: {similarity: {samples: 1000000000}}",
+            "stages.similarity.samples",
+        ),
         ("executor: {jobs: 50000}", "executor.jobs"),
-        ("toy: {rows: 1000000000000}", "toy.rows"),
-        ("seeds: [1]\nmasses: {list: [1e-3, 2e-3]}\nprofiles: {big: {optimiser: {population: 10000000}}}", "profiles.big.optimiser.population"),
+        (
+            "profiles: {big: {toy: {rows: 1000000000000}}}",
+            "profiles.big.toy.rows",
+        ),
+        (
+            "profiles: {big: {optimiser: {population: 10000000}}}",
+            "profiles.big.optimiser.population",
+        ),
     ] {
         let p = Project::new(&format!("{TOY}{yaml}\n"));
         let child = p
@@ -325,7 +340,10 @@ fn sizes_beyond_their_documented_maximum_exit_2_naming_the_field() {
         let out = child.wait_with_output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{yaml}: {err}");
-        assert!(err.contains(field) && err.contains("at most"), "{yaml}: {err}");
+        assert!(
+            err.contains(field) && err.contains("at most"),
+            "{yaml}: {err}"
+        );
     }
     let p = Project::new(TOY);
     let (_, err) = p.expect(&["run", "--jobs", "50000"], 2);
@@ -677,7 +695,10 @@ fn planning_40000_instances_and_rejecting_deep_yaml_take_seconds() {
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("nesting") && err.contains("line 1"), "{err}");
+    assert!(
+        err.contains("nested more than 64") && err.contains("line 1"),
+        "{err}"
+    );
     assert!(err.len() < 1000, "{err}");
     assert!(t0.elapsed() < Duration::from_secs(20), "{:?}", t0.elapsed());
 }

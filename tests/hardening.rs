@@ -310,8 +310,14 @@ fn sizes_beyond_their_documented_maximum_exit_2_naming_the_field() {
             "optimiser: {population: 1000000000000}",
             "optimiser.population",
         ),
-        ("optimiser: {generations: 1e15}", "optimiser.generations"),
-        ("masses: {b_to: 1000000000}", "masses"),
+        (
+            "optimiser: {generations: 1000000000000000}",
+            "optimiser.generations",
+        ),
+        (
+            "profiles: {big: {masses: {list: [], b_to: 1000000000}}}",
+            "profiles.big.masses",
+        ),
         (
             "stages: {nsga2: {population: 100000000}}",
             "stages.nsga2.population",

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use swimopt::audit::provenance::{provenance, resolve_figure};
 use swimopt::audit::runs::Runs;
 use swimopt::audit::verify::{self, RecomputeSetup};
+use swimopt::audit::AuditError;
 use swimopt::pipeline::code::CodeFingerprints;
 use swimopt::pipeline::store::Store;
 
@@ -18,6 +19,12 @@ fn locate(g: &GlobalArgs) -> (PathBuf, Store) {
     let root = g.config.parent().map(Path::to_path_buf).unwrap_or_default();
     let store = g.store.clone().unwrap_or_else(|| root.join(".swimopt"));
     (root, Store::at(&store))
+}
+
+/// A store path that is a file or a dangling symlink: a usage error, before any work.
+fn check_store(store: &Store) -> anyhow::Result<()> {
+    swimopt::pipeline::ops::check_store_path(store.root())
+        .map_err(|e| anyhow::Error::new(Usage(e.to_string())))
 }
 
 fn read_runs(store: &Store) -> Runs {
@@ -47,6 +54,7 @@ pub struct ProvenanceArgs {
 
 pub fn provenance_cmd(g: &GlobalArgs, a: ProvenanceArgs) -> anyhow::Result<Outcome> {
     let (_root, store) = locate(g);
+    check_store(&store)?;
     let runs = read_runs(&store);
     if let [format, dir] = a.export.as_slice() {
         if format != "ro-crate" {
@@ -69,9 +77,9 @@ pub fn provenance_cmd(g: &GlobalArgs, a: ProvenanceArgs) -> anyhow::Result<Outco
     let figure = a.figure.expect("clap requires FIGURE without --export");
     let p = resolve_figure(&store, &runs, &figure).and_then(|t| provenance(&store, &runs, t))?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&p.to_json())?);
+        outln!("{}", serde_json::to_string_pretty(&p.to_json())?);
     } else {
-        print!("{}", p.to_text());
+        out!("{}", p.to_text());
     }
     Ok(Outcome::Success)
 }
@@ -94,9 +102,17 @@ pub struct VerifyArgs {
 
 pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<Outcome> {
     let (root, store) = locate(g);
+    check_store(&store)?;
+    // An unknown profile is a usage error, found before any work.
+    if let Some(p) = &a.profile {
+        let registry = swimopt::study::registry();
+        swimopt::config::load(&g.config, Some(p), &registry.kinds())?;
+    }
     let runs = read_runs(&store);
     let resolver = swimopt::audit::lineage::Resolver::new(&store, &runs);
     let mut given = Vec::new();
+    // Instances that cannot be read are mismatches too, listed with the rest.
+    let mut unreadable: Vec<(String, String)> = Vec::new();
     let (lin, record) = if a.figures.is_empty() {
         let latest = runs.latest(&store)?;
         let fps: Vec<String> = latest
@@ -105,25 +121,53 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<Outcome> {
             .filter(|e| swimopt::audit::runs::is_done(e))
             .filter_map(|e| e.fingerprint.clone())
             .collect();
-        (resolver.lineage(&fps, Some(latest))?, Some(latest))
+        match resolver.lineage_checked(&fps, Some(latest)) {
+            Ok((l, problems)) => {
+                unreadable = problems;
+                (l, Some(latest))
+            }
+            Err(e) => return Err(e.into()),
+        }
     } else {
         let mut fps = Vec::new();
         for f in &a.figures {
-            let t = resolve_figure(&store, &runs, f)?;
-            if let Some(file) = t.file {
-                given.push(file);
+            match resolve_figure(&store, &runs, f) {
+                Ok(t) => {
+                    if let Some(file) = t.file {
+                        given.push(file);
+                    }
+                    fps.push(t.fingerprint);
+                }
+                // A figure file whose instance is gone from the store: a mismatch.
+                Err(AuditError::Figure { path, message })
+                    if Path::new(f).is_file() && message.contains("is not in the store") =>
+                {
+                    unreadable.push((path, message));
+                }
+                Err(e) => return Err(e.into()),
             }
-            fps.push(t.fingerprint);
         }
-        let record = runs.latest_with(&fps[0]);
-        (resolver.lineage(&fps, record)?, record)
+        let record = fps.first().and_then(|fp| runs.latest_with(fp));
+        match resolver.lineage_checked(&fps, record) {
+            Ok((l, problems)) => {
+                unreadable.extend(problems);
+                (l, record)
+            }
+            Err(e) => return Err(e.into()),
+        }
     };
-    let report = verify::check(&store, &root, &lin, &given);
+    let mut report = verify::check(&store, &root, &lin, &given);
+    let mut problems: Vec<verify::Problem> = unreadable
+        .into_iter()
+        .map(|(file, message)| verify::Problem { file, message })
+        .collect();
+    problems.append(&mut report.problems);
+    report.problems = problems;
     for p in &report.problems {
-        println!("MISMATCH {}: {}", p.file, p.message);
+        outln!("MISMATCH {}: {}", p.file, p.message);
     }
     let mut bad = !report.problems.is_empty();
-    println!(
+    outln!(
         "{} {} instances, {} files checked, {} mismatches",
         if bad { "FAILED" } else { "ok" },
         report.instances,
@@ -148,7 +192,7 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<Outcome> {
         for i in verify::choose(&lin, a.recompute, a.seed) {
             let r = verify::recompute(&store, &lin, i, &setup)?;
             match &r.outcome {
-                Ok(()) => println!(
+                Ok(()) => outln!(
                     "recomputed {} ({}): {} artefacts bit-identical",
                     r.id,
                     short(&r.fingerprint),
@@ -156,7 +200,7 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<Outcome> {
                 ),
                 Err(why) => {
                     bad = true;
-                    println!("NOT REPRODUCED {} ({}): {why}", r.id, short(&r.fingerprint));
+                    outln!("NOT REPRODUCED {} ({}): {why}", r.id, short(&r.fingerprint));
                 }
             }
         }
@@ -202,6 +246,7 @@ pub struct DiffArgs {
 
 pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<Outcome> {
     let (root, store) = locate(g);
+    check_store(&store)?;
     if !(a.tolerance >= 0.0 && a.tolerance.is_finite()) {
         return Err(Usage(format!(
             "--tolerance {} must be finite and ≥ 0",
@@ -222,9 +267,9 @@ pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<Outcome> {
     let mut d = swimopt::audit::diff::diff(&store, ra, rb, a.tolerance)?;
     d.only_changed = a.only_changed;
     match a.format {
-        DiffFormat::Table => print!("{}", d.to_table()),
-        DiffFormat::Markdown => print!("{}", d.to_markdown()),
-        DiffFormat::Json => println!("{}", serde_json::to_string_pretty(&d.to_json())?),
+        DiffFormat::Table => out!("{}", d.to_table()),
+        DiffFormat::Markdown => out!("{}", d.to_markdown()),
+        DiffFormat::Json => outln!("{}", serde_json::to_string_pretty(&d.to_json())?),
     }
     if !a.no_figures {
         if let Some(fig) = d.overlay() {

@@ -28,7 +28,7 @@ pub enum Format {
 pub fn run(g: &GlobalArgs, a: DagArgs) -> anyhow::Result<Outcome> {
     let session = common::open(g, a.profile.as_deref())?;
     let d = &session.dag;
-    print!(
+    out!(
         "{}",
         match a.format {
             Format::Text => d.render_text(),

@@ -5,7 +5,7 @@
 //! | 0 | ok (for `diff`: nothing changed) |
 //! | 1 | the work failed: a stage, a bad input line, a mismatch, a change found by `diff`, an I/O failure while working |
 //! | 2 | usage or configuration: a bad option or config value, an unknown name, a file that cannot be the input |
-//! | 130 | interrupted (Ctrl-C) |
+//! | 128 + signal | interrupted: 130 Ctrl-C (SIGINT), 143 SIGTERM, 129 SIGHUP |
 //!
 //! A subcommand returns `anyhow::Result<Outcome>`: what it found, or the error that stopped it.
 //! An error is a usage error when any cause in its chain is one of the library's usage or
@@ -25,8 +25,11 @@ pub const OK: i32 = 0;
 pub const FAILURE: i32 = 1;
 /// A usage or configuration error.
 pub const USAGE: i32 = 2;
-/// Interrupted by Ctrl-C (128 + SIGINT).
-pub const INTERRUPTED: i32 = 130;
+/// The exit status of a run stopped by `signal`: 128 + its number, as a shell reports a process
+/// the signal killed (130 for Ctrl-C).
+pub fn interrupted(signal: i32) -> i32 {
+    128 + signal
+}
 
 /// How a subcommand that ran to its end came out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -36,8 +39,8 @@ pub enum Outcome {
     /// The work was done but something failed or differs (a stage, a bad line, a mismatch, a
     /// change); what it was has been reported.
     Failure,
-    /// Ctrl-C stopped it.
-    Interrupted,
+    /// A signal (SIGINT, SIGTERM, SIGHUP) stopped it.
+    Interrupted { signal: i32 },
 }
 
 impl Outcome {
@@ -61,7 +64,7 @@ pub fn code(result: &anyhow::Result<Outcome>) -> i32 {
     match result {
         Ok(Outcome::Success) => OK,
         Ok(Outcome::Failure) => FAILURE,
-        Ok(Outcome::Interrupted) => INTERRUPTED,
+        Ok(Outcome::Interrupted { signal }) => interrupted(*signal),
         Err(e) => error_code(e),
     }
 }
@@ -81,14 +84,17 @@ fn is_usage(cause: &(dyn std::error::Error + 'static)) -> bool {
         return true;
     }
     if let Some(e) = cause.downcast_ref::<PipelineError>() {
-        return !matches!(e, PipelineError::Store(_));
+        return e.is_usage();
     }
     if let Some(e) = cause.downcast_ref::<OpenError>() {
-        return !matches!(e, OpenError::Pipeline(PipelineError::Store(_)));
+        return match e {
+            OpenError::Config(_) => true,
+            OpenError::Pipeline(p) => p.is_usage(),
+        };
     }
     if let Some(e) = cause.downcast_ref::<SlurmError>() {
         return match e {
-            SlurmError::Pipeline(p) => !matches!(p, PipelineError::Store(_)),
+            SlurmError::Pipeline(p) => p.is_usage(),
             SlurmError::Active { .. } => true,
             _ => false,
         };
@@ -128,7 +134,8 @@ mod tests {
             code(&Err(AuditError::Lineage("gone".into()).into())),
             FAILURE
         );
-        assert_eq!(code(&Ok(Outcome::Interrupted)), INTERRUPTED);
+        assert_eq!(code(&Ok(Outcome::Interrupted { signal: 2 })), 130);
+        assert_eq!(code(&Ok(Outcome::Interrupted { signal: 15 })), 143);
         assert_eq!(code(&Ok(Outcome::failed_if(true))), FAILURE);
         assert_eq!(code(&Ok(Outcome::failed_if(false))), OK);
     }

@@ -1,9 +1,13 @@
 //! Subcommands. Each returns an [`exit::Outcome`] or an error; [`exit`] alone turns them into
-//! exit statuses (0 ok, 1 the work failed, 2 usage or configuration, 130 interrupted).
+//! exit statuses (0 ok, 1 the work failed — a stage, a bad input line, output that cannot be
+//! written —, 2 usage or configuration, 128 + the signal for an interrupted run).
 
-use clap::{Args, Parser, Subcommand};
+use clap::parser::ValueSource;
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::path::PathBuf;
 
+#[macro_use]
+mod output;
 mod audit;
 mod common;
 mod dag;
@@ -69,21 +73,37 @@ pub enum Command {
 }
 
 pub fn main() -> i32 {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
+    let parsed = Cli::command()
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m).map(|c| (c, m)));
+    let (cli, matches) = match parsed {
+        Ok(x) => x,
         Err(e) => {
-            let _ = e.print();
-            return if e.use_stderr() {
-                exit::USAGE
-            } else {
-                exit::OK
+            // `--help > /dev/full` is a failed write too.
+            return match (e.print(), e.use_stderr()) {
+                (Err(_), _) => exit::FAILURE,
+                (Ok(()), true) => exit::USAGE,
+                (Ok(()), false) => exit::OK,
             };
         }
     };
+    // Was a global option typed (not its default)? `eval` and `optimise` take `--config` only
+    // when given.
+    let given = |id: &str| {
+        let typed = |m: &clap::ArgMatches| m.value_source(id) == Some(ValueSource::CommandLine);
+        typed(&matches) || matches.subcommand().is_some_and(|(_, m)| typed(m))
+    };
     let g = cli.global;
+    let config = given("config").then(|| g.config.clone());
     let result = match cli.command {
-        Command::Eval(args) => eval::run(args),
-        Command::Optimise(args) => optimise::run(args),
+        _ if given("store") && matches!(cli.command, Command::Eval(_) | Command::Optimise(_)) => {
+            Err(exit::Usage(
+                "--store is for the pipeline commands; eval and optimise use no store".into(),
+            )
+            .into())
+        }
+        Command::Eval(args) => eval::run(args, config.as_deref()),
+        Command::Optimise(args) => optimise::run(args, config.as_deref()),
         Command::Run(args) => run::run(&g, args),
         Command::Status(args) => status::run(&g, args),
         Command::Dag(args) => dag::run(&g, args),
@@ -96,5 +116,13 @@ pub fn main() -> i32 {
     if let Err(e) = &result {
         eprintln!("swimopt: error: {e:#}");
     }
-    exit::code(&result)
+    let code = exit::code(&result);
+    // A failed write to stdout is reported once, here, and fails the command.
+    match output::finish() {
+        Ok(()) => code,
+        Err(e) => {
+            eprintln!("swimopt: error: {e}");
+            code.max(exit::FAILURE)
+        }
+    }
 }

@@ -20,12 +20,13 @@ pub struct RunInstanceArgs {
 
 pub fn run(g: &GlobalArgs, a: RunInstanceArgs) -> anyhow::Result<Outcome> {
     let session = common::open(g, a.profile.as_deref())?;
+    let cancel = cancel_flag();
     let opts = RunOptions {
         jobs: 1,
         only: Vec::new(),
-        cancel: cancel_flag(),
+        cancel: std::sync::Arc::clone(&cancel.flag),
         mode: Mode::Plain,
     };
     let report = ops::run_instance(&session, &a.instance, &opts)?;
-    Ok(super::run::outcome(&report))
+    Ok(cancel.outcome(&report))
 }

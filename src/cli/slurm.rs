@@ -112,15 +112,15 @@ pub fn dispatch(
         return Ok(Some(Outcome::Success));
     }
     if s.dry_run {
-        println!("# {}", done.dir.join("instances.tsv").display());
-        print!("{}", done.list);
+        outln!("# {}", done.dir.join("instances.tsv").display());
+        out!("{}", done.list);
         if let Some(text) = &done.array_script {
-            println!("# {}", done.dir.join("array.sbatch").display());
-            print!("{text}");
+            outln!("# {}", done.dir.join("array.sbatch").display());
+            out!("{text}");
         }
         if let Some(text) = &done.downstream_script {
-            println!("# {}", done.dir.join("downstream.sbatch").display());
-            print!("{text}");
+            outln!("# {}", done.dir.join("downstream.sbatch").display());
+            out!("{text}");
         }
         eprintln!(
             "swimopt: dry run: would submit {} array task(s){}",
@@ -167,8 +167,8 @@ pub fn print_status(session: &Session<ResolvedConfig>, lines: &[StatusLine]) {
         return;
     };
     let (jobs, error) = slurm::job_lines(&sub, lines);
-    println!();
-    println!(
+    outln!();
+    outln!(
         "slurm submission {} ({}){}",
         sub.id,
         sub.submitted_utc,
@@ -186,7 +186,7 @@ pub fn print_status(session: &Session<ResolvedConfig>, lines: &[StatusLine]) {
             .map(|s| format!("  store: {}", s.name()))
             .unwrap_or_default();
         let line = format!("  {:<wj$}  {:<ww$}  {:<ws$}{store}", j.job, j.what, j.slurm);
-        println!("{}", line.trim_end());
+        outln!("{}", line.trim_end());
     }
     if let Some(e) = error {
         eprintln!("swimopt: warning: cannot ask Slurm about the jobs: {e}");

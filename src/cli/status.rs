@@ -31,7 +31,7 @@ pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<Outcome> {
                 })
             })
             .collect();
-        println!("{}", serde_json::Value::Array(v));
+        outln!("{}", serde_json::Value::Array(v));
         return Ok(Outcome::Success);
     }
     let width = lines.iter().map(|l| l.id.len()).max().unwrap_or(0);
@@ -42,7 +42,7 @@ pub fn run(g: &GlobalArgs, a: StatusArgs) -> anyhow::Result<Outcome> {
             format!("  {}", l.reasons.join("; "))
         };
         let line = format!("{:<8} {:<width$}{why}", l.state.name(), l.id);
-        println!("{}", line.trim_end());
+        outln!("{}", line.trim_end());
     }
     super::slurm::print_status(&session, &lines);
     let fresh = lines.iter().filter(|l| l.state == State::Fresh).count();

@@ -10,6 +10,7 @@ use super::record::{
     RunRecord, RECORD_FORMAT,
 };
 use super::registry::StudyConfig;
+pub use super::session::check_store_path;
 pub use super::session::{PipelineError, Session};
 use super::store::Store;
 use std::path::{Path, PathBuf};
@@ -81,7 +82,15 @@ pub fn run_instance<C: StudyConfig>(
                 .collect();
             match hits.as_slice() {
                 [i] => *i,
-                _ => return Err(session.unknown_selection(selector)),
+                _ => {
+                    if let Some(n) = session.dag.nodes.iter().find(|n| n.spec.kind == selector) {
+                        return Err(PipelineError::KindNotInstance {
+                            kind: selector.to_string(),
+                            example: n.spec.id.clone(),
+                        });
+                    }
+                    return Err(session.unknown_selection(selector));
+                }
             }
         }
     };
@@ -200,11 +209,20 @@ pub struct GcReport {
     pub kept: usize,
 }
 
-/// `swimopt gc`: remove stored instances no run record refers to.
-pub fn gc(store_dir: &Path, dry_run: bool) -> Result<GcReport, PipelineError> {
+/// `swimopt gc`: remove stored instances no run record refers to. An unreadable record stops
+/// it (what it refers to is unknown) unless `ignore_unreadable`.
+pub fn gc(
+    store_dir: &Path,
+    dry_run: bool,
+    ignore_unreadable: bool,
+) -> Result<GcReport, PipelineError> {
+    check_store_path(store_dir)?;
     let store = Store::open(store_dir)?;
     let _lock = store.lock_store(true)?;
-    let (records, _) = read_records(&store);
+    let (records, unreadable) = read_records(&store);
+    if !unreadable.is_empty() && !ignore_unreadable {
+        return Err(PipelineError::UnreadableRecords(unreadable));
+    }
     let keep = referenced(&records);
     let removed = store.gc(&keep, dry_run)?;
     let kept = store.objects_list()?.len() - if dry_run { removed.len() } else { 0 };

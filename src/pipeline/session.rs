@@ -19,9 +19,49 @@ pub enum PipelineError {
         name: String,
         suggestion: Option<String>,
     },
+    /// `run-instance` names a stage kind, not one instance (a usage error).
+    #[error("`{kind}` is a stage kind; run-instance computes one instance: give its id (e.g. `{example}`) or fingerprint")]
+    KindNotInstance { kind: String, example: String },
+    /// The store path is not a directory (a usage error).
+    #[error("the store {path}: {why}")]
+    BadStore { path: String, why: String },
+    /// `gc` found run records it cannot read: what they refer to is unknown (a failure).
+    #[error("cannot read the run record(s) {}: gc would remove what they refer to; repair or remove them, or run `swimopt gc --ignore-unreadable-records`", .0.join("; "))]
+    UnreadableRecords(Vec<String>),
     /// The store failed (a failure of the work).
     #[error(transparent)]
     Store(#[from] StoreError),
+}
+
+impl PipelineError {
+    /// Whether the error is in the request (a bad name, a bad store path, a bad DAG) rather
+    /// than in the work.
+    pub fn is_usage(&self) -> bool {
+        !matches!(
+            self,
+            PipelineError::Store(_) | PipelineError::UnreadableRecords(_)
+        )
+    }
+}
+
+/// A store path must be a directory or not exist yet (then the first run creates it); a file
+/// or a dangling symlink there is a usage error, found before any work.
+pub fn check_store_path(path: &Path) -> Result<(), PipelineError> {
+    let bad = |why: &str| {
+        Err(PipelineError::BadStore {
+            path: path.display().to_string(),
+            why: why.to_string(),
+        })
+    };
+    match (std::fs::symlink_metadata(path), std::fs::metadata(path)) {
+        (Err(_), _) => Ok(()),
+        (Ok(l), Err(_)) if l.file_type().is_symlink() => {
+            bad("a symbolic link to nothing (create its target or give another --store)")
+        }
+        (Ok(_), Ok(m)) if !m.is_dir() => bad("not a directory"),
+        (Ok(_), Err(e)) => bad(&e.to_string()),
+        _ => Ok(()),
+    }
 }
 
 /// A loaded project over the study config `C`.
@@ -60,6 +100,7 @@ impl<C: StudyConfig> Session<C> {
         let store_dir = store
             .map(Path::to_path_buf)
             .unwrap_or_else(|| project_root.join(".swimopt"));
+        check_store_path(&store_dir)?;
         Ok(Session {
             cfg,
             dag,

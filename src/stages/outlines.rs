@@ -7,25 +7,7 @@
 //! rejected. Every error names the file, the line (1-based, the header is line 1) and the
 //! column.
 
-/// The outline files shipped in `data/outlines/` (file stems), in a fixed order.
-pub const OUTLINES: [&str; 16] = [
-    "krm_atlantic_cod_39cm",
-    "krm_atlantic_mackerel_19.52cm",
-    "krm_atlantic_mackerel_26.94cm",
-    "krm_black_crappie_236",
-    "krm_bocaccio_56cm",
-    "krm_channel_catfish_1086",
-    "krm_largemouth_bass_620",
-    "krm_largemouth_bass_627",
-    "krm_pacific_sardine_21cm",
-    "krm_sandfish_175_male",
-    "krm_sandfish_200_female",
-    "krm_skipjack_tuna_41.18cm",
-    "krm_skipjack_tuna_46.54cm",
-    "krm_striped_bass_205",
-    "krm_striped_bass_628",
-    "right_whale_height_derived",
-];
+pub use crate::config::schema::OUTLINES;
 
 /// The project-relative path of an outline file.
 pub fn outline_path(stem: &str) -> String {

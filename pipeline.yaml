@@ -131,12 +131,12 @@ profiles:
   quick:
     masses: {log10_a: [0.0], b_from: -3, b_to: 4}
     figures: {out_dir: figures/quick}
-    seeds: [1]
-    optimiser: {population: 40, generations: 40}
+    seeds: [1, 2, 3]
+    optimiser: {population: 400, generations: 400}
     stages:
-      sweep: {sample_generations: [1, 10, 40]}
+      sweep: {sample_generations: [1, 10, 50, 100, 200, 400]}
       alternatives: {generations: 40}
-      nsga2: {population: 40, generations: 40}
+      nsga2: {population: 400, generations: 400}
   # Seconds: for the test suite.
   test:
     masses: {list: [0.01, 1.0]}

@@ -2,20 +2,26 @@
 //! dirty reasons between their recorded fingerprint parts), which parameters changed (old →
 //! new), and how the study's metrics ([`super::metrics`]) moved.
 //!
-//! **Significance.** Metric rows are sorted by whether they changed beyond the tolerance, then
-//! by |relative change| (a metric present in one run only counts as infinitely changed), then
-//! by scope and name. A metric *changed* when exactly one of the values is finite or, both
-//! finite, |new − old| > tolerance · max(|old|, |new|) (`--tolerance` is relative, default 0:
-//! any bit counts). **Exit status**: 1 when a metric changed, or, when neither run has
-//! any metric (no `front`, `allometry` or `similarity`), when an instance's artefacts changed
-//! or an instance was added or removed; else 0.
+//! **Noise** ([`super::noise`], docs/audit.md): each metric row carries the seed spread of
+//! run A and of run B and a verdict: *beyond noise* when the change exceeds the tolerance and
+//! the larger of the two runs' spread widths (a run with one seed has none; without any spread
+//! the confidence interval's width, else the tolerance alone decides). Rows beyond noise come
+//! first, then those that changed within noise, then the unchanged, each by |relative change|,
+//! then by mass and name. A metric finite in one run only is listed in its own section
+//! ([`Diff::one_run_only`]). **Exit status**: 1 when a metric changed beyond the tolerance
+//! (whether or not beyond noise, so a bit-identity check still fails on any bit) or is finite
+//! in one run only, or, when neither run has any metric (no `front`, `allometry` or
+//! `similarity`), when an instance's artefacts changed or an instance was added or removed;
+//! else 0.
 
 use super::metrics::{run_metrics, Metric};
+pub use super::noise::{MetricDelta, NoiseSource};
 use super::runs::is_done;
 use super::AuditError;
 use crate::pipeline::fingerprint::{canonical_json, DirtyReason};
 use crate::pipeline::record::{RecordEntry, RunRecord};
 use crate::pipeline::store::Store;
+use crate::stages::spread::Spread;
 use serde::Serialize;
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -82,22 +88,30 @@ pub struct ParamChange {
     pub instances: Vec<String>,
 }
 
-/// One metric in both runs.
-#[derive(Debug, Clone, Serialize)]
-pub struct MetricDelta {
-    pub scope: String,
-    pub mass: Option<f64>,
-    pub name: String,
-    pub old: Option<f64>,
-    pub new: Option<f64>,
-    pub old_ci: Option<(f64, f64)>,
-    pub new_ci: Option<(f64, f64)>,
-    /// new − old.
-    pub abs: Option<f64>,
-    /// (new − old)/|old|.
-    pub rel: Option<f64>,
-    /// Beyond the tolerance.
-    pub changed: bool,
+/// How many metrics fall in each class.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct MetricCounts {
+    pub total: usize,
+    pub beyond_noise: usize,
+    pub within_noise: usize,
+    pub unchanged: usize,
+    pub one_run_only: usize,
+}
+
+/// Whether each run has a seed spread (two seeds or more) for its per-mass metrics.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct RunsHaveSpread {
+    pub a: bool,
+    pub b: bool,
+}
+
+fn has_spread(ms: &BTreeMap<(String, String), Metric>) -> bool {
+    ms.values()
+        .any(|m| m.spread.is_some_and(|s| s.n_seeds >= 2))
+}
+
+fn has_per_mass(ms: &BTreeMap<(String, String), Metric>) -> bool {
+    ms.values().any(|m| m.mass.is_some())
 }
 
 /// The diff of two runs.
@@ -112,10 +126,17 @@ pub struct Diff {
     pub instances: Vec<InstanceChange>,
     /// Instances in both runs with the same fingerprint.
     pub unchanged: usize,
+    /// The metrics finite in both runs or in neither, sorted (module docs).
     pub metrics: Vec<MetricDelta>,
+    /// The metrics finite in one run only (`only_in` says which).
+    pub one_run_only: Vec<MetricDelta>,
+    /// How many metrics fall in each class.
+    pub counts: MetricCounts,
+    /// Per run, whether any per-mass metric has a seed spread of two seeds or more.
+    pub seed_spread: RunsHaveSpread,
     /// Anything changed (the exit status; see the module docs).
     pub changed: bool,
-    /// Print only the metrics that changed (the counts still cover all).
+    /// Print only the metrics that moved beyond noise (the counts still cover all).
     #[serde(skip)]
     pub only_changed: bool,
     /// The metrics of each run (for the overlay figures).
@@ -130,39 +151,6 @@ fn content(e: &RecordEntry) -> BTreeMap<&String, &String> {
         .iter()
         .map(|(k, a)| (k, &a.content_hash))
         .collect()
-}
-
-fn delta(a: Option<&Metric>, b: Option<&Metric>, tol: f64) -> MetricDelta {
-    let any = a.or(b).expect("one of them");
-    let (old, new) = (a.map(|m| m.value), b.map(|m| m.value));
-    let fin = |v: Option<f64>| v.filter(|x| x.is_finite());
-    let (abs, rel, changed) = match (fin(old), fin(new)) {
-        (Some(o), Some(n)) => {
-            let d = n - o;
-            let rel = if o != 0.0 {
-                Some(d / o.abs())
-            } else if d == 0.0 {
-                Some(0.0)
-            } else {
-                None
-            };
-            (Some(d), rel, d.abs() > tol * o.abs().max(n.abs()))
-        }
-        (None, None) => (None, None, false),
-        _ => (None, None, true),
-    };
-    MetricDelta {
-        scope: any.scope.clone(),
-        mass: any.mass,
-        name: any.name.clone(),
-        old,
-        new,
-        old_ci: a.and_then(|m| m.ci),
-        new_ci: b.and_then(|m| m.ci),
-        abs,
-        rel,
-        changed,
-    }
 }
 
 /// Compare run `a` (old) with run `b` (new).
@@ -245,24 +233,40 @@ pub fn diff(
     let mut keys: Vec<&(String, String)> = ma.keys().chain(mb.keys()).collect();
     keys.sort();
     keys.dedup();
-    let mut metrics: Vec<MetricDelta> = keys
+    let (mut metrics, mut one_run_only): (Vec<MetricDelta>, Vec<MetricDelta>) = keys
         .into_iter()
-        .map(|k| delta(ma.get(k), mb.get(k), tolerance))
-        .collect();
-    let weight = |d: &MetricDelta| match (d.old, d.new) {
-        (Some(o), Some(n)) if o.is_finite() && n.is_finite() => {
-            d.rel.map(f64::abs).unwrap_or(f64::INFINITY)
-        }
-        (Some(o), Some(n)) if o.is_nan() && n.is_nan() => 0.0,
-        _ => f64::INFINITY,
+        .map(|k| super::noise::delta(ma.get(k), mb.get(k), tolerance))
+        .partition(|d| d.only_in.is_none());
+    let class = |d: &MetricDelta| match (d.beyond_noise, d.changed) {
+        (true, _) => 0,
+        (false, true) => 1,
+        _ => 2,
+    };
+    let weight = |d: &MetricDelta| match d.rel {
+        Some(r) => r.abs(),
+        None if d.abs.is_some_and(|x| x != 0.0) => f64::INFINITY,
+        None => 0.0,
     };
     metrics.sort_by(|x, y| {
-        y.changed
-            .cmp(&x.changed)
+        class(x)
+            .cmp(&class(y))
             .then(weight(y).total_cmp(&weight(x)))
             .then(mass_order(x).total_cmp(&mass_order(y)))
             .then(x.name.cmp(&y.name))
     });
+    one_run_only.sort_by(|x, y| {
+        mass_order(x)
+            .total_cmp(&mass_order(y))
+            .then(x.scope.cmp(&y.scope))
+            .then(x.name.cmp(&y.name))
+    });
+    let counts = MetricCounts {
+        total: metrics.len() + one_run_only.len(),
+        beyond_noise: metrics.iter().filter(|m| class(m) == 0).count(),
+        within_noise: metrics.iter().filter(|m| class(m) == 1).count(),
+        unchanged: metrics.iter().filter(|m| class(m) == 2).count(),
+        one_run_only: one_run_only.len(),
+    };
     let mut code_groups: Vec<String> = a
         .code_fingerprints
         .keys()
@@ -275,7 +279,11 @@ pub fn diff(
     let changed = if ma.is_empty() && mb.is_empty() {
         instances.iter().any(|i| i.content_changed)
     } else {
-        metrics.iter().any(|m| m.changed)
+        metrics.iter().any(|m| m.changed) || !one_run_only.is_empty()
+    };
+    let seed_spread = RunsHaveSpread {
+        a: has_spread(&ma),
+        b: has_spread(&mb),
     };
     Ok(Diff {
         run_a: a.into(),
@@ -286,6 +294,9 @@ pub fn diff(
         instances,
         unchanged,
         metrics,
+        one_run_only,
+        counts,
+        seed_spread,
         changed,
         only_changed: false,
         metrics_a: ma,
@@ -351,22 +362,144 @@ fn run_line(r: &RunSummary) -> String {
     )
 }
 
+fn spread_cell(s: Option<Spread>) -> String {
+    match s {
+        None => "-".into(),
+        Some(s) if s.n_seeds == 0 => "none".into(),
+        Some(s) if s.n_seeds == 1 => "1 seed".into(),
+        Some(s) => format!("{}..{} ({})", num(Some(s.min)), num(Some(s.max)), s.n_seeds),
+    }
+}
+
+fn noise_cell(d: &MetricDelta) -> String {
+    match d.noise {
+        Some(w) => format!("{} {}", num(Some(w)), d.noise_source.label()),
+        None => d.noise_source.label().into(),
+    }
+}
+
+/// The metric sections: (title, rows). Rows beyond noise; with `all`, also those changed within
+/// noise and the unchanged.
+type Section<'a> = (String, Vec<&'a MetricDelta>);
+
+const METRIC_HEADER: [&str; 9] = [
+    "scope", "metric", "old", "new", "abs", "rel", "spread A", "spread B", "noise",
+];
+
+fn metric_cells(m: &MetricDelta) -> Vec<String> {
+    vec![
+        m.scope.clone(),
+        m.name.clone(),
+        value_ci(m.old, m.old_ci),
+        value_ci(m.new, m.new_ci),
+        num(m.abs),
+        pct(m.rel),
+        spread_cell(m.spread_a),
+        spread_cell(m.spread_b),
+        noise_cell(m),
+    ]
+}
+
+fn one_run_cells(m: &MetricDelta) -> Vec<String> {
+    vec![
+        m.scope.clone(),
+        m.name.clone(),
+        value_ci(m.old, m.old_ci),
+        value_ci(m.new, m.new_ci),
+        format!("only in {}", m.only_in.unwrap_or("?").to_uppercase()),
+    ]
+}
+
+/// Aligned plain-text columns, two leading spaces; columns from `right_from` on right-aligned.
+fn text_table(header: &[&str], rows: &[Vec<String>], right_from: usize) -> String {
+    let mut w = vec![0usize; header.len()];
+    let head: Vec<String> = header.iter().map(|h| h.to_string()).collect();
+    for r in std::iter::once(&head).chain(rows) {
+        for (k, c) in r.iter().enumerate() {
+            w[k] = w[k].max(c.chars().count());
+        }
+    }
+    let mut s = String::new();
+    for r in std::iter::once(&head).chain(rows) {
+        let mut line = String::from(" ");
+        for (k, c) in r.iter().enumerate() {
+            let pad = " ".repeat(w[k] - c.chars().count());
+            if k >= right_from {
+                line.push_str(&format!(" {pad}{c}"));
+            } else {
+                line.push_str(&format!(" {c}{pad}"));
+            }
+        }
+        let _ = writeln!(s, "{}", line.trim_end());
+    }
+    s
+}
+
+fn md_table(header: &[&str], rows: &[Vec<String>], right_from: usize) -> String {
+    let mut s = format!("| {} |\n|", header.join(" | "));
+    for k in 0..header.len() {
+        s.push_str(if k >= right_from { "---:|" } else { "---|" });
+    }
+    s.push('\n');
+    for r in rows {
+        let cells: Vec<String> = r.iter().map(|c| c.replace('|', "\\|")).collect();
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
+    }
+    s
+}
+
 impl Diff {
-    fn rows(&self) -> Vec<[String; 6]> {
-        self.metrics
-            .iter()
-            .filter(|m| m.changed || !self.only_changed)
-            .map(|m| {
-                [
-                    m.scope.clone(),
-                    format!("{}{}", if m.changed { "* " } else { "  " }, m.name),
-                    value_ci(m.old, m.old_ci),
-                    value_ci(m.new, m.new_ci),
-                    num(m.abs),
-                    pct(m.rel),
-                ]
-            })
-            .collect()
+    fn sections(&self) -> Vec<Section<'_>> {
+        let of = |class: u8| -> Vec<&MetricDelta> {
+            self.metrics
+                .iter()
+                .filter(|m| match class {
+                    0 => m.beyond_noise,
+                    1 => m.changed && !m.beyond_noise,
+                    _ => !m.changed,
+                })
+                .collect()
+        };
+        let mut v = vec![("moved beyond noise".to_string(), of(0))];
+        if !self.only_changed {
+            v.push(("changed within noise".to_string(), of(1)));
+            v.push(("unchanged".to_string(), of(2)));
+        }
+        v
+    }
+
+    /// The metrics headline: how many moved beyond noise.
+    fn metrics_headline(&self) -> String {
+        let c = &self.counts;
+        format!(
+            "{} of {} metrics moved beyond noise ({} changed within noise, {} unchanged, {} in \
+             one run only; tolerance {})",
+            c.beyond_noise, c.total, c.within_noise, c.unchanged, c.one_run_only, self.tolerance
+        )
+    }
+
+    /// What the noise verdicts rest on, one line per run without a seed spread.
+    fn noise_notes(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        for (run, has, ms) in [
+            ("A", self.seed_spread.a, &self.metrics_a),
+            ("B", self.seed_spread.b, &self.metrics_b),
+        ] {
+            if has_per_mass(ms) && !has {
+                v.push(format!(
+                    "run {run} has no seed spread (one seed per mass, or artefacts without \
+                     `seed_spread`)"
+                ));
+            }
+        }
+        if !v.is_empty() {
+            v.push(
+                "a metric with no spread in either run is judged by its confidence interval \
+                 (exponents) or else by the tolerance alone (noise column `tol`)"
+                    .into(),
+            );
+        }
+        v
     }
 
     /// The summary lines shared by the text and Markdown forms.
@@ -385,6 +518,10 @@ impl Diff {
         }
         if !self.code_groups.is_empty() {
             let _ = writeln!(s, "{b}code changed: {}", self.code_groups.join(", "));
+        }
+        let _ = writeln!(s, "{b}{}", self.metrics_headline());
+        for n in self.noise_notes() {
+            let _ = writeln!(s, "{b}noise: {n}");
         }
         s
     }
@@ -421,32 +558,26 @@ impl Diff {
                 let _ = writeln!(s, "      {r}");
             }
         }
-        let n = self.metrics.iter().filter(|m| m.changed).count();
-        let _ = writeln!(
-            s,
-            "\nmetrics ({n} of {} changed beyond tolerance {}; * = changed):",
-            self.metrics.len(),
-            self.tolerance
-        );
-        let header = ["scope", "  metric", "old", "new", "abs", "rel"].map(String::from);
-        let rows = self.rows();
-        let mut w = [0usize; 6];
-        for r in std::iter::once(&header).chain(&rows) {
-            for (k, c) in r.iter().enumerate() {
-                w[k] = w[k].max(c.chars().count());
+        let _ = writeln!(s, "\nmetrics: {}", self.metrics_headline());
+        for (title, rows) in self.sections() {
+            let _ = writeln!(s, "\nmetrics {title} ({}):", rows.len());
+            if !rows.is_empty() {
+                let cells: Vec<Vec<String>> = rows.iter().map(|m| metric_cells(m)).collect();
+                s.push_str(&text_table(&METRIC_HEADER, &cells, 2));
             }
         }
-        for r in std::iter::once(&header).chain(&rows) {
-            let mut line = String::from(" ");
-            for (k, c) in r.iter().enumerate() {
-                let pad = w[k] - c.chars().count();
-                if k >= 2 {
-                    line.push_str(&format!(" {}{c}", " ".repeat(pad)));
-                } else {
-                    line.push_str(&format!(" {c}{}", " ".repeat(pad)));
-                }
-            }
-            let _ = writeln!(s, "{}", line.trim_end());
+        let _ = writeln!(
+            s,
+            "\nmetrics in one run only ({}):",
+            self.one_run_only.len()
+        );
+        if !self.one_run_only.is_empty() {
+            let cells: Vec<Vec<String>> = self.one_run_only.iter().map(one_run_cells).collect();
+            s.push_str(&text_table(
+                &["scope", "metric", "old", "new", ""],
+                &cells,
+                2,
+            ));
         }
         let _ = writeln!(
             s,
@@ -502,31 +633,23 @@ impl Diff {
                 );
             }
         }
-        let n = self.metrics.iter().filter(|m| m.changed).count();
+        for (title, rows) in self.sections() {
+            let mut title = title;
+            title[..1].make_ascii_uppercase();
+            let _ = writeln!(s, "\n### Metrics {title} ({})\n", rows.len());
+            if !rows.is_empty() {
+                let cells: Vec<Vec<String>> = rows.iter().map(|m| metric_cells(m)).collect();
+                s.push_str(&md_table(&METRIC_HEADER, &cells, 2));
+            }
+        }
         let _ = writeln!(
             s,
-            "\n### Metrics ({n} of {} changed beyond tolerance {})\n",
-            self.metrics.len(),
-            self.tolerance
+            "\n### Metrics in one run only ({})\n",
+            self.one_run_only.len()
         );
-        let rows = self.rows();
-        if !rows.is_empty() {
-            s.push_str(
-                "| scope | metric | old | new | abs | rel |\n|---|---|---:|---:|---:|---:|\n",
-            );
-            for r in rows {
-                let name = r[1].trim_start_matches("* ").trim_start();
-                let name = if r[1].starts_with('*') {
-                    format!("**{name}**")
-                } else {
-                    name.to_string()
-                };
-                let _ = writeln!(
-                    s,
-                    "| {} | {} | {} | {} | {} | {} |",
-                    r[0], name, r[2], r[3], r[4], r[5]
-                );
-            }
+        if !self.one_run_only.is_empty() {
+            let cells: Vec<Vec<String>> = self.one_run_only.iter().map(one_run_cells).collect();
+            s.push_str(&md_table(&["scope", "metric", "old", "new", ""], &cells, 2));
         }
         let _ = writeln!(
             s,
@@ -592,28 +715,6 @@ impl Diff {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn m(v: f64) -> Metric {
-        Metric {
-            scope: "m=1".into(),
-            mass: Some(1.0),
-            name: "U-optimal U".into(),
-            value: v,
-            ci: None,
-        }
-    }
-
-    #[test]
-    fn a_metric_changes_beyond_a_relative_tolerance_only() {
-        let d = delta(Some(&m(2.0)), Some(&m(2.001)), 1e-3);
-        assert!(!d.changed);
-        assert!((d.rel.unwrap() - 5e-4).abs() < 1e-12);
-        assert!(delta(Some(&m(2.0)), Some(&m(2.01)), 1e-3).changed);
-        assert!(delta(Some(&m(2.0)), Some(&m(2.0 + 1e-15)), 0.0).changed);
-        assert!(!delta(Some(&m(f64::NAN)), Some(&m(f64::NAN)), 0.0).changed);
-        assert!(delta(Some(&m(f64::NAN)), Some(&m(1.0)), 0.5).changed);
-        assert!(delta(None, Some(&m(1.0)), 0.5).changed);
-    }
 
     #[test]
     fn numbers_print_with_six_significant_digits() {

@@ -1,25 +1,30 @@
 //! The study's headline numbers of one run, read from its stored artefacts (schemas in
 //! docs/stages.md), for `swimopt diff`. A kind missing from the run contributes nothing.
 //!
-//! * per mass, from `front[m]`: the U-optimal and COT-optimal organisms' `U`, `COT`, `Re`,
-//!   `T`, `hT_total_over_L` (h_T/L), `mu_max`; Π(m)'s size, its hypervolume (`summary.json`)
-//!   and its range of U and COT;
-//! * overall, from `allometry`'s `fits`: every power-law exponent with its confidence interval;
-//! * overall, from `similarity`'s `matches`: the best S per outline (species).
+//! * per mass, from `front[m]` ([`crate::stages::spread::front_metrics`]): the U-optimal and
+//!   COT-optimal organisms' every quantity of Figs. 2 and S12 (`Re`, `U`, `COT`, `T`,
+//!   `hT_total_over_L`, `mu_max`, `U_over_L`, `stride_over_L`, `vr_max`, `L`, `D_over_L`,
+//!   `B_over_L`); Π(m)'s size, its hypervolume (`summary.json`) and its range of U and COT;
+//!   each with its spread over the seeds (`summary.seed_spread`) when the run stored one;
+//! * overall, from `allometry`'s `fits`: every power-law exponent with its confidence interval
+//!   and its spread over the seeds (`seed_spread`);
+//! * overall, from `similarity`'s `matches`: the best S per outline (species), with its spread
+//!   over the seeds (`seed_spread`).
 
 use super::runs::is_done;
 use super::AuditError;
 use crate::pipeline::record::RunRecord;
 use crate::pipeline::stage::Artefacts;
 use crate::pipeline::store::Store;
+use crate::stages::spread::{self, Spread};
 use polars::prelude::*;
 use std::collections::BTreeMap;
 
 /// Scope of the metrics that are not per mass.
 pub const OVERALL: &str = "overall";
 
-/// The organism quantities reported for each optimum.
-pub const ORGANISM_QUANTITIES: [&str; 6] = ["U", "COT", "Re", "T", "hT_total_over_L", "mu_max"];
+/// The organism quantities reported for each optimum: every quantity Figs. 2 and S12 plot.
+pub const ORGANISM_QUANTITIES: [&str; 12] = spread::OPTIMUM_QUANTITIES;
 
 /// One number of a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +39,8 @@ pub struct Metric {
     pub value: f64,
     /// Its confidence interval, if it has one.
     pub ci: Option<(f64, f64)>,
+    /// Its spread over the seeds (`front[m]`'s `summary.seed_spread`), if stored.
+    pub spread: Option<Spread>,
 }
 
 impl Metric {
@@ -50,18 +57,6 @@ fn col_f64(df: &DataFrame, name: &str) -> Option<Vec<f64>> {
             .ok()?
             .iter()
             .map(|v| v.unwrap_or(f64::NAN))
-            .collect(),
-    )
-}
-
-fn col_bool(df: &DataFrame, name: &str) -> Option<Vec<bool>> {
-    Some(
-        df.column(name)
-            .ok()?
-            .bool()
-            .ok()?
-            .iter()
-            .map(|v| v.unwrap_or(false))
             .collect(),
     )
 }
@@ -83,44 +78,46 @@ fn front_metrics(a: &Artefacts, out: &mut Vec<Metric>) {
         return;
     };
     let scope = format!("m={}", crate::config::mass_label(m));
-    let mut push = |name: String, value: f64| {
+    let summary = a.json.get("summary");
+    let spread = summary.and_then(|s| s.get("seed_spread"));
+    let num = |k: &str| {
+        summary
+            .and_then(|s| s.get(k))
+            .and_then(|v| v.as_f64())
+            .unwrap_or(f64::NAN)
+    };
+    let Some(df) = a.frames.get("front") else {
+        // A summary without its frame (not written by any version): the two summary numbers.
+        if summary.is_some() {
+            for (name, v) in [
+                ("front hypervolume", num("hypervolume")),
+                ("front size", num("size")),
+            ] {
+                out.push(Metric {
+                    scope: scope.clone(),
+                    mass: Some(m),
+                    name: name.into(),
+                    value: v,
+                    ci: None,
+                    spread: None,
+                });
+            }
+        }
+        return;
+    };
+    let head = summary.map(|_| (num("hypervolume"), num("size")));
+    for (name, value) in spread::front_metrics(df, head) {
+        let spread = spread
+            .and_then(|s| s.get(&name))
+            .and_then(spread::Spread::from_json);
         out.push(Metric {
             scope: scope.clone(),
             mass: Some(m),
             name,
             value,
             ci: None,
-        })
-    };
-    if let Some(s) = a.json.get("summary") {
-        let num = |k: &str| s.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-        push("front hypervolume".into(), num("hypervolume"));
-        push("front size".into(), num("size"));
-    }
-    let Some(df) = a.frames.get("front") else {
-        return;
-    };
-    for (flag, label) in [("u_opt", "U-optimal"), ("cot_opt", "COT-optimal")] {
-        let row = col_bool(df, flag).and_then(|f| f.iter().position(|&b| b));
-        for q in ORGANISM_QUANTITIES {
-            let v = match (row, col_f64(df, q)) {
-                (Some(r), Some(c)) => c[r],
-                (None, Some(_)) => f64::NAN,
-                (_, None) => continue,
-            };
-            push(format!("{label} {q}"), v);
-        }
-    }
-    for q in ["U", "COT"] {
-        if let Some(c) = col_f64(df, q) {
-            let finite = c.iter().copied().filter(|v| v.is_finite());
-            let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-                (l.min(v), h.max(v))
-            });
-            let ok = lo.is_finite();
-            push(format!("Π min {q}"), if ok { lo } else { f64::NAN });
-            push(format!("Π max {q}"), if ok { hi } else { f64::NAN });
-        }
+            spread,
+        });
     }
 }
 
@@ -138,15 +135,49 @@ fn allometry_metrics(a: &Artefacts, out: &mut Vec<Metric>) {
     ) else {
         return;
     };
+    // The exponents' seed spread, by (optimum, quantity, segment).
+    let spread = seed_spread_frame(a, &["optimum", "quantity", "segment"], "exponent");
     for i in 0..df.height() {
+        let key = format!("{}\u{0}{}\u{0}{}", opt[i], q[i], seg[i]);
         out.push(Metric {
             scope: OVERALL.into(),
             mass: None,
             name: format!("exponent {} ({}, {})", q[i], opt[i], seg[i]),
             value: b[i],
             ci: Some((lo[i], hi[i])),
+            spread: spread.get(&key).copied(),
         });
     }
+}
+
+/// A stage's `seed_spread` frame: key columns joined by NUL → the spread of `<prefix>_min`,
+/// `<prefix>_max`, `n_seeds` (empty when the artefact is absent).
+fn seed_spread_frame(a: &Artefacts, keys: &[&str], prefix: &str) -> BTreeMap<String, Spread> {
+    let mut out = BTreeMap::new();
+    let Some(df) = a.frames.get("seed_spread") else {
+        return out;
+    };
+    let cols: Option<Vec<Vec<String>>> = keys.iter().map(|k| col_str(df, k)).collect();
+    let (Some(cols), Some(lo), Some(hi), Some(n)) = (
+        cols,
+        col_f64(df, &format!("{prefix}_min")),
+        col_f64(df, &format!("{prefix}_max")),
+        col_f64(df, "n_seeds"),
+    ) else {
+        return out;
+    };
+    for i in 0..df.height() {
+        let key: Vec<&str> = cols.iter().map(|c| c[i].as_str()).collect();
+        out.insert(
+            key.join("\u{0}"),
+            Spread {
+                min: lo[i],
+                max: hi[i],
+                n_seeds: n[i] as usize,
+            },
+        );
+    }
+    out
 }
 
 fn similarity_metrics(a: &Artefacts, out: &mut Vec<Metric>) {
@@ -160,6 +191,7 @@ fn similarity_metrics(a: &Artefacts, out: &mut Vec<Metric>) {
     ) else {
         return;
     };
+    let spread = seed_spread_frame(a, &["outline"], "S");
     for i in 0..df.height() {
         out.push(Metric {
             scope: OVERALL.into(),
@@ -167,6 +199,7 @@ fn similarity_metrics(a: &Artefacts, out: &mut Vec<Metric>) {
             name: format!("S {} ({})", species[i], outline[i]),
             value: s[i],
             ci: None,
+            spread: spread.get(&outline[i]).copied(),
         });
     }
 }

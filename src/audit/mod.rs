@@ -14,12 +14,13 @@
 //! * [`figure`]: the fingerprint embedded in a PNG (`tEXt swimopt:fingerprint`) or an SVG
 //!   (`<swimopt:provenance fingerprint="…">`);
 //! * [`lineage`]: the upstream tree of an instance;
-//! * [`verify`], [`diff`], [`metrics`], [`rocrate`]: the audits.
+//! * [`verify`], [`diff`], [`metrics`], [`noise`], [`rocrate`]: the audits.
 
 pub mod diff;
 pub mod figure;
 pub mod lineage;
 pub mod metrics;
+pub mod noise;
 pub mod provenance;
 pub mod rocrate;
 pub mod runs;

@@ -7,7 +7,9 @@
 //! dashed) and (R_T)_COT-opt (blue dashed) as vertical lines at their ends (from
 //! `allometry`'s `transitions`), the single-objective C_P^M (cyan) and C_P^T (green) optima of
 //! `alternatives[m]` as lines, empirical fish (magenta) and cetaceans (black) as stars and the
-//! empirical laws as thin labelled lines; the critical Re on (a).
+//! empirical laws as thin labelled lines; the critical Re on (a). Beside each optimum's circle,
+//! a thin whisker in its colour spans its range over the seeds (`front[m]`'s `seed_optima`;
+//! [`with_seed_spread`]), the COT-optimal one shifted left, the U-optimal one right.
 
 use super::empirical::{EmpiricalPoint, Group, Relations};
 use super::stage::{
@@ -97,6 +99,102 @@ pub struct PanelSeries {
     pub laws: Vec<LawLine>,
     /// A horizontal reference (value, label), e.g. Re_cr on (a).
     pub reference: Option<(f64, String)>,
+    /// `(m, min, max)` of the U-optimal organism's value over the seeds' own fronts (masses
+    /// with two seeds or more; [`with_seed_spread`]).
+    pub u_spread: Vec<(f64, f64, f64)>,
+    /// The same for the COT-optimal organism.
+    pub cot_spread: Vec<(f64, f64, f64)>,
+}
+
+/// The seed spread of the two optima at one mass (from `front[m]`'s `seed_optima`): per
+/// quantity, `(min, max, seeds)` over the seeds' own U-optimal and COT-optimal organisms.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SeedRanges {
+    pub m: f64,
+    pub u_opt: BTreeMap<String, (f64, f64, usize)>,
+    pub cot_opt: BTreeMap<String, (f64, f64, usize)>,
+}
+
+/// Read the seed ranges of `quantities` from a `front[m]` instance; `None` when it has no
+/// `seed_optima` (artefacts of an older version).
+pub fn seed_ranges(a: &Artefacts, quantities: &[&str]) -> Result<Option<SeedRanges>, StageError> {
+    let Some(df) = a.frames.get("seed_optima") else {
+        return Ok(None);
+    };
+    let m = a
+        .spec
+        .params
+        .get("m")
+        .and_then(|v| v.as_f64())
+        .ok_or_else(|| StageError::Failed(format!("{}: no parameter `m`", a.spec.id)))?;
+    let optimum = strs(df, "optimum")?;
+    let mut r = SeedRanges {
+        m,
+        ..Default::default()
+    };
+    for &q in quantities {
+        let col = f64s(df, q)?;
+        for (label, out) in [("U", &mut r.u_opt), ("COT", &mut r.cot_opt)] {
+            let s = crate::stages::spread::Spread::of(
+                optimum
+                    .iter()
+                    .zip(&col)
+                    .filter(|(o, _)| o.as_str() == label)
+                    .map(|(_, &v)| v),
+            );
+            out.insert(q.to_string(), (s.min, s.max, s.n_seeds));
+        }
+    }
+    Ok(Some(r))
+}
+
+/// Add the seed spread of the two optima to every panel (pure): masses inside the figure's
+/// range with two seeds or more; a single seed has zero width and draws nothing.
+pub fn with_seed_spread(data: &mut MassAxisData, ranges: &[SeedRanges]) {
+    let [lo, hi] = data.m_range;
+    let in_range = |m: f64| m >= lo * (1.0 - 1e-12) && m <= hi * (1.0 + 1e-12);
+    for p in &mut data.panels {
+        for r in ranges.iter().filter(|r| in_range(r.m)) {
+            for (src, dst) in [(&r.u_opt, &mut p.u_spread), (&r.cot_opt, &mut p.cot_spread)] {
+                if let Some(&(min, max, n)) = src.get(&p.quantity) {
+                    if n >= 2 && min.is_finite() && max.is_finite() {
+                        dst.push((r.m, min, max));
+                    }
+                }
+            }
+        }
+        p.u_spread.sort_by(|a, b| a.0.total_cmp(&b.0));
+        p.cot_spread.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+}
+
+/// Half the horizontal distance between the two optima's whiskers, in decades of m.
+const WHISKER_DODGE_DECADES: f64 = 0.06;
+/// Half the width of a whisker's caps, in decades of m.
+const WHISKER_CAP_DECADES: f64 = 0.025;
+
+/// Draw seed-spread whiskers (min to max, with caps) beside the markers at `m`, shifted by
+/// `dodge` decades.
+fn whiskers<DB: DrawingBackend>(
+    p: &mut Panel<'_, DB>,
+    spread: &[(f64, f64, f64)],
+    dodge: f64,
+    colour: RGBColor,
+    label: &str,
+) -> Result<(), FigureError> {
+    let style = LineStyle::thin(colour, Dash::Solid);
+    let cap = 10f64.powf(WHISKER_CAP_DECADES);
+    for &(m, lo, hi) in spread {
+        let x = m * 10f64.powf(dodge);
+        p.line(&[(x, lo), (x, hi)], style, None)?;
+        for y in [lo, hi] {
+            p.line(&[(x / cap, y), (x * cap, y)], style, None)?;
+        }
+    }
+    if !spread.is_empty() {
+        p.legend_entry(LegendSymbol::Line(style), label);
+    }
+    Ok(())
 }
 
 /// The data of a mass-axis figure (Fig. 2 or S12).
@@ -369,6 +467,12 @@ impl Figure for MassAxisFigure {
                         .map(|p| p.1),
                 )
                 .chain(s.fish.iter().chain(&s.cetacean).map(|p| p.1))
+                .chain(
+                    s.u_spread
+                        .iter()
+                        .chain(&s.cot_spread)
+                        .flat_map(|b| [b.1, b.2]),
+                )
                 .chain(s.reference.iter().map(|r| r.0))
                 .collect::<Vec<f64>>();
             let y = match Axis::log_covering(&s.label, values.iter().copied()) {
@@ -443,6 +547,20 @@ impl Figure for MassAxisFigure {
                 Marker::new(MarkerShape::Star, style::CETACEAN),
                 label(&s.cetacean, "cetaceans (data/)"),
             )?;
+            whiskers(
+                &mut p,
+                &s.cot_spread,
+                -WHISKER_DODGE_DECADES,
+                style::COT_OPT,
+                "COT-optimal, range over seeds",
+            )?;
+            whiskers(
+                &mut p,
+                &s.u_spread,
+                WHISKER_DODGE_DECADES,
+                style::U_OPT,
+                "U-optimal, range over seeds",
+            )?;
             p.markers(
                 &s.cot_opt,
                 Marker::new(MarkerShape::FilledCircle, style::COT_OPT),
@@ -497,6 +615,24 @@ pub fn alternative_optima(
     }
     Ok(AlternativeOptima { m, optima })
 }
+
+/// The seed ranges of every `front[m]` input that has them.
+pub fn all_seed_ranges(
+    inputs: &Inputs,
+    quantities: &[&str],
+) -> Result<Vec<SeedRanges>, StageError> {
+    let mut v = Vec::new();
+    for a in inputs.of_kind("front") {
+        v.extend(seed_ranges(a, quantities)?);
+    }
+    Ok(v)
+}
+
+/// The caption sentence on the seed-spread whiskers.
+pub const WHISKER_CAPTION: &str = "Thin red/blue whiskers beside the circles (with caps): the \
+    range (min to max) of the U-/COT-optimal organism's value over the seeds, each seed's own \
+    front giving its own optima (`front[m]`'s `seed_optima`); drawn where the run has two seeds \
+    or more (a single seed has zero width).";
 
 /// Read `allometry`'s `transitions`: (R_T)_U-opt and (R_T)_COT-opt when found.
 pub fn transitions(a: &Artefacts) -> Result<(Option<Transition>, Option<Transition>), StageError> {
@@ -571,6 +707,7 @@ const FIG2_DEPS: &[&str] = &[
     "figures/empirical",
     "figures/style",
     "stages/outlines",
+    "stages/spread",
 ];
 
 impl Stage for Fig2 {
@@ -597,13 +734,14 @@ impl Stage for Fig2 {
         let re_cr: f64 = ctx.param("stages.allometry.Re_cr")?;
         let quantities: Vec<&str> = FIG2_PANELS.iter().map(|p| p.quantity).collect();
         let fronts = front_tables(inputs.of_kind("front"), &quantities)?;
+        let ranges = all_seed_ranges(inputs, &quantities)?;
         let alternatives = inputs
             .of_kind("alternatives")
             .map(|a| alternative_optima(a, &quantities))
             .collect::<Result<Vec<_>, _>>()?;
         let (rt_u, rt_cot) = transitions(inputs.get("allometry")?)?;
         let (points, relations) = load_empirical(ctx)?;
-        let data = mass_axis_data(MassAxisInputs {
+        let mut data = mass_axis_data(MassAxisInputs {
             panels: &FIG2_PANELS,
             fronts: &fronts,
             alternatives: &alternatives,
@@ -615,6 +753,7 @@ impl Stage for Fig2 {
             re_cr: Some(re_cr),
         })
         .map_err(fig_err)?;
+        with_seed_spread(&mut data, &ranges);
         let fig = MassAxisFigure {
             name: "fig2".into(),
             data,
@@ -622,8 +761,7 @@ impl Stage for Fig2 {
         let caption = Caption {
             name: "fig2".into(),
             title: "Fig. 2: the optimal organisms against body mass".into(),
-            text:
-                "Re, U, COT, T, h_T/L and μ_max of the organisms of Π(m) against m. Yellow band: \
+            text: "Re, U, COT, T, h_T/L and μ_max of the organisms of Π(m) against m. Yellow band: \
                    the range of Π(m) (min to max over the front at each mass); blue circles: \
                    COT-optimal, red circles: U-optimal organisms; red/blue dashed verticals: the \
                    ends of the transition regions (R_T)_U-opt and (R_T)_COT-opt (allometry rule \
@@ -633,8 +771,8 @@ impl Stage for Fig2 {
                    U = 0.50 m^0.27, COT = 0.33 m^-0.24 and, in (d), the tail-beat frequency laws \
                    of Bainbridge 1958 (fish up to 30 cm) and Rohr & Fish 2004 (odontocetes), \
                    which relate f to U/L and are drawn with U = 0.50 m^0.27 and L from \
-                   m = 12.62 L^3.11. Dashed grey line in (a): the critical Re."
-                    .into(),
+                   m = 12.62 L^3.11. Dashed grey line in (a): the critical Re. "
+                .to_string() + WHISKER_CAPTION,
             panels: vec![
                 "(a) Reynolds number Re = UL/ν, with the critical Re = 5·10⁵".into(),
                 "(b) swimming speed U [m/s]".into(),

@@ -3,8 +3,9 @@
 //! series and the renderer are [`super::fig2`]'s).
 
 use super::fig2::{
-    empirical_summary, load_empirical, mass_axis_data, transitions, with_empirical_data,
-    MassAxisFigure, MassAxisInputs, PanelSpec,
+    all_seed_ranges, empirical_summary, load_empirical, mass_axis_data, transitions,
+    with_empirical_data, with_seed_spread, MassAxisFigure, MassAxisInputs, PanelSpec,
+    WHISKER_CAPTION,
 };
 use super::stage::{fig_err, figure_spec, front_tables, per_mass_id, publish, Caption};
 use crate::config::ResolvedConfig;
@@ -46,6 +47,7 @@ const DEPS: &[&str] = &[
     "figures/empirical",
     "figures/style",
     "stages/outlines",
+    "stages/spread",
 ];
 
 /// The `figs12` stage.
@@ -69,9 +71,10 @@ impl Stage for FigS12 {
         let m_range: [f64; 2] = ctx.param("figures.figs12.m_range")?;
         let quantities: Vec<&str> = FIGS12_PANELS.iter().map(|p| p.quantity).collect();
         let fronts = front_tables(inputs.of_kind("front"), &quantities)?;
+        let ranges = all_seed_ranges(inputs, &quantities)?;
         let (rt_u, rt_cot) = transitions(inputs.get("allometry")?)?;
         let (points, relations) = load_empirical(ctx)?;
-        let data = mass_axis_data(MassAxisInputs {
+        let mut data = mass_axis_data(MassAxisInputs {
             panels: &FIGS12_PANELS,
             fronts: &fronts,
             alternatives: &[],
@@ -83,6 +86,7 @@ impl Stage for FigS12 {
             re_cr: None,
         })
         .map_err(fig_err)?;
+        with_seed_spread(&mut data, &ranges);
         let fig = MassAxisFigure {
             name: "figs12".into(),
             data,
@@ -93,8 +97,9 @@ impl Stage for FigS12 {
             text: "U/L, stride length λ_S/L, max |v_r|, L, D/L and B/L of Π(m) against m, drawn \
                    as Fig. 2 (band: range of Π(m); blue/red circles: COT-/U-optimal; dashed: \
                    ends of R_T; stars: data/ fish and cetaceans; thin line in (d): the \
-                   empirical length law L = 0.443 m^0.321)."
-                .into(),
+                   empirical length law L = 0.443 m^0.321). "
+                .to_string()
+                + WHISKER_CAPTION,
             panels: vec![
                 "(a) relative speed U/L [1/s]".into(),
                 "(b) stride length over body length λ_S/L = UT/L [–]".into(),

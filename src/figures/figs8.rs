@@ -1,13 +1,18 @@
 //! ESM Fig. S8: convergence of the Pareto front over the generations of the MO-CMA-ES runs of
 //! one mass (`figures.figs8.mass`): (a) the non-dominated feasible members of the sampled
 //! populations (`sweep`'s `samples`, generations `stages.sweep.sample_generations`; all seeds
-//! pooled) in the (U, COT) plane, one line per generation; (b) the logged hypervolume of each
-//! seed's run against the generation.
+//! pooled) in the (U, COT) plane, one line per generation; (b) the hypervolume of each seed's
+//! sampled fronts and of the pooled ones against the generation, all with **one reference
+//! point for the mass** ([`common_hypervolume`]), so that the curves can be compared. (The
+//! sweep's logged hypervolume uses each run's own reference, fixed from its initial population,
+//! so its levels differ between seeds for no reason of quality.)
 
 use super::stage::{fig_err, figure_spec, nice_linear, publish, Caption};
 use super::style::{self, LegendPos, LineStyle, Marker, MarkerShape, Panel};
 use super::{Figure, FigureError};
+use crate::config::schema::{ReferencePoint, ReferencePolicy};
 use crate::config::{mass_label, ResolvedConfig};
+use crate::optim::pareto;
 use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::stages::common::{bools, f64s};
 use plotters::coord::Shift;
@@ -31,6 +36,74 @@ pub struct S8Data {
     pub fronts: BTreeMap<u64, Vec<(f64, f64)>>,
     /// seed → `(generation, hypervolume)`.
     pub hypervolume: BTreeMap<u64, Vec<(f64, f64)>>,
+    /// `(generation, hypervolume)` of the pooled fronts of panel (a) (empty if not computed).
+    pub pooled_hypervolume: Vec<(f64, f64)>,
+    /// The common reference point in (−Ũ, COT~), when the hypervolumes share one.
+    pub reference: Option<[f64; 2]>,
+}
+
+/// One sampled member with its seed and normalised objectives (for the hypervolume).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NormSample {
+    pub seed: u64,
+    pub generation: u64,
+    pub u_norm: f64,
+    pub cot_norm: f64,
+    pub feasible: bool,
+}
+
+/// The hypervolumes of panel (b) with one reference point for the mass.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CommonHypervolume {
+    /// seed → `(generation, hypervolume)` of that seed's sampled feasible non-dominated set.
+    pub per_seed: BTreeMap<u64, Vec<(f64, f64)>>,
+    /// `(generation, hypervolume)` of all seeds' samples together.
+    pub pooled: Vec<(f64, f64)>,
+    /// The reference point in minimised (−Ũ, COT~); `None` when nothing is feasible.
+    pub reference: Option<[f64; 2]>,
+}
+
+/// A sampled set: (seed, or `None` for all seeds pooled; generation).
+type SetKey = (Option<u64>, u64);
+
+/// The hypervolume in minimised (−Ũ, COT~) of every seed's (and the pooled) feasible
+/// non-dominated sampled members at each sampled generation, all against one reference point:
+/// `fixed` → `optimiser.reference_point.point`; `nadir_margin` → the nadir of every one of those
+/// sets together (all seeds, all sampled generations) plus `margin` times their joint extent
+/// (the rule of `front[m]`, [`crate::stages::front::reference_point`]).
+pub fn common_hypervolume(samples: &[NormSample], r: &ReferencePoint) -> CommonHypervolume {
+    let mut sets: BTreeMap<SetKey, Vec<(f64, f64)>> = BTreeMap::new();
+    for s in samples.iter().filter(|s| s.feasible) {
+        for key in [(Some(s.seed), s.generation), (None, s.generation)] {
+            sets.entry(key).or_default().push((s.u_norm, s.cot_norm));
+        }
+    }
+    // Minimised points of each set's non-dominated members.
+    let fronts: BTreeMap<SetKey, Vec<[f64; 2]>> = sets
+        .into_iter()
+        .map(|(k, pts)| {
+            let nd = non_dominated(&pts).into_iter().map(|(u, c)| [-u, c]);
+            (k, nd.collect())
+        })
+        .filter(|(_, f): &(_, Vec<[f64; 2]>)| !f.is_empty())
+        .collect();
+    let all: Vec<[f64; 2]> = fronts.values().flatten().copied().collect();
+    if all.is_empty() {
+        return CommonHypervolume::default();
+    }
+    let reference = crate::stages::front::reference_point(&all, r);
+    let mut out = CommonHypervolume {
+        reference: Some(reference),
+        ..Default::default()
+    };
+    for ((seed, g), f) in &fronts {
+        let hv = (*g as f64, pareto::hypervolume_2d(f, reference));
+        match seed {
+            Some(s) => out.per_seed.entry(*s).or_default().push(hv),
+            None => out.pooled.push(hv),
+        }
+    }
+    out
 }
 
 /// The non-dominated set of `points` (maximise U, minimise COT), by ascending U.
@@ -69,6 +142,8 @@ pub fn s8_data(m: f64, samples: &[Sample], hypervolume: BTreeMap<u64, Vec<(f64, 
             .filter(|(_, f)| !f.is_empty())
             .collect(),
         hypervolume,
+        pooled_hypervolume: Vec::new(),
+        reference: None,
     }
 }
 
@@ -114,15 +189,35 @@ impl Figure for FigS8 {
         a.legend(LegendPos::Auto)?;
         style::panel_tag(&areas[0], 0)?;
 
-        let hv = || d.hypervolume.values().flatten();
+        let hv = || {
+            d.hypervolume
+                .values()
+                .flatten()
+                .chain(&d.pooled_hypervolume)
+        };
         let x = nice_linear("generation", hv().map(|p| p.0), false)?;
         let y = nice_linear("hypervolume in (−Ũ, COT~) [–]", hv().map(|p| p.1), false)?;
         let mut b = Panel::new(&areas[1], x, y)?;
         for (i, (seed, line)) in d.hypervolume.iter().enumerate() {
+            let colour = style::SERIES[[0, 1, 3, 5, 4, 6][i % 6]];
             b.line(
                 line,
-                LineStyle::solid(style::SERIES[[0, 1, 3, 5, 4, 6][i % 6]]),
+                LineStyle::solid(colour),
                 Some(&format!("seed {seed}")),
+            )?;
+            b.markers(line, Marker::new(MarkerShape::FilledCircle, colour), None)?;
+        }
+        if !d.pooled_hypervolume.is_empty() {
+            let black = style::CETACEAN;
+            b.line(
+                &d.pooled_hypervolume,
+                LineStyle::dashed(black),
+                Some("all seeds pooled"),
+            )?;
+            b.markers(
+                &d.pooled_hypervolume,
+                Marker::new(MarkerShape::OpenCircle, black),
+                None,
             )?;
         }
         b.legend(LegendPos::LowerRight)?;
@@ -148,15 +243,27 @@ fn samples_of(a: &Artefacts) -> Result<Vec<Sample>, StageError> {
         .collect())
 }
 
-fn hypervolume_of(a: &Artefacts) -> Result<Vec<(f64, f64)>, StageError> {
-    let df = a.frame("generations")?;
+fn norm_samples_of(a: &Artefacts, seed: u64) -> Result<Vec<NormSample>, StageError> {
+    let df = a.frame("samples")?;
     let g: Vec<u64> = df
         .column("generation")?
         .u64()?
         .into_no_null_iter()
         .collect();
-    let hv = f64s(df, "hypervolume")?;
-    Ok(g.iter().zip(hv).map(|(&g, h)| (g as f64, h)).collect())
+    let (u, c, f) = (
+        f64s(df, "U_norm")?,
+        f64s(df, "COT_norm")?,
+        bools(df, "feasible")?,
+    );
+    Ok((0..g.len())
+        .map(|i| NormSample {
+            seed,
+            generation: g[i],
+            u_norm: u[i],
+            cot_norm: c[i],
+            feasible: f[i],
+        })
+        .collect())
 }
 
 const DEPS: &[&str] = &[
@@ -164,6 +271,8 @@ const DEPS: &[&str] = &[
     "figures/stage",
     "figures/output",
     "figures/style",
+    "stages/front",
+    "optim",
 ];
 
 /// The `figs8` stage.
@@ -178,7 +287,7 @@ impl Stage for FigS8Stage {
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let m = cfg.figures.figs8.mass;
-        let mut s = figure_spec(cfg, "figs8");
+        let mut s = figure_spec(cfg, "figs8").param(cfg, "optimiser.reference_point");
         for &seed in &cfg.seeds {
             s = s.input(
                 InstanceSpec::new("sweep", &[("m", mass_label(m)), ("seed", seed.to_string())]).id,
@@ -188,14 +297,17 @@ impl Stage for FigS8Stage {
     }
     fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
         let m: f64 = ctx.param("figures.figs8.mass")?;
+        let reference: ReferencePoint = ctx.param("optimiser.reference_point")?;
         let mut samples = Vec::new();
-        let mut hv = BTreeMap::new();
+        let mut norm = Vec::new();
         for a in inputs.of_kind("sweep") {
             samples.extend(samples_of(a)?);
-            let seed = a.spec.seed.unwrap_or(0);
-            hv.insert(seed, hypervolume_of(a)?);
+            norm.extend(norm_samples_of(a, a.spec.seed.unwrap_or(0))?);
         }
-        let data = s8_data(m, &samples, hv);
+        let hv = common_hypervolume(&norm, &reference);
+        let mut data = s8_data(m, &samples, hv.per_seed);
+        data.pooled_hypervolume = hv.pooled;
+        data.reference = hv.reference;
         if data.fronts.is_empty() {
             return Err(fig_err(FigureError::InvalidInput(format!(
                 "Fig. S8: no feasible sampled member at m = {m}"
@@ -208,20 +320,43 @@ impl Stage for FigS8Stage {
             text: format!(
                 "m = {} kg (`figures.figs8.mass`). (a) The non-dominated feasible members of the \
                  sampled populations of generations {} (all seeds pooled), COT against U; \
-                 (b) the hypervolume of each run's first front in the minimised normalised \
-                 objectives (−Ũ, COT~), w.r.t. the run's logged reference point, per generation: \
-                 each run has its own reference point (`optimiser.reference_point`), so the \
-                 curves show convergence, and their levels are not comparable between seeds.",
+                 (b) the hypervolume of each seed's feasible non-dominated sampled members \
+                 (coloured, filled circles) and of all seeds' together (black dashed, open \
+                 circles: the fronts of (a)) at the sampled generations, in the minimised \
+                 normalised objectives (−Ũ, COT~), all against one reference point for the mass, \
+                 {}, so the curves are comparable between seeds.",
                 style::scientific(m),
-                gens.join(", ")
+                gens.join(", "),
+                match data.reference {
+                    Some(r) => format!(
+                        "({:.4}, {:.4}) (`optimiser.reference_point`: {})",
+                        r[0],
+                        r[1],
+                        match reference.policy {
+                            ReferencePolicy::Fixed => "the fixed point".to_string(),
+                            ReferencePolicy::NadirMargin => format!(
+                                "the nadir of every sampled front of every seed plus {} times \
+                                 their extent",
+                                reference.margin
+                            ),
+                        }
+                    ),
+                    None => "none (nothing feasible)".to_string(),
+                }
             ),
             panels: vec![
                 "(a) sampled fronts per generation".into(),
-                "(b) hypervolume against generation, one line per seed".into(),
+                "(b) hypervolume against generation with one reference point, one line per \
+                 seed and the pooled fronts"
+                    .into(),
             ],
             differences: vec![
                 "The generations sampled are `stages.sweep.sample_generations` of the profile \
                  (the paper's run has 500 generations)."
+                    .into(),
+                "(b) has points at the sampled generations only: the hypervolume is recomputed \
+                 from the sampled populations with one reference point, whereas the sweep's \
+                 per-generation log uses each run's own reference."
                     .into(),
             ],
         };
@@ -232,6 +367,49 @@ impl Stage for FigS8Stage {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_seed_is_measured_against_one_reference_point() {
+        let s = |seed, generation, u_norm, cot_norm, feasible| NormSample {
+            seed,
+            generation,
+            u_norm,
+            cot_norm,
+            feasible,
+        };
+        let samples = [
+            s(1, 1, 1.0, 2.0, true),
+            s(1, 1, 9.0, 0.0, false), // infeasible: ignored
+            s(1, 5, 2.0, 1.0, true),
+            s(2, 1, 0.5, 3.0, true),
+            s(2, 1, 0.4, 3.5, true), // dominated
+            s(2, 5, 2.0, 2.0, true),
+        ];
+        let fixed = ReferencePoint {
+            policy: ReferencePolicy::Fixed,
+            point: [0.0, 4.0],
+            ..ReferencePoint::default()
+        };
+        let hv = common_hypervolume(&samples, &fixed);
+        assert_eq!(hv.reference, Some([0.0, 4.0]));
+        // Seed 1: (−1, 2) → 1·2; (−2, 1) → 2·3. Seed 2: (−0.5, 3) → 0.5; (−2, 2) → 4.
+        assert_eq!(hv.per_seed[&1], vec![(1.0, 2.0), (5.0, 6.0)]);
+        assert_eq!(hv.per_seed[&2], vec![(1.0, 0.5), (5.0, 4.0)]);
+        // Pooled at 1: (−1, 2) dominates (−0.5, 3): 2; at 5: (−2, 1): 6.
+        assert_eq!(hv.pooled, vec![(1.0, 2.0), (5.0, 6.0)]);
+        // nadir_margin: the nadir of every set together, (−0.5, 3), plus 10 % of the extent
+        // (1.5, 2): one point for both seeds.
+        let hv = common_hypervolume(&samples, &ReferencePoint::default());
+        let r = hv.reference.unwrap();
+        assert!(
+            (r[0] + 0.35).abs() < 1e-12 && (r[1] - 3.2).abs() < 1e-12,
+            "{r:?}"
+        );
+        assert!((hv.per_seed[&2][0].1 - 0.15 * 0.2).abs() < 1e-12);
+        assert!(common_hypervolume(&samples[1..2], &fixed)
+            .reference
+            .is_none());
+    }
 
     #[test]
     fn non_dominated_keeps_the_trade_off() {

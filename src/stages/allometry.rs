@@ -13,6 +13,8 @@
 //!   out. Confidence intervals of b and log10 a from Student's t with n − 2 degrees of freedom
 //!   at `stages.allometry.confidence` ([`super::stats`]); the prefactor interval is
 //!   10^(log10 a ± half-width). R² of the log–log fit.
+//! * `seed_spread`: per fit, the spread over the seeds of the exponent: each seed's own optima
+//!   (`front[m]`'s `seed_optima`) fitted on the same segments (Π's R_T).
 //! * `empirical`: the fitted U, COT and L laws next to the empirical laws L = 0.443 m^0.321
 //!   (and its inverse form m = 12.62 L^3.11, i.e. L = 12.62^(−1/3.11) m^(1/3.11)),
 //!   U = 0.50 m^0.27 and COT = 0.33 m^−0.24, with whether the empirical exponent lies in the
@@ -69,7 +71,12 @@ impl Stage for Allometry {
         "allometry"
     }
     fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/common", "stages/stats", "stages/allometry"]
+        &[
+            "stages/common",
+            "stages/stats",
+            "stages/allometry",
+            "stages/spread",
+        ]
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("allometry", &[]).param(cfg, "stages.allometry");
@@ -93,10 +100,19 @@ impl Stage for Allometry {
         fronts.sort_by(|a, b| a.0.total_cmp(&b.0));
         let table = OptimaTable::from_fronts(&fronts)?;
         let analysis = table.analyse(&settings);
+        let mut seed_optima: Vec<(f64, Option<&DataFrame>)> = Vec::new();
+        for a in inputs.of_kind("front") {
+            let m = a.spec.params.get("m").and_then(|v| v.as_f64());
+            seed_optima.push((m.unwrap_or(f64::NAN), a.frames.get("seed_optima")));
+        }
+        seed_optima.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let per_seed = SeedSeries::from_seed_optima(&seed_optima)?;
+        let spread = analysis.seed_exponents(&table.m, &per_seed, settings.confidence);
         Ok(Outputs::default()
             .frame("optima", table.frame()?)
             .frame("transitions", analysis.transitions_frame()?)
             .frame("fits", analysis.fits_frame()?)
+            .frame("seed_spread", analysis.seed_spread_frame(&spread)?)
             .frame("empirical", analysis.empirical_frame(&table)?))
     }
 }
@@ -191,6 +207,109 @@ impl OptimaTable {
             }
         }
         out
+    }
+}
+
+/// Per seed, the series of its own optima (`front[m]`'s `seed_optima`) over the masses:
+/// `series[seed][q][k][i]`, quantity `QUANTITIES[q]`, `k` = 0 u_opt, 1 cot_opt, mass `i`
+/// (ascending; NaN where that seed has no optimum or the front no `seed_optima`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SeedSeries {
+    pub series: std::collections::BTreeMap<u64, Vec<[Vec<f64>; 2]>>,
+}
+
+impl SeedSeries {
+    /// From each mass's `seed_optima` frame (mass ascending; `None` for a front without one).
+    pub fn from_seed_optima(fronts: &[(f64, Option<&DataFrame>)]) -> Result<Self, StageError> {
+        let n = fronts.len();
+        let mut out = Self::default();
+        for (i, (_, df)) in fronts.iter().enumerate() {
+            let Some(df) = df else { continue };
+            let seeds: Vec<u64> = df
+                .column("seed")?
+                .cast(&polars::prelude::DataType::UInt64)?
+                .u64()?
+                .into_no_null_iter()
+                .collect();
+            let optimum: Vec<String> = df
+                .column("optimum")?
+                .str()?
+                .iter()
+                .map(|v| v.unwrap_or("").to_string())
+                .collect();
+            for (q, name) in QUANTITIES.iter().enumerate() {
+                let v = f64s(df, name)?;
+                for (r, &seed) in seeds.iter().enumerate() {
+                    let k = match optimum[r].as_str() {
+                        "U" => 0,
+                        "COT" => 1,
+                        _ => continue,
+                    };
+                    let e = out.series.entry(seed).or_insert_with(|| {
+                        QUANTITIES
+                            .iter()
+                            .map(|_| [vec![f64::NAN; n], vec![f64::NAN; n]])
+                            .collect()
+                    });
+                    e[q][k][i] = v[r];
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+impl Analysis {
+    /// The spread over the seeds of every fit's exponent: each seed's own optima fitted on the
+    /// same segments (the union's R_T), in `fits` order.
+    pub fn seed_exponents(
+        &self,
+        m: &[f64],
+        seeds: &SeedSeries,
+        confidence: f64,
+    ) -> Vec<crate::stages::spread::Spread> {
+        self.fits
+            .iter()
+            .map(|p| {
+                let k = OPTIMA.iter().position(|&o| o == p.optimum).unwrap_or(0);
+                let q = QUANTITIES
+                    .iter()
+                    .position(|&n| n == p.quantity)
+                    .unwrap_or(0);
+                let rt = self
+                    .transitions
+                    .iter()
+                    .find(|t| t.0 == p.optimum)
+                    .and_then(|t| t.1);
+                crate::stages::spread::Spread::of(seeds.series.values().map(|s| {
+                    segment_fits(m, &s[q][k], rt, confidence)
+                        .into_iter()
+                        .find(|(seg, _)| *seg == p.segment)
+                        .and_then(|(_, f)| f.line.map(|l| l.slope))
+                        .unwrap_or(f64::NAN)
+                }))
+            })
+            .collect()
+    }
+
+    /// `optimum`, `quantity`, `segment` (as `fits`), `exponent_min`, `exponent_max`,
+    /// `n_seeds` (u64): the spread of the exponent over the seeds.
+    pub fn seed_spread_frame(
+        &self,
+        spread: &[crate::stages::spread::Spread],
+    ) -> Result<DataFrame, StageError> {
+        let f = &self.fits;
+        FrameBuilder::new()
+            .str("optimum", f.iter().map(|p| p.optimum.to_string()).collect())
+            .str(
+                "quantity",
+                f.iter().map(|p| p.quantity.to_string()).collect(),
+            )
+            .str("segment", f.iter().map(|p| p.segment.to_string()).collect())
+            .f64("exponent_min", spread.iter().map(|s| s.min).collect())
+            .f64("exponent_max", spread.iter().map(|s| s.max).collect())
+            .u64("n_seeds", spread.iter().map(|s| s.n_seeds as u64).collect())
+            .build()
     }
 }
 

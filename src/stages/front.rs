@@ -8,6 +8,9 @@
 //! The hypervolume is that of Π(m) in the minimised normalised objectives (−Ũ, COT~) with the
 //! reference point of `optimiser.reference_point`: `fixed` uses `point`; `nadir_margin` uses
 //! Π's own nadir plus `margin` times its extent in each objective (an extent of 0 counts as 1).
+//!
+//! Each seed's own front gives its own optima and the spread over seeds of every per-mass
+//! metric (`seed_optima`, `summary.seed_spread`: [`super::spread`]).
 
 use super::common::{bools, f64s, fail};
 use crate::config::schema::{ReferencePoint, ReferencePolicy};
@@ -26,7 +29,7 @@ impl Stage for Front {
         "front"
     }
     fn code_deps(&self) -> &'static [&'static str] {
-        &["optim", "stages/common", "stages/front"]
+        &["optim", "stages/common", "stages/front", "stages/spread"]
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.masses
@@ -51,8 +54,12 @@ impl Stage for Front {
         let (front, summary) = pareto_front(merged, tol, &reference)?;
         let mut summary = summary;
         summary["m"] = json!(m);
+        let spread = super::spread::seed_spread(merged, tol, &reference)?;
+        summary["seeds"] = json!(spread.seeds);
+        summary["seed_spread"] = spread.spread_json();
         Ok(Outputs::default()
             .frame("front", front)
+            .frame("seed_optima", spread.optima)
             .json("summary", summary))
     }
 }

@@ -12,6 +12,7 @@ pub mod nsga2;
 pub mod outlines;
 pub mod report;
 pub mod similarity;
+pub mod spread;
 pub mod stats;
 pub mod sweep;
 

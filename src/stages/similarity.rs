@@ -10,7 +10,9 @@
 //! compared with every mass. The best match is the organism of largest S over the fronts of
 //! those masses: shape only (`stages.similarity.kinematics_weight` must be 0; kinematics are not
 //! weighed in yet). Where two specimens of a species exist, `pairs` gives S between them (each
-//! as the reference in turn) and the difference of their best-match S.
+//! as the reference in turn) and the difference of their best-match S. `seed_spread`: per
+//! outline, the spread over the seeds of the best S among the members of Π(m) each seed
+//! contributed (the front's `seed` column), so that Π's best S is the largest of them.
 
 use super::common::{f64s, fail, FrameBuilder};
 use super::outlines::{outline_path, parse_outline, Outline, OUTLINES};
@@ -75,6 +77,7 @@ impl Stage for Similarity {
             "stages/common",
             "stages/outlines",
             "stages/similarity",
+            "stages/spread",
         ]
     }
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
@@ -98,7 +101,8 @@ impl Stage for Similarity {
         }
         let x = sample_points(settings.samples.max(2));
         // The fronts, mass ascending, with each organism's sampled height.
-        let mut fronts: Vec<(f64, &DataFrame, Vec<Vec<f64>>)> = Vec::new();
+        // (m, front, each organism's sampled height, each organism's seed)
+        let mut fronts: Vec<FrontHeights> = Vec::new();
         for a in inputs.of_kind("front") {
             let m = a
                 .spec
@@ -121,7 +125,15 @@ impl Stage for Similarity {
                     organism_height(&shape, &x)
                 })
                 .collect();
-            fronts.push((m, df, heights));
+            let seeds: Vec<u64> = match df.column("seed") {
+                Ok(c) => c
+                    .cast(&polars::prelude::DataType::UInt64)?
+                    .u64()?
+                    .into_no_null_iter()
+                    .collect(),
+                Err(_) => vec![0; df.height()],
+            };
+            fronts.push((m, df, heights, seeds));
         }
         fronts.sort_by(|a, b| a.0.total_cmp(&b.0));
         let masses: Vec<f64> = fronts.iter().map(|f| f.0).collect();
@@ -135,6 +147,7 @@ impl Stage for Similarity {
         let mut rows = MatchRows::default();
         let mut profiles = ProfileRows::default();
         let mut best_s: Vec<f64> = Vec::new();
+        let mut seed_rows: (Vec<String>, Vec<f64>, Vec<f64>, Vec<u64>) = Default::default();
         for o in &outlines {
             ctx.check_cancelled()?;
             let d_r: Vec<f64> = x.iter().map(|&v| o.height_at(v)).collect();
@@ -163,6 +176,7 @@ impl Stage for Similarity {
                 None => (0..masses.len()).collect(),
             };
             let mut best: Option<(f64, usize, usize)> = None;
+            let mut by_seed: std::collections::BTreeMap<u64, f64> = Default::default();
             let mut n_org = 0;
             for &k in &in_range {
                 for (i, h) in fronts[k].2.iter().enumerate() {
@@ -171,8 +185,15 @@ impl Stage for Similarity {
                     if best.is_none_or(|(bs, _, _)| s > bs) {
                         best = Some((s, k, i));
                     }
+                    let e = by_seed.entry(fronts[k].3[i]).or_insert(f64::NEG_INFINITY);
+                    *e = e.max(s);
                 }
             }
+            let sp = crate::stages::spread::Spread::of(by_seed.into_values());
+            seed_rows.0.push(o.stem.clone());
+            seed_rows.1.push(sp.min);
+            seed_rows.2.push(sp.max);
+            seed_rows.3.push(sp.n_seeds as u64);
             rows.stem.push(o.stem.clone());
             rows.species.push(o.species.clone());
             rows.scientific.push(o.scientific_name.clone());
@@ -256,12 +277,22 @@ impl Stage for Similarity {
             .f64("best_S_b", pairs.best_b)
             .f64("best_S_spread", pairs.best_diff)
             .build()?;
+        let seed_spread = FrameBuilder::new()
+            .str("outline", seed_rows.0)
+            .f64("S_min", seed_rows.1)
+            .f64("S_max", seed_rows.2)
+            .u64("n_seeds", seed_rows.3)
+            .build()?;
         Ok(Outputs::default()
             .frame("matches", matches)
             .frame("profiles", profiles)
-            .frame("pairs", pairs))
+            .frame("pairs", pairs)
+            .frame("seed_spread", seed_spread))
     }
 }
+
+/// A front with each organism's sampled height and seed.
+type FrontHeights<'a> = (f64, &'a DataFrame, Vec<Vec<f64>>, Vec<u64>);
 
 /// Columns of the best-matching organism copied into `matches`.
 pub const MATCH_VALUES: [&str; 8] = ["D_over_L", "B_over_L", "C0", "C1", "C2", "U", "COT", "Re"];

@@ -100,6 +100,14 @@ stages:
     species: []            # empty = every outline in data/
     kinematics_weight: 0.0
     samples: 200
+  convergence:             # the convergence study: kinds convergence_run, convergence,
+                           # figs_convergence, run by the `convergence` profile only
+    masses: [0.01, 1.0, 100.0]   # [kg], need not be in `masses`
+    settings: [[125, 500], [250, 500], [500, 500], [1000, 500],    # [n_pop, n_gen]
+               [500, 125], [500, 250], [500, 1000], [1000, 1000]]
+    seeds: [1, 2, 3, 4, 5, 6, 7, 8]   # every setting is run with each
+    seed_counts: [1, 2, 4, 8]         # the first k seeds' fronts merged
+    paper_setting: [500, 500, 4]      # [n_pop, n_gen, seeds] compared with the largest
 
 figures:
   out_dir: figures
@@ -137,6 +145,11 @@ profiles:
       sweep: {sample_generations: [1, 10, 50, 100, 200, 400]}
       alternatives: {generations: 40}
       nsga2: {population: 400, generations: 400}
+  # The convergence study (ESM 1.3.1) alone: `stages.convergence` above (63 million
+  # evaluations, about 1.3 times the paper profile); figures/convergence/.
+  convergence:
+    pipeline: [convergence_run, convergence, figs_convergence, figures_readme]
+    figures: {out_dir: figures/convergence}
   # Seconds: for the test suite.
   test:
     masses: {list: [0.01, 1.0]}

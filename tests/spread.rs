@@ -1,5 +1,5 @@
-//! Issue 21 points 3 and 4: the seed spread of every per-mass result (`front[m]`'s `seed_optima` and
-//! `summary.seed_spread`), the noise-aware `swimopt diff` and the figures
+//! Issue 21 points 3–5: the seed spread of every per-mass result (`front[m]`'s `seed_optima` and
+//! `summary.seed_spread`), the noise-aware `swimopt diff`, the convergence study and the figures
 //! that show them. Hand-made populations for the rules, and the built binary on small configs.
 
 use polars::prelude::*;
@@ -391,6 +391,124 @@ fn a_single_seed_run_has_no_spread_and_the_diff_says_so() {
     }
     let table = p.expect(&["diff", "--no-figures"], 1);
     assert!(table.contains("noise: run A has no seed spread"), "{table}");
+}
+
+const CONVERGENCE: &str = "  conv:
+    masses: {list: [1.0]}
+    seeds: [1]
+    optimiser: {population: 8, generations: 4}
+    stages:
+      sweep: {sample_generations: [1, 4]}
+      convergence: {masses: [1.0], settings: [[8, 4], [6, 3]], seeds: [1, 2],
+                    seed_counts: [1, 2], paper_setting: [6, 3, 2]}
+    figures: {out_dir: out}
+";
+
+#[test]
+fn the_convergence_study_summarises_every_setting_against_one_reference_point() {
+    let p = Project::new(
+        "sweep, convergence_run, convergence, figs_convergence, figures_readme",
+        CONVERGENCE,
+    );
+    p.expect(&["run", "--profile", "conv", "-q"], 0);
+    let obj = p.objects();
+    // At the study's own optimiser setting a convergence run is the sweep, bit for bit.
+    // (The Parquet files differ only in their instance metadata.)
+    let a = parquet(&obj["sweep[m=1,seed=1]"].join("population.parquet"));
+    let b = parquet(&obj["convergence_run[m=1,pop=8,gen=4,seed=1]"].join("population.parquet"));
+    assert_eq!(a.height(), 8);
+    assert!(a.equals_missing(&b), "the convergence run is not the sweep");
+    assert_eq!(
+        obj.keys()
+            .filter(|k| k.starts_with("convergence_run["))
+            .count(),
+        4,
+        "2 settings × 2 seeds"
+    );
+    let dir = &obj["convergence"];
+    let settings = parquet(&dir.join("settings.parquet"));
+    assert_eq!(settings.height(), 4, "2 settings × 2 seed counts");
+    let s = json_file(&dir.join("summary.json"));
+    assert_eq!(
+        s["paper_setting"],
+        serde_json::json!({"population": 6, "generations": 3, "seeds": 2})
+    );
+    assert_eq!(
+        s["largest_setting"],
+        serde_json::json!({"population": 8, "generations": 4, "seeds": 2})
+    );
+    let m = &s["masses"][0];
+    assert_eq!(m["m"], 1.0);
+    assert_eq!(m["settings"].as_array().unwrap().len(), 4);
+    // The gap is the documented relative shortfall of the paper setting to the largest.
+    let (pp, lp) = (&m["paper"], &m["largest"]);
+    let f = |v: &Value, k: &str| v[k].as_f64().unwrap();
+    let gap_u = (f(lp, "U_max") - f(pp, "U_max")) / f(lp, "U_max");
+    assert!((f(&m["gap"], "U_max") - gap_u).abs() < 1e-12, "{m}");
+    let gap_hv = (f(lp, "hypervolume") - f(pp, "hypervolume")) / f(lp, "hypervolume");
+    assert!((f(&m["gap"], "hypervolume") - gap_hv).abs() < 1e-12, "{m}");
+    // One reference point for the mass: every front lies inside it, so every hypervolume is
+    // positive, and merging a second seed never lowers it.
+    let hv: Vec<f64> = settings
+        .column("hypervolume")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    assert!(hv.iter().all(|&h| h > 0.0), "{hv:?}");
+    assert!(hv[1] >= hv[0] && hv[3] >= hv[2], "{hv:?}");
+    // The figure, in the profile's own directory, and its caption in its README.
+    for f in ["figs_convergence.png", "figs_convergence.svg", "README.md"] {
+        assert!(p.path().join("out").join(f).is_file(), "{f}");
+    }
+    assert!(!p.path().join("figures").exists());
+    let readme = fs::read_to_string(p.path().join("out/README.md")).unwrap();
+    assert!(readme.contains("Convergence study"), "{readme}");
+}
+
+#[test]
+fn the_paper_profile_does_not_run_the_convergence_study_and_its_profile_does() {
+    let kinds = |profile: &str| -> Vec<String> {
+        let c = swimopt::config::load_str(
+            PIPELINE,
+            "pipeline.yaml",
+            Some(profile),
+            &swimopt::pipeline::registry::Registry::standard().kinds(),
+        )
+        .unwrap();
+        c.pipeline
+    };
+    let paper = kinds("paper");
+    for k in ["convergence_run", "convergence", "figs_convergence"] {
+        assert!(!paper.iter().any(|p| p == k), "{k} in paper");
+        assert!(
+            kinds("convergence").iter().any(|p| p == k),
+            "{k} not in convergence"
+        );
+    }
+    let c = swimopt::config::load_str(
+        PIPELINE,
+        "pipeline.yaml",
+        Some("convergence"),
+        &swimopt::pipeline::registry::Registry::standard().kinds(),
+    )
+    .unwrap();
+    assert_ne!(c.figures.out_dir, "figures");
+    assert!(c.figures.out_dir.starts_with("figures/"));
+    let bad = PIPELINE.replacen(
+        "paper_setting: [500, 500, 4]",
+        "paper_setting: [500, 400, 4]",
+        1,
+    );
+    let e = swimopt::config::load_str(
+        &bad,
+        "pipeline.yaml",
+        None,
+        &swimopt::pipeline::registry::Registry::standard().kinds(),
+    )
+    .unwrap_err();
+    assert_eq!(e.path(), Some("stages.convergence.paper_setting"), "{e}");
 }
 
 #[test]

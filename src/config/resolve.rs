@@ -553,6 +553,7 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
         1.0,
     )?;
     at_least("stages.similarity.samples", s.similarity.samples, 10)?;
+    validate_convergence(&s.convergence)?;
     // figures
     let f = &c.figures;
     if f.out_dir.is_empty()
@@ -611,6 +612,95 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
             "toy.merge_threshold",
             c.toy.merge_threshold,
             "must be finite",
+        ));
+    }
+    Ok(())
+}
+
+/// `stages.convergence`: masses positive with distinct labels; settings with n_pop ≥ 2 and
+/// n_gen ≥ 1, none twice; seeds distinct; seed counts in 1..=|seeds|; the paper setting among
+/// the settings and seed counts.
+fn validate_convergence(c: &ConvergenceStage) -> Result<(), Issue> {
+    const P: &str = "stages.convergence";
+    if c.masses.is_empty() {
+        return Err(issue(
+            &format!("{P}.masses"),
+            &c.masses,
+            "must list at least one mass",
+        ));
+    }
+    for (i, &m) in c.masses.iter().enumerate() {
+        positive(&format!("{P}.masses[{i}]"), m)?;
+        if c.masses[..i]
+            .iter()
+            .any(|&x| mass_label(x) == mass_label(m))
+        {
+            return Err(issue(
+                &format!("{P}.masses[{i}]"),
+                m,
+                "listed twice (same label)",
+            ));
+        }
+    }
+    if c.settings.is_empty() {
+        return Err(issue(
+            &format!("{P}.settings"),
+            &c.settings,
+            "must list at least one [n_pop, n_gen]",
+        ));
+    }
+    for (i, st) in c.settings.iter().enumerate() {
+        let path = format!("{P}.settings[{i}]");
+        if st[0] < 2 || st[1] < 1 {
+            return Err(issue(
+                &path,
+                st,
+                "must be [n_pop, n_gen] with n_pop ≥ 2 and n_gen ≥ 1",
+            ));
+        }
+        if c.settings[..i].contains(st) {
+            return Err(issue(&path, st, "listed twice"));
+        }
+    }
+    if c.seeds.is_empty() {
+        return Err(issue(
+            &format!("{P}.seeds"),
+            &c.seeds,
+            "must list at least one seed",
+        ));
+    }
+    for (i, s) in c.seeds.iter().enumerate() {
+        if c.seeds[..i].contains(s) {
+            return Err(issue(&format!("{P}.seeds[{i}]"), s, "listed twice"));
+        }
+    }
+    if c.seed_counts.is_empty() {
+        return Err(issue(
+            &format!("{P}.seed_counts"),
+            &c.seed_counts,
+            "must list at least one count",
+        ));
+    }
+    for (i, &k) in c.seed_counts.iter().enumerate() {
+        let path = format!("{P}.seed_counts[{i}]");
+        if k == 0 || k > c.seeds.len() {
+            return Err(issue(
+                &path,
+                k,
+                format!("must lie in [1, {}] (the number of `seeds`)", c.seeds.len()),
+            ));
+        }
+        if c.seed_counts[..i].contains(&k) {
+            return Err(issue(&path, k, "listed twice"));
+        }
+    }
+    let [pop, gen, k] = c.paper_setting;
+    if !c.settings.contains(&[pop, gen]) || !c.seed_counts.contains(&k) {
+        return Err(issue(
+            &format!("{P}.paper_setting"),
+            c.paper_setting,
+            "must be [n_pop, n_gen, seeds] with [n_pop, n_gen] one of `settings` and seeds one \
+             of `seed_counts`",
         ));
     }
     Ok(())

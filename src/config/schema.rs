@@ -283,6 +283,29 @@ section! {
 }
 
 section! {
+    /// `stages.convergence:` the convergence study (ESM 1.3.1): MO-CMA-ES runs of a few masses
+    /// at several (n_pop, n_gen) and seed counts. Its kinds (`convergence_run`, `convergence`,
+    /// `figs_convergence`) are not in the paper's `pipeline:`; the `convergence` profile runs them.
+    ConvergenceStage / ConvergenceStageOverride {
+        /// Masses \[kg\] studied (any positive masses; they need not be in `masses`).
+        masses: Vec<f64> = vec![0.01, 1.0, 100.0],
+        /// The optimiser settings run, each `[n_pop, n_gen]` (μ = λ = n_pop, n_gen generations);
+        /// every other optimiser setting is `optimiser:`'s.
+        settings: Vec<[usize; 2]> = vec![
+            [125, 500], [250, 500], [500, 500], [1000, 500],
+            [500, 125], [500, 250], [500, 1000], [1000, 1000],
+        ],
+        /// Seeds of the runs: every setting is run with each.
+        seeds: Vec<u64> = vec![1, 2, 3, 4, 5, 6, 7, 8],
+        /// Seed counts k: the fronts of the first k seeds are merged (as `merge` and `front` do).
+        seed_counts: Vec<usize> = vec![1, 2, 4, 8],
+        /// The setting `[n_pop, n_gen, seeds]` whose gap to the largest setting is reported
+        /// (the paper's 500 × 500 with 4 seeds); must be among `settings` × `seed_counts`.
+        paper_setting: [usize; 3] = [500, 500, 4],
+    }
+}
+
+section! {
     /// `stages:` per-stage settings.
     Stages / StagesOverride {}
     nested {
@@ -300,6 +323,8 @@ section! {
         allometry: AllometryStage / AllometryStageOverride,
         /// The similarity.
         similarity: SimilarityStage / SimilarityStageOverride,
+        /// The convergence study.
+        convergence: ConvergenceStage / ConvergenceStageOverride,
     }
 }
 

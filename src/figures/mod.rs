@@ -29,6 +29,7 @@ pub mod figs4;
 pub mod figs6;
 pub mod figs8;
 pub mod figs9;
+pub mod figs_convergence;
 pub mod output;
 pub mod readme;
 pub mod stage;
@@ -122,4 +123,5 @@ pub fn register(r: &mut Registry) {
     r.register(figs8::FigS8Stage);
     r.register(readme::FiguresReadme);
     r.register(figs9::FigS9Stage);
+    r.register(figs_convergence::FigConvergenceStage);
 }

@@ -6,8 +6,17 @@ use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 
 /// The figure kinds, in the order the README lists them.
-pub const FIGURE_KINDS: [&str; 9] = [
-    "fig2", "fig3", "fig4", "fig5", "figs12", "figs4", "figs6", "figs8", "figs9",
+pub const FIGURE_KINDS: [&str; 10] = [
+    "fig2",
+    "fig3",
+    "fig4",
+    "fig5",
+    "figs12",
+    "figs4",
+    "figs6",
+    "figs8",
+    "figs9",
+    "figs_convergence",
 ];
 
 /// The README text for `captions` (pure).

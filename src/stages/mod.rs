@@ -6,6 +6,7 @@
 pub mod allometry;
 pub mod alternatives;
 pub mod common;
+pub mod convergence;
 pub mod front;
 pub mod merge;
 pub mod nsga2;
@@ -28,4 +29,6 @@ pub fn register(r: &mut Registry) {
     r.register(allometry::Allometry);
     r.register(similarity::Similarity);
     r.register(report::Report);
+    r.register(convergence::ConvergenceRun);
+    r.register(convergence::Convergence);
 }

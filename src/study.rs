@@ -14,9 +14,11 @@ use std::path::Path;
 /// holds the other kinds.
 pub fn registry() -> Registry<ResolvedConfig> {
     use crate::figures::stage::FigureKind;
-    use crate::figures::{fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9};
+    use crate::figures::{
+        fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9, figs_convergence,
+    };
     use crate::stages::{
-        allometry, alternatives, front, merge, nsga2, report, similarity, sweep, toy,
+        allometry, alternatives, convergence, front, merge, nsga2, report, similarity, sweep, toy,
     };
     let mut r = Registry::empty();
     r.register(sweep::Sweep);
@@ -27,6 +29,8 @@ pub fn registry() -> Registry<ResolvedConfig> {
     r.register(allometry::Allometry);
     r.register(similarity::Similarity);
     r.register(report::Report);
+    r.register(convergence::ConvergenceRun);
+    r.register(convergence::Convergence);
     r.register(FigureKind(fig2::Fig2));
     r.register(FigureKind(figs12::FigS12));
     r.register(FigureKind(fig3::Fig3Stage));
@@ -36,6 +40,7 @@ pub fn registry() -> Registry<ResolvedConfig> {
     r.register(FigureKind(figs6::FigS6Stage));
     r.register(FigureKind(figs8::FigS8Stage));
     r.register(FigureKind(figs9::FigS9Stage));
+    r.register(FigureKind(figs_convergence::FigConvergenceStage));
     r.register(crate::figures::readme::FiguresReadme);
     r.observe(crate::figures::sidecar::Sidecars);
     // The engine demonstration's stages (the test suite's toy pipelines).

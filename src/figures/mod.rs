@@ -29,6 +29,7 @@ pub mod figs4;
 pub mod figs6;
 pub mod figs8;
 pub mod figs9;
+pub mod figs_convergence;
 pub mod figure;
 pub mod model_figures;
 pub mod output;

@@ -6,6 +6,7 @@
 pub mod allometry;
 pub mod alternatives;
 pub mod common;
+pub mod convergence;
 pub mod front;
 pub mod ids;
 pub mod merge;
@@ -13,6 +14,7 @@ pub mod nsga2;
 pub mod outlines;
 pub mod report;
 pub mod similarity;
+pub mod spread;
 pub mod stats;
 pub mod sweep;
 pub mod toy;

@@ -15,4 +15,5 @@ mod optim;
 mod pipeline;
 mod report;
 mod slurm;
+mod spread;
 mod stages;

@@ -20,7 +20,7 @@ use crate::config::schema::SimilarityStage;
 use crate::config::ResolvedConfig;
 use crate::model::shape::ShapeParams;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::ids::per_mass_id;
+use crate::stages::ids::{mass_param, per_mass_id};
 use polars::prelude::DataFrame;
 
 /// Half-width of a specimen's mass range, in decades.
@@ -94,42 +94,7 @@ impl Stage<ResolvedConfig> for Similarity {
             ));
         }
         let x = sample_points(settings.samples.max(2));
-        // The fronts, mass ascending, with each organism's sampled height.
-        // (m, front, each organism's sampled height, each organism's seed)
-        let mut fronts: Vec<FrontHeights> = Vec::new();
-        for a in inputs.of_kind("front") {
-            let m = a
-                .spec
-                .params
-                .get("m")
-                .and_then(|v| v.as_f64())
-                .ok_or_else(|| fail(format!("{} has no mass parameter", a.spec.id)))?;
-            let df = a.frame("front")?;
-            let cols: Vec<Vec<f64>> = ["D_over_L", "B_over_L", "C0", "C1", "C2"]
-                .iter()
-                .map(|c| f64s(df, c))
-                .collect::<Result<_, _>>()?;
-            let heights = (0..df.height())
-                .map(|i| {
-                    let shape = ShapeParams {
-                        tail_height: cols[0][i],
-                        width: cols[1][i],
-                        coefficients: [cols[2][i], cols[3][i], cols[4][i]],
-                    };
-                    organism_height(&shape, &x)
-                })
-                .collect();
-            let seeds: Vec<u64> = match df.column("seed") {
-                Ok(c) => c
-                    .cast(&polars::prelude::DataType::UInt64)?
-                    .u64()?
-                    .into_no_null_iter()
-                    .collect(),
-                Err(_) => vec![0; df.height()],
-            };
-            fronts.push((m, df, heights, seeds));
-        }
-        fronts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let fronts = front_heights(inputs, &x)?;
         let masses: Vec<f64> = fronts.iter().map(|f| f.0).collect();
 
         let mut outlines = Vec::new();
@@ -146,29 +111,7 @@ impl Stage<ResolvedConfig> for Similarity {
             ctx.check_cancelled()?;
             let d_r: Vec<f64> = x.iter().map(|&v| o.height_at(v)).collect();
             let m_spec = o.length_m.map(mass_from_length);
-            let in_range: Vec<usize> = match m_spec {
-                Some(ms) => {
-                    let lo = ms / 10f64.powf(MASS_RANGE_DECADES);
-                    let hi = ms * 10f64.powf(MASS_RANGE_DECADES);
-                    let v: Vec<usize> = (0..masses.len())
-                        .filter(|&k| masses[k] >= lo && masses[k] <= hi)
-                        .collect();
-                    if v.is_empty() {
-                        (0..masses.len())
-                            .min_by(|&a, &b| {
-                                (masses[a] / ms)
-                                    .log10()
-                                    .abs()
-                                    .total_cmp(&(masses[b] / ms).log10().abs())
-                            })
-                            .into_iter()
-                            .collect()
-                    } else {
-                        v
-                    }
-                }
-                None => (0..masses.len()).collect(),
-            };
+            let in_range = masses_near(&masses, m_spec);
             let mut best: Option<(f64, usize, usize)> = None;
             let mut by_seed: std::collections::BTreeMap<u64, f64> = Default::default();
             let mut n_org = 0;
@@ -219,25 +162,7 @@ impl Stage<ResolvedConfig> for Similarity {
                 }
             }
         }
-        // Same-species pairs.
-        let mut pairs = PairRows::default();
-        for a in 0..outlines.len() {
-            for b in a + 1..outlines.len() {
-                if species_key(&outlines[a]) != species_key(&outlines[b]) {
-                    continue;
-                }
-                let da: Vec<f64> = x.iter().map(|&v| outlines[a].height_at(v)).collect();
-                let db: Vec<f64> = x.iter().map(|&v| outlines[b].height_at(v)).collect();
-                pairs.species.push(outlines[a].species.clone());
-                pairs.a.push(outlines[a].stem.clone());
-                pairs.b.push(outlines[b].stem.clone());
-                pairs.s_ab.push(similarity(&da, &db));
-                pairs.s_ba.push(similarity(&db, &da));
-                pairs.best_a.push(best_s[a]);
-                pairs.best_b.push(best_s[b]);
-                pairs.best_diff.push((best_s[a] - best_s[b]).abs());
-            }
-        }
+        let pairs = same_species_pairs(&outlines, &x, &best_s).frame()?;
         let mut fb = FrameBuilder::new()
             .str("outline", rows.stem)
             .str("species", rows.species)
@@ -261,16 +186,6 @@ impl Stage<ResolvedConfig> for Similarity {
             .f64("outline_height_over_L", profiles.outline)
             .f64("organism_height_over_L", profiles.organism)
             .build()?;
-        let pairs = FrameBuilder::new()
-            .str("species", pairs.species)
-            .str("outline_a", pairs.a)
-            .str("outline_b", pairs.b)
-            .f64("S_a_ref_b", pairs.s_ab)
-            .f64("S_b_ref_a", pairs.s_ba)
-            .f64("best_S_a", pairs.best_a)
-            .f64("best_S_b", pairs.best_b)
-            .f64("best_S_spread", pairs.best_diff)
-            .build()?;
         let seed_spread = FrameBuilder::new()
             .str("outline", seed_rows.0)
             .f64("S_min", seed_rows.1)
@@ -285,8 +200,92 @@ impl Stage<ResolvedConfig> for Similarity {
     }
 }
 
-/// A front with each organism's sampled height and seed.
+/// A front with each organism's sampled height and seed: (m, front, heights, seeds).
 type FrontHeights<'a> = (f64, &'a DataFrame, Vec<Vec<f64>>, Vec<u64>);
+
+/// The `front[m]` inputs, mass ascending, with each organism's height sampled at `x`.
+fn front_heights<'a>(inputs: &'a Inputs, x: &[f64]) -> Result<Vec<FrontHeights<'a>>, StageError> {
+    let mut fronts: Vec<FrontHeights> = Vec::new();
+    for a in inputs.of_kind("front") {
+        let m = mass_param(&a.spec)
+            .ok_or_else(|| fail(format!("{} has no mass parameter", a.spec.id)))?;
+        let df = a.frame("front")?;
+        let cols: Vec<Vec<f64>> = ["D_over_L", "B_over_L", "C0", "C1", "C2"]
+            .iter()
+            .map(|c| f64s(df, c))
+            .collect::<Result<_, _>>()?;
+        let heights = (0..df.height())
+            .map(|i| {
+                let shape = ShapeParams {
+                    tail_height: cols[0][i],
+                    width: cols[1][i],
+                    coefficients: [cols[2][i], cols[3][i], cols[4][i]],
+                };
+                organism_height(&shape, x)
+            })
+            .collect();
+        let seeds: Vec<u64> = match df.column("seed") {
+            Ok(c) => c
+                .cast(&polars::prelude::DataType::UInt64)?
+                .u64()?
+                .into_no_null_iter()
+                .collect(),
+            Err(_) => vec![0; df.height()],
+        };
+        fronts.push((m, df, heights, seeds));
+    }
+    fronts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(fronts)
+}
+
+/// Indices of the masses within [`MASS_RANGE_DECADES`] of the specimen's mass `m_spec` (the
+/// closest one if none is; every mass without a specimen mass).
+fn masses_near(masses: &[f64], m_spec: Option<f64>) -> Vec<usize> {
+    let Some(ms) = m_spec else {
+        return (0..masses.len()).collect();
+    };
+    let lo = ms / 10f64.powf(MASS_RANGE_DECADES);
+    let hi = ms * 10f64.powf(MASS_RANGE_DECADES);
+    let v: Vec<usize> = (0..masses.len())
+        .filter(|&k| masses[k] >= lo && masses[k] <= hi)
+        .collect();
+    if !v.is_empty() {
+        return v;
+    }
+    (0..masses.len())
+        .min_by(|&a, &b| {
+            (masses[a] / ms)
+                .log10()
+                .abs()
+                .total_cmp(&(masses[b] / ms).log10().abs())
+        })
+        .into_iter()
+        .collect()
+}
+
+/// Every pair of outlines of one species: S of each against the other, and how far their best
+/// matches' S differ (how much S varies between specimens).
+fn same_species_pairs(outlines: &[Outline], x: &[f64], best_s: &[f64]) -> PairRows {
+    let mut pairs = PairRows::default();
+    for a in 0..outlines.len() {
+        for b in a + 1..outlines.len() {
+            if species_key(&outlines[a]) != species_key(&outlines[b]) {
+                continue;
+            }
+            let da: Vec<f64> = x.iter().map(|&v| outlines[a].height_at(v)).collect();
+            let db: Vec<f64> = x.iter().map(|&v| outlines[b].height_at(v)).collect();
+            pairs.species.push(outlines[a].species.clone());
+            pairs.a.push(outlines[a].stem.clone());
+            pairs.b.push(outlines[b].stem.clone());
+            pairs.s_ab.push(similarity(&da, &db));
+            pairs.s_ba.push(similarity(&db, &da));
+            pairs.best_a.push(best_s[a]);
+            pairs.best_b.push(best_s[b]);
+            pairs.best_diff.push((best_s[a] - best_s[b]).abs());
+        }
+    }
+    pairs
+}
 
 /// Columns of the best-matching organism copied into `matches`.
 pub const MATCH_VALUES: [&str; 8] = ["D_over_L", "B_over_L", "C0", "C1", "C2", "U", "COT", "Re"];
@@ -326,6 +325,22 @@ struct PairRows {
     best_a: Vec<f64>,
     best_b: Vec<f64>,
     best_diff: Vec<f64>,
+}
+
+impl PairRows {
+    /// The `pairs` artefact.
+    fn frame(self) -> Result<DataFrame, StageError> {
+        FrameBuilder::new()
+            .str("species", self.species)
+            .str("outline_a", self.a)
+            .str("outline_b", self.b)
+            .f64("S_a_ref_b", self.s_ab)
+            .f64("S_b_ref_a", self.s_ba)
+            .f64("best_S_a", self.best_a)
+            .f64("best_S_b", self.best_b)
+            .f64("best_S_spread", self.best_diff)
+            .build()
+    }
 }
 
 #[cfg(test)]

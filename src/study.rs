@@ -80,3 +80,27 @@ pub fn open(o: SessionOptions) -> Result<Session<ResolvedConfig>, OpenError> {
     let cfg = config::load(o.config, o.profile, &registry.kinds())?;
     Ok(Session::new(cfg, registry, o.config, o.store, o.code)?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::code::{crate_relative, ABSENT};
+
+    #[test]
+    fn every_stage_names_its_own_module_for_its_code_fingerprint() {
+        let r = registry();
+        let code = CodeFingerprints::builtin();
+        for kind in r.kinds() {
+            let module = r.get(kind).unwrap().code_module();
+            assert_ne!(code.get(crate_relative(module)), ABSENT, "{kind}: {module}");
+            assert!(
+                module.starts_with("swimopt::stages::") || module.starts_with("swimopt::figures::"),
+                "{kind}: {module}"
+            );
+        }
+        let module = |k: &str| r.get(k).unwrap().code_module();
+        assert_eq!(module("sweep"), "swimopt::stages::sweep");
+        assert_eq!(module("fig2"), "swimopt::figures::fig2");
+        assert_eq!(module("toy_fig"), "swimopt::stages::toy::fig");
+    }
+}

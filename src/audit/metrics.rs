@@ -50,16 +50,7 @@ impl Metric {
     }
 }
 
-fn col_f64(df: &DataFrame, name: &str) -> Option<Vec<f64>> {
-    let c = df.column(name).ok()?.cast(&DataType::Float64).ok()?;
-    Some(
-        c.f64()
-            .ok()?
-            .iter()
-            .map(|v| v.unwrap_or(f64::NAN))
-            .collect(),
-    )
-}
+use crate::pipeline::frame::try_f64s as col_f64;
 
 fn col_str(df: &DataFrame, name: &str) -> Option<Vec<String>> {
     Some(

@@ -16,7 +16,7 @@
 //!   amplitude of the tail's lateral motion);
 //! * Re = U L/ν with ν = 10⁻⁶ m²/s, U/L and λ_S/L = U T/L only from a measured L.
 
-use crate::stages::outlines::{split_csv, DataError};
+use crate::stages::table::{DataError, Table};
 
 /// Project-relative paths of the overlay files.
 pub const LITERATURE: &str = "data/swimming_literature_summary.csv";
@@ -92,61 +92,8 @@ impl Relations {
     }
 }
 
-/// A parsed CSV: header and rows, with the file name for errors.
-struct Csv {
-    file: String,
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
-}
-
-impl Csv {
-    fn parse(file: &str, bytes: &[u8], required: &[&str]) -> Result<Self, DataError> {
-        let text = std::str::from_utf8(bytes).map_err(|e| DataError::File {
-            file: file.into(),
-            reason: format!("not UTF-8: {e}"),
-        })?;
-        let mut lines = text.lines();
-        let header = split_csv(lines.next().ok_or_else(|| DataError::File {
-            file: file.into(),
-            reason: "empty file".into(),
-        })?);
-        for c in required {
-            if !header.iter().any(|h| h == c) {
-                return Err(DataError::MissingColumn {
-                    file: file.into(),
-                    column: c.to_string(),
-                    hint: String::new(),
-                });
-            }
-        }
-        let mut rows = Vec::new();
-        for (i, line) in lines.enumerate() {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let fields = split_csv(line);
-            if fields.len() != header.len() {
-                return Err(DataError::FieldCount {
-                    file: file.into(),
-                    line: i + 2,
-                    expected: header.len(),
-                    found: fields.len(),
-                });
-            }
-            rows.push(fields);
-        }
-        Ok(Self {
-            file: file.into(),
-            header,
-            rows,
-        })
-    }
-
-    fn text(&self, row: usize, col: &str) -> &str {
-        let k = self.header.iter().position(|h| h == col).expect("checked");
-        self.rows[row][k].trim()
-    }
-
+/// The checks of the empirical files' values.
+impl Table {
     /// A number that must be positive (and ≤ `max`), or `None` when empty.
     fn number(&self, row: usize, col: &str, max: f64) -> Result<Option<f64>, DataError> {
         let s = self.text(row, col);
@@ -155,7 +102,7 @@ impl Csv {
         }
         let err = |reason: &str| DataError::Value {
             file: self.file.clone(),
-            line: row + 2,
+            line: self.lines[row],
             column: col.into(),
             value: s.into(),
             reason: reason.into(),
@@ -176,7 +123,7 @@ impl Csv {
             "cetacean" => Ok(Group::Cetacean),
             other => Err(DataError::Value {
                 file: self.file.clone(),
-                line: row + 2,
+                line: self.lines[row],
                 column: "group".into(),
                 value: other.into(),
                 reason: "must be `fish` or `cetacean`".into(),
@@ -219,7 +166,7 @@ fn value_or_range(v: Option<f64>, lo: Option<f64>, hi: Option<f64>) -> Option<f6
 
 /// Parse `swimming_literature_summary.csv` into points (rule in the module docs).
 pub fn parse_literature(file: &str, bytes: &[u8]) -> Result<Vec<EmpiricalPoint>, DataError> {
-    let csv = Csv::parse(file, bytes, &LITERATURE_COLUMNS)?;
+    let csv = Table::parse(file, bytes, &LITERATURE_COLUMNS)?;
     let mut out = Vec::new();
     for r in 0..csv.rows.len() {
         let num = |c: &str| csv.number(r, c, f64::INFINITY);
@@ -291,7 +238,7 @@ pub const CATSHARK_COLUMNS: [&str; 8] = [
 
 /// Parse the catshark kinematics: one point per row and quantity (mass from the length).
 pub fn parse_catshark(file: &str, bytes: &[u8]) -> Result<Vec<EmpiricalPoint>, DataError> {
-    let csv = Csv::parse(file, bytes, &CATSHARK_COLUMNS)?;
+    let csv = Table::parse(file, bytes, &CATSHARK_COLUMNS)?;
     let mut out = Vec::new();
     for r in 0..csv.rows.len() {
         let num = |c: &str| csv.number(r, c, f64::INFINITY);
@@ -341,7 +288,7 @@ const BAINBRIDGE: &str = "V = (1/4) * L * (3 f - 4)";
 /// and frequency laws `f = a * (U/L) + b` and Bainbridge's; other relations are skipped (stated
 /// as exponents only, or with per-species coefficients).
 pub fn parse_relations(file: &str, bytes: &[u8]) -> Result<Relations, DataError> {
-    let csv = Csv::parse(
+    let csv = Table::parse(
         file,
         bytes,
         &["source", "quantity", "relation", "units", "validity"],

@@ -22,7 +22,7 @@ use super::{empirical, Figure, FigureError};
 use crate::config::ResolvedConfig;
 use crate::pipeline::frame::f64s;
 use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, StageError};
-use crate::stages::ids::per_mass_id;
+use crate::stages::ids::per_mass_inputs;
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend, RGBColor};
 use std::collections::BTreeMap;
@@ -702,22 +702,13 @@ pub struct Fig2;
 
 impl FigureStage for Fig2 {
     type Drawing = MassAxisFigure;
-    fn kind(&self) -> &'static str {
-        "fig2"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("fig2");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let mut s = with_empirical_data(figure_spec(cfg, "fig2"))
             .param(cfg, "stages.allometry.Re_cr")
             .input("allometry");
-        for &m in &cfg.masses {
-            s = s.input(per_mass_id("front", m));
-        }
-        for &m in &cfg.masses {
-            s = s.input(per_mass_id("alternatives", m));
-        }
+        s = per_mass_inputs(s, "front", &cfg.masses);
+        s = per_mass_inputs(s, "alternatives", &cfg.masses);
         s
     }
     fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(MassAxisFigure, Caption), StageError> {

@@ -12,7 +12,7 @@ use super::{Figure, FigureError};
 use crate::config::{mass_label, ResolvedConfig};
 use crate::model::motion::{envelope, envelope_coefficients};
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
-use crate::stages::ids::per_mass_id;
+use crate::stages::ids::per_mass_inputs;
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend};
 
@@ -137,17 +137,10 @@ pub struct Fig3Stage;
 
 impl FigureStage for Fig3Stage {
     type Drawing = Fig3;
-    fn kind(&self) -> &'static str {
-        "fig3"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("fig3");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let mut s = figure_spec(cfg, "fig3");
-        for &m in &cfg.figures.fig3.masses {
-            s = s.input(per_mass_id("front", m));
-        }
+        s = per_mass_inputs(s, "front", &cfg.figures.fig3.masses);
         s
     }
     fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(Fig3, Caption), StageError> {

@@ -15,7 +15,7 @@ use super::{Figure, FigureError};
 use crate::config::{mass_label, ResolvedConfig};
 use crate::model::shape::ShapeParams;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
-use crate::stages::ids::per_mass_id;
+use crate::stages::ids::per_mass_inputs;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -358,17 +358,10 @@ pub struct Fig4Stage;
 
 impl FigureStage for Fig4Stage {
     type Drawing = Fig4;
-    fn kind(&self) -> &'static str {
-        "fig4"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("fig4");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let mut s = figure_spec(cfg, "fig4");
-        for &m in &cfg.figures.fig4.masses {
-            s = s.input(per_mass_id("front", m));
-        }
+        s = per_mass_inputs(s, "front", &cfg.figures.fig4.masses);
         s
     }
     fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(Fig4, Caption), StageError> {

@@ -217,12 +217,7 @@ pub struct Fig5Stage;
 
 impl FigureStage for Fig5Stage {
     type Drawing = Fig5;
-    fn kind(&self) -> &'static str {
-        "fig5"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("fig5");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         figure_spec(cfg, "fig5")
             .input("similarity")

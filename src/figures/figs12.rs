@@ -11,7 +11,7 @@ use super::stage::FigureStage;
 use super::stage::{fig_err, figure_spec, front_tables, Caption};
 use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
-use crate::stages::ids::per_mass_id;
+use crate::stages::ids::per_mass_inputs;
 
 /// The panels of Fig. S12.
 pub const FIGS12_PANELS: [PanelSpec; 6] = [
@@ -46,17 +46,10 @@ pub struct FigS12;
 
 impl FigureStage for FigS12 {
     type Drawing = MassAxisFigure;
-    fn kind(&self) -> &'static str {
-        "figs12"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("figs12");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let mut s = with_empirical_data(figure_spec(cfg, "figs12")).input("allometry");
-        for &m in &cfg.masses {
-            s = s.input(per_mass_id("front", m));
-        }
+        s = per_mass_inputs(s, "front", &cfg.masses);
         s
     }
     fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(MassAxisFigure, Caption), StageError> {

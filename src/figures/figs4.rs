@@ -232,12 +232,7 @@ pub struct FigS4Stage;
 
 impl FigureStage for FigS4Stage {
     type Drawing = FigS4;
-    fn kind(&self) -> &'static str {
-        "figs4"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("figs4");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         single_panel_spec(cfg, "figs4").param(cfg, "model")
     }

@@ -116,12 +116,7 @@ pub struct FigS6Stage;
 
 impl FigureStage for FigS6Stage {
     type Drawing = FigS6;
-    fn kind(&self) -> &'static str {
-        "figs6"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("figs6");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         single_panel_spec(cfg, "figs6").input(per_mass_id("front", cfg.figures.figs6.mass))
     }

@@ -272,12 +272,7 @@ pub struct FigS8Stage;
 
 impl FigureStage for FigS8Stage {
     type Drawing = FigS8;
-    fn kind(&self) -> &'static str {
-        "figs8"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("figs8");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let m = cfg.figures.figs8.mass;
         let mut s = figure_spec(cfg, "figs8").param(cfg, "optimiser.reference_point");

@@ -14,7 +14,7 @@ use super::{Figure, FigureError};
 use crate::config::ResolvedConfig;
 use crate::model::drag::{drag_coefficient, friction_coefficient};
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
-use crate::stages::ids::per_mass_id;
+use crate::stages::ids::per_mass_inputs;
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend};
 
@@ -315,17 +315,10 @@ pub struct FigS9Stage;
 
 impl FigureStage for FigS9Stage {
     type Drawing = FigS9;
-    fn kind(&self) -> &'static str {
-        "figs9"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("figs9");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let mut s = single_panel_spec(cfg, "figs9").param(cfg, "model.Re_cr");
-        for &m in &cfg.masses {
-            s = s.input(per_mass_id("front", m));
-        }
+        s = per_mass_inputs(s, "front", &cfg.masses);
         s
     }
     fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(FigS9, Caption), StageError> {

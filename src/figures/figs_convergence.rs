@@ -198,12 +198,7 @@ pub struct FigConvergenceStage;
 
 impl FigureStage for FigConvergenceStage {
     type Drawing = FigConvergence;
-    fn kind(&self) -> &'static str {
-        "figs_convergence"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("figs_convergence");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         InstanceSpec::new("figs_convergence", &[])
             .param(cfg, "figures.out_dir")

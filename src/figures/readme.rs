@@ -64,12 +64,7 @@ pub fn readme(captions: &[Caption]) -> String {
 pub struct FiguresReadme;
 
 impl Stage<ResolvedConfig> for FiguresReadme {
-    fn kind(&self) -> &'static str {
-        "figures_readme"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("figures_readme");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("figures_readme", &[]).param(cfg, "figures.out_dir");
         for k in FIGURE_KINDS {

@@ -120,6 +120,21 @@ fn to_json(v: impl Serialize) -> Value {
     serde_json::to_value(v).expect("a parameter always serialises to JSON")
 }
 
+/// The `kind` and `code_module` of a [`Stage`] (or a figure stage) implementation:
+/// `swimopt::stage_kind!("sweep");` names the kind and gives the module the macro is invoked in
+/// (`module_path!()` at the call site) as its code module.
+#[macro_export]
+macro_rules! stage_kind {
+    ($kind:literal) => {
+        fn kind(&self) -> &'static str {
+            $kind
+        }
+        fn code_module(&self) -> &'static str {
+            module_path!()
+        }
+    };
+}
+
 /// A stage kind of a study whose resolved config is a `C`. Implementations are stateless;
 /// register them in a [`Registry`](super::registry::Registry).
 pub trait Stage<C>: Send + Sync {

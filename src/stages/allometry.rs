@@ -26,24 +26,12 @@ use super::stats::{fit_line, LineFit};
 use crate::config::schema::AllometryStage;
 use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::ids::per_mass_id;
+use crate::stages::ids::per_mass_inputs;
 use polars::prelude::DataFrame;
 
-/// The quantities of Figs. 2 and S12 (C20 column names of the front).
-pub const QUANTITIES: [&str; 12] = [
-    "Re",
-    "U",
-    "COT",
-    "T",
-    "hT_total_over_L",
-    "mu_max",
-    "U_over_L",
-    "stride_over_L",
-    "vr_max",
-    "L",
-    "D_over_L",
-    "B_over_L",
-];
+/// The quantities of Figs. 2 and S12 (C20 column names of the front): those reported for each
+/// optimum of `front[m]`.
+pub use super::spread::OPTIMUM_QUANTITIES as QUANTITIES;
 
 /// The two optima, by the name of the front's marker column.
 pub const OPTIMA: [&str; 2] = ["u_opt", "cot_opt"];
@@ -67,17 +55,10 @@ pub fn empirical_laws() -> [(&'static str, &'static str, f64, f64); 4] {
 pub struct Allometry;
 
 impl Stage<ResolvedConfig> for Allometry {
-    fn kind(&self) -> &'static str {
-        "allometry"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("allometry");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("allometry", &[]).param(cfg, "stages.allometry");
-        for &m in &cfg.masses {
-            s = s.input(per_mass_id("front", m));
-        }
+        s = per_mass_inputs(s, "front", &cfg.masses);
         vec![s]
     }
     fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {

@@ -45,12 +45,7 @@ pub fn objective(name: &str) -> Option<SwimmerObjective> {
 pub struct Alternatives;
 
 impl Stage<ResolvedConfig> for Alternatives {
-    fn kind(&self) -> &'static str {
-        "alternatives"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("alternatives");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.masses
             .iter()

@@ -46,12 +46,7 @@ fn run_keys(m: f64, pop: usize, gen: usize, seed: u64) -> [(&'static str, String
 pub struct ConvergenceRun;
 
 impl Stage<ResolvedConfig> for ConvergenceRun {
-    fn kind(&self) -> &'static str {
-        "convergence_run"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("convergence_run");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let c = &cfg.stages.convergence;
         let mut sweep: SweepStage = cfg.stages.sweep.clone();
@@ -221,12 +216,7 @@ pub fn mass_points(
 pub struct Convergence;
 
 impl Stage<ResolvedConfig> for Convergence {
-    fn kind(&self) -> &'static str {
-        "convergence"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("convergence");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let c = &cfg.stages.convergence;
         let mut s = InstanceSpec::new("convergence", &[])

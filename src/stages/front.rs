@@ -25,12 +25,7 @@ use serde_json::json;
 pub struct Front;
 
 impl Stage<ResolvedConfig> for Front {
-    fn kind(&self) -> &'static str {
-        "front"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("front");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.masses
             .iter()

@@ -28,3 +28,10 @@ pub fn per_mass(kind: &str, m: f64) -> InstanceSpec {
 pub fn mass_param(spec: &InstanceSpec) -> Option<f64> {
     spec.params.get("m").and_then(serde_json::Value::as_f64)
 }
+
+/// `spec` with the `kind[m=…]` instance of every mass of `masses` as an input.
+pub fn per_mass_inputs(spec: InstanceSpec, kind: &str, masses: &[f64]) -> InstanceSpec {
+    masses
+        .iter()
+        .fold(spec, |s, &m| s.input(per_mass_id(kind, m)))
+}

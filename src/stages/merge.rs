@@ -14,12 +14,7 @@ use std::collections::HashSet;
 pub struct Merge;
 
 impl Stage<ResolvedConfig> for Merge {
-    fn kind(&self) -> &'static str {
-        "merge"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("merge");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.masses
             .iter()

@@ -17,4 +17,5 @@ pub mod similarity;
 pub mod spread;
 pub mod stats;
 pub mod sweep;
+pub mod table;
 pub mod toy;

@@ -41,12 +41,7 @@ fn normalised(front: &DataFrame) -> Result<Vec<[f64; 2]>, StageError> {
 }
 
 impl Stage<ResolvedConfig> for Nsga2Run {
-    fn kind(&self) -> &'static str {
-        "nsga2"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("nsga2");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.stages
             .nsga2

@@ -14,33 +14,8 @@ pub fn outline_path(stem: &str) -> String {
     format!("data/outlines/{stem}.csv")
 }
 
-/// A malformed data file.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum DataError {
-    #[error("{file}: line 1: missing column `{column}`{hint}")]
-    MissingColumn {
-        file: String,
-        column: String,
-        hint: String,
-    },
-    #[error("{file}: line {line}: expected {expected} fields, found {found}")]
-    FieldCount {
-        file: String,
-        line: usize,
-        expected: usize,
-        found: usize,
-    },
-    #[error("{file}: line {line}: column `{column}`: {reason} (got `{value}`)")]
-    Value {
-        file: String,
-        line: usize,
-        column: String,
-        value: String,
-        reason: String,
-    },
-    #[error("{file}: {reason}")]
-    File { file: String, reason: String },
-}
+pub use super::table::DataError;
+use super::table::Table;
 
 /// One specimen's outline.
 #[derive(Debug, Clone, PartialEq)]
@@ -73,53 +48,14 @@ impl Outline {
     }
 }
 
-/// Splits one CSV line (double-quoted fields may hold commas; `""` is a quote).
-pub fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 /// Parses and validates an outline file (`file` is the name used in errors).
 pub fn parse_outline(file: &str, stem: &str, bytes: &[u8]) -> Result<Outline, DataError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| DataError::File {
-        file: file.into(),
-        reason: format!("not UTF-8: {e}"),
-    })?;
-    let mut lines = text.lines();
-    let header = split_csv(lines.next().ok_or_else(|| DataError::File {
-        file: file.into(),
-        reason: "empty file".into(),
-    })?);
-    let col = |name: &str, hint: &str| {
-        header
-            .iter()
-            .position(|h| h.trim() == name)
-            .ok_or_else(|| DataError::MissingColumn {
-                file: file.into(),
-                column: name.into(),
-                hint: hint.into(),
-            })
-    };
-    let c_species = col("species", "")?;
-    let c_sci = col("scientific_name", "")?;
-    let c_x = col("x_over_L", " (axial position in body lengths)")?;
-    let c_h = col("height_over_L", " (height in body lengths)")?;
-    let c_len = header.iter().position(|h| h.trim() == "specimen_length_m");
+    let t = Table::parse(file, bytes, &[])?;
+    let c_species = t.column("species", "")?;
+    let c_sci = t.column("scientific_name", "")?;
+    let c_x = t.column("x_over_L", " (axial position in body lengths)")?;
+    let c_h = t.column("height_over_L", " (height in body lengths)")?;
+    let c_len = t.header.iter().position(|h| h == "specimen_length_m");
     let mut o = Outline {
         stem: stem.into(),
         species: String::new(),
@@ -128,27 +64,8 @@ pub fn parse_outline(file: &str, stem: &str, bytes: &[u8]) -> Result<Outline, Da
         x: Vec::new(),
         height: Vec::new(),
     };
-    for (k, line) in lines.enumerate() {
-        let line_no = k + 2;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f = split_csv(line);
-        if f.len() != header.len() {
-            return Err(DataError::FieldCount {
-                file: file.into(),
-                line: line_no,
-                expected: header.len(),
-                found: f.len(),
-            });
-        }
-        let bad = |c: usize, reason: &str| DataError::Value {
-            file: file.into(),
-            line: line_no,
-            column: header[c].clone(),
-            value: f[c].clone(),
-            reason: reason.into(),
-        };
+    for (r, f) in t.rows.iter().enumerate() {
+        let bad = |c: usize, reason: &str| t.bad(r, c, reason);
         let num = |c: usize| -> Result<f64, DataError> {
             f[c].trim()
                 .parse::<f64>()

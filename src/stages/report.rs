@@ -16,7 +16,7 @@ use crate::config::schema::Bounds;
 use crate::config::ResolvedConfig;
 use crate::model::{muscle, ModelConstants, VARIABLE_NAMES};
 use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::ids::{per_mass_id, sweep_id};
+use crate::stages::ids::{per_mass_id, per_mass_inputs, sweep_id};
 use checks::{
     Claim, EmpiricalFit, Fit, MassData, Match, Nsga2Comparison, Organism, Study, SweepRun, Verdict,
 };
@@ -28,12 +28,7 @@ use std::collections::BTreeMap;
 pub struct Report;
 
 impl Stage<ResolvedConfig> for Report {
-    fn kind(&self) -> &'static str {
-        "report"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("report");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let has = |k: &str| cfg.pipeline.iter().any(|p| p == k);
         let mut s = InstanceSpec::new("report", &[])
@@ -58,9 +53,7 @@ impl Stage<ResolvedConfig> for Report {
             }
         }
         if has("nsga2") {
-            for &m in &cfg.stages.nsga2.masses {
-                s = s.input(per_mass_id("nsga2", m));
-            }
+            s = per_mass_inputs(s, "nsga2", &cfg.stages.nsga2.masses);
         }
         vec![s]
     }

@@ -20,7 +20,7 @@ use crate::config::schema::SimilarityStage;
 use crate::config::ResolvedConfig;
 use crate::model::shape::ShapeParams;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::ids::{mass_param, per_mass_id};
+use crate::stages::ids::{mass_param, per_mass_inputs};
 use polars::prelude::DataFrame;
 
 /// Half-width of a specimen's mass range, in decades.
@@ -68,12 +68,7 @@ fn species_key(o: &Outline) -> String {
 }
 
 impl Stage<ResolvedConfig> for Similarity {
-    fn kind(&self) -> &'static str {
-        "similarity"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("similarity");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("similarity", &[])
             .param(cfg, "stages.similarity")
@@ -81,9 +76,7 @@ impl Stage<ResolvedConfig> for Similarity {
         for stem in selected(&cfg.stages.similarity.species) {
             s = s.data_file(&outline_path(stem));
         }
-        for &m in &cfg.masses {
-            s = s.input(per_mass_id("front", m));
-        }
+        s = per_mass_inputs(s, "front", &cfg.masses);
         vec![s]
     }
     fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {

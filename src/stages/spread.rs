@@ -24,8 +24,7 @@ use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 
 /// The quantities reported for each optimum: every quantity Figs. 2 and S12 plot (C20 column
-/// names of the front), the same list as `allometry`'s `QUANTITIES` (tested; written out here
-/// so that `front[m]`'s code fingerprint does not depend on the allometry stage's).
+/// names of the front); `allometry` fits the same list.
 pub const OPTIMUM_QUANTITIES: [&str; 12] = [
     "Re",
     "U",
@@ -48,17 +47,7 @@ pub const OPTIMA: [(&str, &str, &str); 2] = [
     ("cot_opt", "COT-optimal", "COT"),
 ];
 
-/// A column as f64 values (cast when needed; nulls read as NaN), `None` when absent.
-fn col_f64(df: &DataFrame, name: &str) -> Option<Vec<f64>> {
-    let c = df.column(name).ok()?.cast(&DataType::Float64).ok()?;
-    Some(
-        c.f64()
-            .ok()?
-            .iter()
-            .map(|v| v.unwrap_or(f64::NAN))
-            .collect(),
-    )
-}
+use crate::pipeline::frame::try_f64s as col_f64;
 
 fn first_true(df: &DataFrame, name: &str) -> Option<Option<usize>> {
     let c = df.column(name).ok()?.bool().ok()?;

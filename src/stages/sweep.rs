@@ -36,12 +36,7 @@ struct Samples {
 }
 
 impl Stage<ResolvedConfig> for Sweep {
-    fn kind(&self) -> &'static str {
-        "sweep"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("sweep");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut v = Vec::new();
         for &m in &cfg.masses {

@@ -5,11 +5,11 @@
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Command;
 use swimopt::pipeline::fingerprint::sha256_hex;
 
-use crate::harness::{copy_outlines, expect_code, pipeline_with_kinds, swimopt_in, BIN};
+use crate::harness::{Project, BIN};
 
 const TOY: &str = "\
 pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]
@@ -19,55 +19,12 @@ toy: {rows: 50}
 figures: {toy_fig: {overlay: data/overlay.csv}}
 ";
 
-/// A temporary project: a directory with a pipeline.yaml, data files and the default store.
-struct Project {
-    dir: tempfile::TempDir,
-}
-
-impl Project {
-    fn new(yaml: &str) -> Project {
-        let p = Project {
-            dir: tempfile::tempdir().unwrap(),
-        };
-        p.write(yaml);
-        fs::create_dir_all(p.path().join("data")).unwrap();
-        fs::write(p.path().join("data/overlay.csv"), "m,y\n1,2\n3,4\n").unwrap();
-        p
-    }
-
-    /// The study's pipeline.yaml with the given stage kinds and the outlines.
-    fn study(kinds: &str) -> Project {
-        let p = Project::new(&pipeline_with_kinds(kinds));
-        copy_outlines(p.path());
-        p
-    }
-
-    fn path(&self) -> &Path {
-        self.dir.path()
-    }
-
-    fn write(&self, yaml: &str) {
-        fs::write(self.path().join("pipeline.yaml"), yaml).unwrap();
-    }
-
-    fn yaml(&self) -> String {
-        fs::read_to_string(self.path().join("pipeline.yaml")).unwrap()
-    }
-
-    fn run(&self, args: &[&str]) -> Output {
-        swimopt_in(self.path(), args).output().unwrap()
-    }
-
-    /// Run and expect exit status `code`; returns stdout.
-    fn expect(&self, args: &[&str], code: i32) -> String {
-        let o = self.run(args);
-        expect_code(&o, args, code);
-        String::from_utf8(o.stdout).unwrap()
-    }
-
-    fn store(&self) -> PathBuf {
-        self.path().join(".swimopt")
-    }
+/// The toy project of these tests: `yaml` and the overlay data file its `toy_fig` reads.
+fn toy_project(yaml: &str) -> Project {
+    let p = Project::new(yaml);
+    fs::create_dir_all(p.path().join("data")).unwrap();
+    fs::write(p.path().join("data/overlay.csv"), "m,y\n1,2\n3,4\n").unwrap();
+    p
 }
 
 fn ids(v: &Value) -> BTreeSet<String> {
@@ -94,7 +51,7 @@ fn toy_ids() -> BTreeSet<String> {
 
 #[test]
 fn provenance_of_a_figure_lists_every_upstream_instance_and_data_file() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     p.expect(&["run"], 0);
     let out = p.expect(&["provenance", "figures/toy_fig.svg", "--json"], 0);
     let v: Value = serde_json::from_str(&out).unwrap();
@@ -145,7 +102,7 @@ fn provenance_of_a_figure_lists_every_upstream_instance_and_data_file() {
 
 #[test]
 fn verify_names_a_flipped_byte_and_an_edited_figure() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     p.expect(&["run"], 0);
     let ok = p.expect(&["verify", "figures/toy_fig.svg"], 0);
     assert!(ok.starts_with("ok 11 instances"), "{ok}");
@@ -193,7 +150,7 @@ fn verify_names_a_flipped_byte_and_an_edited_figure() {
 
 #[test]
 fn verify_recompute_reproduces_upstream_instances_bit_for_bit() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     p.expect(&["run"], 0);
     let out = p.expect(&["verify", "toy_fig", "--recompute", "1", "--seed", "7"], 0);
     let lines: Vec<&str> = out
@@ -401,7 +358,7 @@ fn diff_reports_exactly_the_changed_constant_its_instances_and_the_metric_deltas
 
 #[test]
 fn diff_without_metrics_counts_changed_artefacts_and_runs_are_named_by_git_revision() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     let git = |args: &[&str]| {
         let o = Command::new("git")
             .current_dir(p.path())
@@ -533,7 +490,7 @@ fn check_crate(dir: &Path) -> BTreeMap<String, Value> {
 
 #[test]
 fn the_ro_crate_references_every_figure_data_file_artefact_and_instance() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     p.expect(&["run"], 0);
     p.expect(&["provenance", "--export", "ro-crate", "crate"], 0);
     let dir = p.path().join("crate");
@@ -627,7 +584,7 @@ fn the_study_run_exports_with_every_outline() {
 
 #[test]
 fn provenance_and_verify_read_the_fingerprint_of_a_png_figure() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     p.expect(&["run"], 0);
     let v: Value =
         serde_json::from_str(&p.expect(&["provenance", "toy_fig", "--json"], 0)).unwrap();

@@ -7,12 +7,12 @@ use serde_json::Value;
 use std::fs;
 use std::io::Read;
 use std::os::unix::fs::FileTypeExt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::thread::sleep;
 use std::time::{Duration, Instant};
 
-use crate::harness::{swimopt_in, BIN};
+use crate::harness::{Project, BIN};
 
 const TOY: &str = "\
 pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]
@@ -24,78 +24,15 @@ toy: {rows: 20}
 /// A good swimmer for `eval`.
 const SWIMMER: &str = r#"{"m": 1.0, "xi": [3e5, 0.1, 0.3, 0.4, 0.1, 0.1, 0, 0, 0]}"#;
 
-/// A temporary project: a directory with a pipeline.yaml and the default store.
-struct Project {
-    dir: tempfile::TempDir,
-}
-
-impl Project {
-    fn new(yaml: &str) -> Project {
-        let p = Project {
-            dir: tempfile::tempdir().unwrap(),
-        };
-        fs::write(p.path().join("pipeline.yaml"), yaml).unwrap();
-        p
-    }
-
-    fn path(&self) -> &Path {
-        self.dir.path()
-    }
-
-    fn store(&self) -> PathBuf {
-        self.path().join(".swimopt")
-    }
-
-    fn cmd(&self, args: &[&str]) -> Command {
-        swimopt_in(self.path(), args)
-    }
-
-    fn run(&self, args: &[&str]) -> Output {
-        self.cmd(args).output().unwrap()
-    }
-
-    /// Run and expect exit status `code`; returns (stdout, stderr).
-    fn expect(&self, args: &[&str], code: i32) -> (String, String) {
-        let o = self.run(args);
-        let (out, err) = (
-            String::from_utf8_lossy(&o.stdout).into_owned(),
-            String::from_utf8_lossy(&o.stderr).into_owned(),
-        );
-        assert_eq!(
-            o.status.code(),
-            Some(code),
-            "swimopt {args:?}:\nstdout:\n{}\nstderr:\n{err}",
-            &out[..out.len().min(4000)]
-        );
-        (out, err)
-    }
-
-    fn objects(&self) -> Vec<String> {
-        let mut v: Vec<String> = fs::read_dir(self.store().join("objects"))
-            .unwrap()
-            .flatten()
-            .map(|e| e.file_name().to_string_lossy().into_owned())
-            .filter(|n| !n.starts_with('.'))
-            .collect();
-        v.sort();
-        v
-    }
-
-    fn records(&self) -> Vec<PathBuf> {
-        let mut v: Vec<PathBuf> = fs::read_dir(self.store().join("runs"))
-            .unwrap()
-            .flatten()
-            .map(|e| e.path())
-            .filter(|p| p.extension().is_some_and(|e| e == "json"))
-            .collect();
-        v.sort();
-        v
-    }
-
-    fn last_record(&self) -> Value {
-        let p = self.records().pop().expect("a run record");
-        serde_json::from_str(&fs::read_to_string(p).unwrap()).unwrap()
-    }
+fn object_dirs(p: &Project) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(p.store().join("objects"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.'))
+        .collect();
+    v.sort();
+    v
 }
 
 /// Wait for `child` at most `limit`; kill it (and fail) if it is still running then.
@@ -251,22 +188,22 @@ fn optimise_writes_through_fifos_and_symlinks_and_refuses_a_directory() {
 #[test]
 fn gc_stops_at_an_unreadable_run_record_and_removes_nothing() {
     let p = Project::new(TOY);
-    p.expect(&["run", "-q"], 0);
-    let before = p.objects();
+    p.expect_both(&["run", "-q"], 0);
+    let before = object_dirs(&p);
     let record = p.records().pop().unwrap();
     let text = fs::read(&record).unwrap();
     fs::write(&record, &text[..text.len() / 2]).unwrap();
-    let (out, err) = p.expect(&["gc"], 1);
+    let (out, err) = p.expect_both(&["gc"], 1);
     assert_eq!(out, "");
     let name = record.file_name().unwrap().to_string_lossy().into_owned();
     assert!(err.contains(&name), "the message names the record: {err}");
     assert!(err.contains("--ignore-unreadable-records"), "{err}");
-    assert_eq!(p.objects(), before, "nothing removed");
-    p.expect(&["gc", "--dry-run"], 1);
+    assert_eq!(object_dirs(&p), before, "nothing removed");
+    p.expect_both(&["gc", "--dry-run"], 1);
     // With the flag typed, the record is ignored (and its instances are garbage).
-    let (out, _) = p.expect(&["gc", "--ignore-unreadable-records"], 0);
+    let (out, _) = p.expect_both(&["gc", "--ignore-unreadable-records"], 0);
     assert_eq!(out.lines().count(), before.len(), "{out}");
-    assert_eq!(p.objects(), Vec::<String>::new());
+    assert_eq!(object_dirs(&p), Vec::<String>::new());
 }
 
 // 4. ------------------------------------------------------------------------------------------
@@ -274,8 +211,8 @@ fn gc_stops_at_an_unreadable_run_record_and_removes_nothing() {
 #[test]
 fn anything_at_an_objects_path_that_is_not_an_object_is_moved_aside_and_recomputed() {
     let p = Project::new(TOY);
-    p.expect(&["run", "-q"], 0);
-    let objects = p.objects();
+    p.expect_both(&["run", "-q"], 0);
+    let objects = object_dirs(&p);
     let (a, b) = (&objects[0], &objects[1]);
     let dir_a = p.store().join("objects").join(a);
     let dir_b = p.store().join("objects").join(b);
@@ -283,18 +220,18 @@ fn anything_at_an_objects_path_that_is_not_an_object_is_moved_aside_and_recomput
     fs::write(&dir_a, "not an object").unwrap();
     fs::remove_dir_all(&dir_b).unwrap();
     std::os::unix::fs::symlink("/nonexistent/swimopt-object", &dir_b).unwrap();
-    p.expect(&["run", "-q"], 0);
+    p.expect_both(&["run", "-q"], 0);
     assert_eq!(executed(&p.last_record()).len(), 2, "both recomputed");
     assert!(dir_a.join("manifest.json").is_file());
     assert!(file_type(&dir_b).is_dir());
-    assert_eq!(p.objects(), objects);
-    p.expect(&["run", "-q"], 0);
+    assert_eq!(object_dirs(&p), objects);
+    p.expect_both(&["run", "-q"], 0);
     assert_eq!(executed(&p.last_record()), Vec::<String>::new());
     // A leftover staging or trash entry that is a plain file does not break the store either.
     fs::write(p.store().join("objects").join(format!(".trash-{a}")), "x").unwrap();
     fs::write(p.store().join("objects").join(format!(".tmp-{b}")), "x").unwrap();
-    p.expect(&["run", "-q"], 0);
-    p.expect(&["gc"], 0);
+    p.expect_both(&["run", "-q"], 0);
+    p.expect_both(&["gc"], 0);
 }
 
 // 5. ------------------------------------------------------------------------------------------
@@ -348,7 +285,7 @@ fn sizes_beyond_their_documented_maximum_exit_2_naming_the_field() {
         );
     }
     let p = Project::new(TOY);
-    let (_, err) = p.expect(&["run", "--jobs", "50000"], 2);
+    let (_, err) = p.expect_both(&["run", "--jobs", "50000"], 2);
     assert!(err.contains("--jobs") && err.contains("at most"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     for (args, option) in [
@@ -377,7 +314,7 @@ fn sizes_beyond_their_documented_maximum_exit_2_naming_the_field() {
             "memory",
         ),
     ] {
-        let (_, err) = p.expect(
+        let (_, err) = p.expect_both(
             &[&["optimise", "--output", "front.csv"][..], args].concat(),
             2,
         );
@@ -394,8 +331,8 @@ fn a_full_stdout_gives_a_message_and_exit_1_not_a_panic() {
         return;
     }
     let p = Project::new(TOY);
-    p.expect(&["run", "-q"], 0);
-    p.expect(&["run", "-q"], 0);
+    p.expect_both(&["run", "-q"], 0);
+    p.expect_both(&["run", "-q"], 0);
     for args in [
         &["status"][..],
         &["status", "--json"],
@@ -431,7 +368,7 @@ fn a_full_stdout_gives_a_message_and_exit_1_not_a_panic() {
 #[test]
 fn verify_lists_every_missing_or_garbage_manifest_and_exits_1() {
     let p = Project::new(TOY);
-    p.expect(&["run", "-q"], 0);
+    p.expect_both(&["run", "-q"], 0);
     let rec = p.last_record();
     let fp_of = |id: &str| -> String {
         rec["instances"]
@@ -456,7 +393,7 @@ fn verify_lists_every_missing_or_garbage_manifest_and_exits_1() {
     let mut bytes = fs::read(&pq).unwrap();
     bytes[10] ^= 0xff;
     fs::write(&pq, bytes).unwrap();
-    let (out, _) = p.expect(&["verify"], 1);
+    let (out, _) = p.expect_both(&["verify"], 1);
     let mismatches: Vec<&str> = out.lines().filter(|l| l.starts_with("MISMATCH")).collect();
     assert!(out.contains(&gone), "{out}");
     assert!(out.contains(&garbage), "{out}");
@@ -464,7 +401,7 @@ fn verify_lists_every_missing_or_garbage_manifest_and_exits_1() {
     assert!(mismatches.len() >= 3, "{out}");
     assert!(out.lines().last().unwrap().starts_with("FAILED"), "{out}");
     // Naming a figure whose lineage has the missing input: the same, exit 1.
-    let (out, _) = p.expect(&["verify", "toy_fig"], 1);
+    let (out, _) = p.expect_both(&["verify", "toy_fig"], 1);
     assert!(out.contains(&gone) && out.contains(&garbage), "{out}");
     // The summary itself is intact and is still checked.
     assert!(!out.contains(&format!("{summary}/")), "{out}");
@@ -481,7 +418,7 @@ fn figure_out_dir_is_normalised_or_rejected_and_unknown_species_are_rejected_at_
         ("./a/./b/", "a/b"),
     ] {
         let p = Project::new(&format!("{TOY}figures: {{out_dir: '{given}'}}\n"));
-        p.expect(&["run", "-q"], 0);
+        p.expect_both(&["run", "-q"], 0);
         assert!(
             p.path().join(published).join("toy_fig.svg").is_file(),
             "{given}"
@@ -489,13 +426,13 @@ fn figure_out_dir_is_normalised_or_rejected_and_unknown_species_are_rejected_at_
     }
     for bad in [".", "./", "", "/abs", "a/../b", "my figs", ".hidden"] {
         let p = Project::new(&format!("{TOY}figures: {{out_dir: '{bad}'}}\n"));
-        let (_, err) = p.expect(&["status"], 2);
+        let (_, err) = p.expect_both(&["status"], 2);
         assert!(err.contains("figures.out_dir"), "{bad:?}: {err}");
     }
     let p = Project::new(&format!(
         "{TOY}stages: {{similarity: {{species: [krm_atlantic_cod_39cm, krm_atlantic_cod]}}}}\n"
     ));
-    let (_, err) = p.expect(&["status"], 2);
+    let (_, err) = p.expect_both(&["status"], 2);
     assert!(err.contains("stages.similarity.species[1]"), "{err}");
     assert!(
         err.contains("krm_atlantic_cod_39cm"),
@@ -504,7 +441,7 @@ fn figure_out_dir_is_normalised_or_rejected_and_unknown_species_are_rejected_at_
     let p = Project::new(&format!(
         "{TOY}stages: {{similarity: {{species: [krm_atlantic_cod_39cm]}}}}\n"
     ));
-    p.expect(&["status"], 0);
+    p.expect_both(&["status"], 0);
 }
 
 // 9. ------------------------------------------------------------------------------------------
@@ -649,8 +586,8 @@ fn eval_writes_one_line_per_input_line_and_accepts_a_byte_order_mark() {
 #[test]
 fn verify_with_an_unknown_profile_is_a_usage_error_before_any_work() {
     let p = Project::new(&format!("{TOY}profiles: {{small: {{toy: {{rows: 5}}}}}}\n"));
-    p.expect(&["run", "-q"], 0);
-    let (out, err) = p.expect(&["verify", "--profile", "nope", "--recompute", "1"], 2);
+    p.expect_both(&["run", "-q"], 0);
+    let (out, err) = p.expect_both(&["verify", "--profile", "nope", "--recompute", "1"], 2);
     assert_eq!(out, "", "no work done");
     assert!(
         err.contains("no profile `nope`") && err.contains("small"),
@@ -738,7 +675,7 @@ fn sigterm_and_sighup_cancel_a_run_with_a_record_and_exit_143_or_129() {
             String::from_utf8_lossy(&out.stderr)
         );
         assert_eq!(p.last_record()["status"], "cancelled");
-        p.expect(&["run", "-q"], 0);
+        p.expect_both(&["run", "-q"], 0);
     }
 }
 
@@ -747,7 +684,7 @@ fn extreme_masses_get_short_finite_ids() {
     let p = Project::new(
         "pipeline: [toy_sweep]\nseeds: [1]\nmasses: {list: [1e-310, 1e300, 0.001778]}\n",
     );
-    let (out, _) = p.expect(&["dag"], 0);
+    let (out, _) = p.expect_both(&["dag"], 0);
     assert!(out.contains("toy_sweep[m=1e-310,seed=1]"), "{out}");
     assert!(out.contains("toy_sweep[m=1e300,seed=1]"), "{out}");
     assert!(out.contains("toy_sweep[m=0.001778,seed=1]"), "{out}");
@@ -766,14 +703,14 @@ fn error_messages_abbreviate_huge_bad_values_and_name_exact_lines() {
         "pipeline: [toy_sweep]\nmasses: {{list: [{}]}}\n",
         masses.join(", ")
     ));
-    let (_, err) = p.expect(&["status"], 2);
+    let (_, err) = p.expect_both(&["status"], 2);
     assert!(
         err.len() < 1000 && err.contains("masses"),
         "{} bytes",
         err.len()
     );
     let p = Project::new(&format!("pipeline: [{}]\n", "x".repeat(1 << 20)));
-    let (_, err) = p.expect(&["status"], 2);
+    let (_, err) = p.expect_both(&["status"], 2);
     assert!(err.len() < 1000, "{} bytes", err.len());
     // A huge bad value in an eval line.
     let dir = tempfile::tempdir().unwrap();
@@ -788,20 +725,20 @@ fn error_messages_abbreviate_huge_bad_values_and_name_exact_lines() {
     // A duplicate key and a NUL byte are reported at their own line.
     let p =
         Project::new("pipeline: [toy_sweep]\nseeds: [1]\ntoy:\n  rows: 3\n  steps: 2\n  rows: 4\n");
-    let (_, err) = p.expect(&["status"], 2);
+    let (_, err) = p.expect_both(&["status"], 2);
     assert!(err.contains("line 6") && err.contains("rows"), "{err}");
     let p = Project::new("pipeline: [toy_sweep]\nseeds: [1]\ntoy:\n  rows: 3\n  steps: \u{0}2\n");
-    let (_, err) = p.expect(&["status"], 2);
+    let (_, err) = p.expect_both(&["status"], 2);
     assert!(err.contains("line 5, column 10"), "{err}");
     // A byte-order mark is accepted, as everywhere.
     let p = Project::new("\u{feff}pipeline: [toy_sweep]\nseeds: [1]\n");
-    p.expect(&["status"], 0);
+    p.expect_both(&["status"], 0);
 }
 
 #[test]
 fn run_instance_of_a_stage_kind_asks_for_an_instance() {
     let p = Project::new(TOY);
-    let (_, err) = p.expect(&["run-instance", "toy_sweep"], 2);
+    let (_, err) = p.expect_both(&["run-instance", "toy_sweep"], 2);
     assert!(!err.contains("did you mean `toy_sweep`"), "{err}");
     assert!(
         err.contains("toy_sweep[m=0.1,seed=1]"),
@@ -812,7 +749,7 @@ fn run_instance_of_a_stage_kind_asks_for_an_instance() {
 #[test]
 fn provenance_of_a_non_figure_file_says_so_without_reading_it_all() {
     let p = Project::new(TOY);
-    p.expect(&["run", "-q"], 0);
+    p.expect_both(&["run", "-q"], 0);
     // 1 GiB of zeros, sparse: reading it all would take a second and 1 GiB of memory.
     let big = p.path().join("big.bin");
     fs::File::create(&big).unwrap().set_len(1 << 30).unwrap();
@@ -824,7 +761,7 @@ fn provenance_of_a_non_figure_file_says_so_without_reading_it_all() {
         .unwrap();
     let status = wait_at_most(child, Duration::from_secs(30), "provenance big.bin");
     assert_eq!(status.code(), Some(2));
-    let (_, err) = p.expect(&["provenance", "pipeline.yaml"], 2);
+    let (_, err) = p.expect_both(&["provenance", "pipeline.yaml"], 2);
     assert!(err.contains("not a figure file"), "{err}");
 }
 
@@ -835,7 +772,7 @@ fn a_store_that_is_a_file_or_a_dangling_symlink_is_a_usage_error() {
     std::os::unix::fs::symlink("/nonexistent/swimopt-store", p.path().join("dangling")).unwrap();
     for store in ["file", "dangling"] {
         for cmd in [&["run", "-q"][..], &["status"], &["gc"], &["verify"]] {
-            let (_, err) = p.expect(&[&["--store", store][..], cmd].concat(), 2);
+            let (_, err) = p.expect_both(&[&["--store", store][..], cmd].concat(), 2);
             assert!(err.contains(store), "{cmd:?}: {err}");
         }
     }
@@ -844,8 +781,8 @@ fn a_store_that_is_a_file_or_a_dangling_symlink_is_a_usage_error() {
 #[test]
 fn the_ro_crate_has_no_singleton_arrays() {
     let p = Project::new(TOY);
-    p.expect(&["run", "-q"], 0);
-    p.expect(&["provenance", "--export", "ro-crate", "crate"], 0);
+    p.expect_both(&["run", "-q"], 0);
+    p.expect_both(&["provenance", "--export", "ro-crate", "crate"], 0);
     let text = fs::read_to_string(p.path().join("crate/ro-crate-metadata.json")).unwrap();
     let doc: Value = serde_json::from_str(&text).unwrap();
     let mut singletons = Vec::new();

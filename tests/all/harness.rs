@@ -2,7 +2,7 @@
 //! temporary projects to run it in.
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The `swimopt` binary under test.
@@ -63,4 +63,96 @@ pub fn expect_code(o: &Output, args: &[&str], code: i32) {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+/// A temporary project: a directory with a pipeline.yaml, run with the default store
+/// `.swimopt/` inside it.
+pub struct Project {
+    dir: tempfile::TempDir,
+}
+
+impl Project {
+    /// A project whose pipeline.yaml is `yaml`.
+    pub fn new(yaml: &str) -> Project {
+        let p = Project {
+            dir: tempfile::tempdir().unwrap(),
+        };
+        p.write(yaml);
+        p
+    }
+
+    /// The repository's pipeline.yaml with the given stage kinds, and the outlines.
+    pub fn study(kinds: &str) -> Project {
+        let p = Project::new(&pipeline_with_kinds(kinds));
+        copy_outlines(p.path());
+        p
+    }
+
+    pub fn path(&self) -> &Path {
+        self.dir.path()
+    }
+
+    /// Replace pipeline.yaml.
+    pub fn write(&self, yaml: &str) {
+        fs::write(self.path().join("pipeline.yaml"), yaml).unwrap();
+    }
+
+    /// The current pipeline.yaml.
+    pub fn yaml(&self) -> String {
+        fs::read_to_string(self.path().join("pipeline.yaml")).unwrap()
+    }
+
+    /// The default store.
+    pub fn store(&self) -> PathBuf {
+        self.path().join(".swimopt")
+    }
+
+    /// A command in the project (see [`swimopt_in`]).
+    pub fn cmd(&self, args: &[&str]) -> Command {
+        swimopt_in(self.path(), args)
+    }
+
+    pub fn run(&self, args: &[&str]) -> Output {
+        self.cmd(args).output().unwrap()
+    }
+
+    /// Run and expect exit status 0.
+    pub fn ok(&self, args: &[&str]) -> Output {
+        let o = self.run(args);
+        expect_code(&o, args, 0);
+        o
+    }
+
+    /// Run and expect exit status `code`; returns stdout.
+    pub fn expect(&self, args: &[&str], code: i32) -> String {
+        self.expect_both(args, code).0
+    }
+
+    /// Run and expect exit status `code`; returns stdout and stderr.
+    pub fn expect_both(&self, args: &[&str], code: i32) -> (String, String) {
+        let o = self.run(args);
+        expect_code(&o, args, code);
+        (
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    }
+
+    /// The run records of the store, oldest first.
+    pub fn records(&self) -> Vec<PathBuf> {
+        let mut v: Vec<PathBuf> = fs::read_dir(self.store().join("runs"))
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|e| e == "json"))
+            .collect();
+        v.sort();
+        v
+    }
+
+    /// The newest run record.
+    pub fn last_record(&self) -> serde_json::Value {
+        let p = self.records().pop().expect("a run record");
+        serde_json::from_str(&fs::read_to_string(p).unwrap()).unwrap()
+    }
 }

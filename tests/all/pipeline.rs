@@ -5,11 +5,11 @@ use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::thread::sleep;
 use std::time::Duration;
 
-use crate::harness::BIN;
+use crate::harness::{Project, BIN};
 
 const TOY: &str = "\
 pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]
@@ -17,56 +17,6 @@ masses: {list: [0.1, 1.0, 10.0]}
 seeds: [1, 2]
 toy: {rows: 50}
 ";
-
-/// A temporary project: a directory with a pipeline.yaml and the default store.
-struct Project {
-    dir: tempfile::TempDir,
-}
-
-impl Project {
-    fn new(yaml: &str) -> Project {
-        let p = Project {
-            dir: tempfile::tempdir().unwrap(),
-        };
-        p.write(yaml);
-        p
-    }
-
-    fn path(&self) -> &Path {
-        self.dir.path()
-    }
-
-    fn write(&self, yaml: &str) {
-        fs::write(self.path().join("pipeline.yaml"), yaml).unwrap();
-    }
-
-    fn cmd(&self, args: &[&str]) -> Command {
-        let mut c = Command::new(BIN);
-        c.current_dir(self.path())
-            .args(args)
-            .env_remove("SWIMOPT_TEST_CODE_SALT");
-        c
-    }
-
-    fn run(&self, args: &[&str]) -> Output {
-        self.cmd(args).output().unwrap()
-    }
-
-    fn ok(&self, args: &[&str]) -> Output {
-        let o = self.run(args);
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "swimopt {args:?} failed:\n{}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        o
-    }
-
-    fn store(&self) -> PathBuf {
-        self.path().join(".swimopt")
-    }
-}
 
 fn records(store: &Path) -> Vec<Value> {
     let mut names: Vec<PathBuf> = fs::read_dir(store.join("runs"))

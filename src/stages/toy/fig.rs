@@ -11,12 +11,7 @@ use serde_json::json;
 pub struct ToyFig;
 
 impl Stage<ResolvedConfig> for ToyFig {
-    fn kind(&self) -> &'static str {
-        "toy_fig"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("toy_fig");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("toy_fig", &[])
             .param(cfg, "figures.toy_fig")

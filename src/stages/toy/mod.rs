@@ -29,12 +29,7 @@ fn merge_id(m: f64) -> String {
 pub struct ToySweep;
 
 impl Stage<ResolvedConfig> for ToySweep {
-    fn kind(&self) -> &'static str {
-        "toy_sweep"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("toy_sweep");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut v = Vec::new();
         for &m in &cfg.masses {
@@ -109,12 +104,7 @@ impl Stage<ResolvedConfig> for ToySweep {
 pub struct ToyMerge;
 
 impl Stage<ResolvedConfig> for ToyMerge {
-    fn kind(&self) -> &'static str {
-        "toy_merge"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("toy_merge");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.masses
             .iter()
@@ -149,12 +139,7 @@ impl Stage<ResolvedConfig> for ToyMerge {
 pub struct ToySummary;
 
 impl Stage<ResolvedConfig> for ToySummary {
-    fn kind(&self) -> &'static str {
-        "toy_summary"
-    }
-    fn code_module(&self) -> &'static str {
-        module_path!()
-    }
+    crate::stage_kind!("toy_summary");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("toy_summary", &[]);
         for &m in &cfg.masses {

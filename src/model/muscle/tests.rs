@@ -33,6 +33,38 @@ fn unit_random(seed: u64) -> impl FnMut() -> f64 {
     }
 }
 
+/// Asserts that two stations' outputs are the same to the bit, every field.
+fn assert_same_bits(a: &StationMuscle, b: &StationMuscle, context: std::fmt::Arguments<'_>) {
+    for (name, x, y) in [
+        ("mu_max", a.mu_max, b.mu_max),
+        ("p_musc", a.p_musc, b.p_musc),
+        ("p_mech", a.p_mech, b.p_mech),
+        ("vr_max", a.vr_max, b.vr_max),
+        ("efficiency", a.efficiency, b.efficiency),
+    ] {
+        assert_eq!(
+            x.to_bits(),
+            y.to_bits(),
+            "{name}: {x:e} vs {y:e}, {context}"
+        );
+    }
+}
+
+/// `stations` sampled with [`Precision::Single`] and with [`Precision::Double`].
+fn single_and_double(
+    stations: &[Station],
+    hc: &HillConstants,
+    table: &PhaseTable,
+    scratch: &mut SampleScratch,
+) -> (Vec<StationMuscle>, Vec<StationMuscle>) {
+    let mut run = |precision| {
+        let mut out = vec![StationMuscle::default(); stations.len()];
+        sample_stations(stations, hc, table, precision, scratch, &mut out);
+        out
+    };
+    (run(Precision::Single), run(Precision::Double))
+}
+
 #[test]
 fn hill_curves_at_known_points() {
     let g = 4.0;
@@ -88,14 +120,7 @@ fn avx2_and_baseline_loops_give_identical_bits() {
             let results = columns.results();
             sample_stations_kernel(&[st], &hc, &table, precision, &mut scratch, results);
             columns.write_to(&mut out_b);
-            for (x, y) in [
-                (out_a[0].mu_max, out_b[0].mu_max),
-                (out_a[0].p_musc, out_b[0].p_musc),
-                (out_a[0].p_mech, out_b[0].p_mech),
-                (out_a[0].vr_max, out_b[0].vr_max),
-            ] {
-                assert_eq!(x.to_bits(), y.to_bits(), "{precision:?}");
-            }
+            assert_same_bits(&out_a[0], &out_b[0], format_args!("{precision:?}"));
         }
         let c = mu_loop(&table.cos, &table.sin, k, &mut mu_a);
         let d = mu_loop_kernel(&table.cos, &table.sin, k, &mut mu_b);
@@ -139,19 +164,8 @@ fn block_sampling_equals_one_station_at_a_time() {
                             sample_station(st, &hc, &table, precision, &mut scratch)
                         }
                     };
-                    for (x, y) in [
-                        (o.mu_max, r.mu_max),
-                        (o.p_musc, r.p_musc),
-                        (o.p_mech, r.p_mech),
-                        (o.vr_max, r.vr_max),
-                        (o.efficiency, r.efficiency),
-                    ] {
-                        assert_eq!(
-                            x.to_bits(),
-                            y.to_bits(),
-                            "{precision:?}, Nt = {nt}, {count} stations"
-                        );
-                    }
+                    let context = format_args!("{precision:?}, Nt = {nt}, {count} stations");
+                    assert_same_bits(o, &r, context);
                 }
             }
         }
@@ -316,15 +330,7 @@ fn block_results_equal_the_scalar_forms() {
         for (l, (st, o)) in stations.iter().zip(&out).enumerate() {
             let mu_max = sampled_maximum(st, table, best_k[l], |k| sample(k, l));
             let r = station_result(st, hc, mu_max, power_sum[l], n);
-            for (x, y) in [
-                (o.mu_max, r.mu_max),
-                (o.p_musc, r.p_musc),
-                (o.p_mech, r.p_mech),
-                (o.vr_max, r.vr_max),
-                (o.efficiency, r.efficiency),
-            ] {
-                assert_eq!(x.to_bits(), y.to_bits(), "Nt = {}, lane {l}", table.n_full);
-            }
+            assert_same_bits(o, &r, format_args!("Nt = {}, lane {l}", table.n_full));
         }
     }
     let mut parabolas = 0;
@@ -457,24 +463,7 @@ fn single_precision_sampling_is_within_1e6_of_double() {
                 }
             })
             .collect();
-        let mut single = vec![StationMuscle::default(); 127];
-        let mut double = vec![StationMuscle::default(); 127];
-        sample_stations(
-            &stations,
-            &hc,
-            &table,
-            Precision::Single,
-            &mut scratch,
-            &mut single,
-        );
-        sample_stations(
-            &stations,
-            &hc,
-            &table,
-            Precision::Double,
-            &mut scratch,
-            &mut double,
-        );
+        let (single, double) = single_and_double(&stations, &hc, &table, &mut scratch);
         for (a, b) in single.iter().zip(&double) {
             worst_mu = worst_mu.max((a.mu_max - b.mu_max).abs() / b.mu_max);
             worst_p = worst_p.max((a.p_musc - b.p_musc).abs() / b.p_musc);
@@ -499,26 +488,8 @@ fn single_precision_sampling_is_within_1e6_of_double() {
         curvature_rate: C64::new(0.3, -0.2),
         ..fast
     };
-    let mut single = [StationMuscle::default(); 2];
-    let mut double = [StationMuscle::default(); 2];
-    sample_stations(
-        &[slow, fast],
-        &hc,
-        &table,
-        Precision::Single,
-        &mut scratch,
-        &mut single,
-    );
-    sample_stations(
-        &[slow, fast],
-        &hc,
-        &table,
-        Precision::Double,
-        &mut scratch,
-        &mut double,
-    );
+    let (single, double) = single_and_double(&[slow, fast], &hc, &table, &mut scratch);
     for (a, b) in single.iter().zip(&double) {
-        assert_eq!(a.mu_max.to_bits(), b.mu_max.to_bits());
-        assert_eq!(a.p_musc.to_bits(), b.p_musc.to_bits());
+        assert_same_bits(a, b, format_args!("past the limit"));
     }
 }

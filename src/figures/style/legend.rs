@@ -115,23 +115,36 @@ pub fn legend_strip<DB: DrawingBackend>(
         let mid = LEGEND_PAD + r as i32 * row_h + row_h / 2;
         for &i in row {
             let (symbol, label) = &entries[i];
-            draw_legend_symbol(area, *symbol, (x, mid))?;
-            let text_top = mid - (FONT_LEGEND * 0.25).round() as i32;
-            draw_rich(
-                area,
-                (x + LEGEND_SYMBOL_W + LEGEND_PAD, text_top),
-                label,
-                FONT_LEGEND,
-                false,
-            )?;
+            draw_legend_row(area, *symbol, label, (x, mid))?;
             x += widths[i] + gap;
         }
     }
     Ok(())
 }
 
+/// Draw a legend row: its symbol with its left end at `(x, mid)` (area pixels), and its
+/// marked-up label after it.
+pub(super) fn draw_legend_row<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    symbol: LegendSymbol,
+    label: &str,
+    (x, mid): (i32, i32),
+) -> Result<(), FigureError> {
+    draw_legend_symbol(area, symbol, (x, mid))?;
+    // The embedded font's baseline sits half a size below the text's top; this centres the
+    // lower-case letters on the symbol.
+    let text_top = mid - (FONT_LEGEND * 0.25).round() as i32;
+    draw_rich(
+        area,
+        (x + LEGEND_SYMBOL_W + LEGEND_PAD, text_top),
+        label,
+        FONT_LEGEND,
+        false,
+    )
+}
+
 /// Draw a legend symbol with its left end at `(x, mid)` (area pixels).
-pub(super) fn draw_legend_symbol<DB: DrawingBackend>(
+fn draw_legend_symbol<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     symbol: LegendSymbol,
     (x, mid): (i32, i32),

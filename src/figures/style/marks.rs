@@ -118,7 +118,7 @@ impl Marker {
 }
 
 /// The ten vertices of a five-pointed star of outer radius `r` around the origin (pixels).
-pub(super) fn star_vertices(r: u32) -> Vec<(i32, i32)> {
+fn star_vertices(r: u32) -> Vec<(i32, i32)> {
     let (outer, inner) = (r as f64 * 1.25, r as f64 * 0.5);
     (0..10)
         .map(|i| {
@@ -136,9 +136,9 @@ pub(super) fn band_style(colour: RGBColor) -> ShapeStyle {
     colour.mix(0.6).filled()
 }
 
-pub(super) const OPEN_MARKER_WIDTH: u32 = 4;
+const OPEN_MARKER_WIDTH: u32 = 4;
 
-/// A marker as a plotters element at `c` (the same shapes as [`Panel::markers`] draws).
+/// A marker as a plotters element at `c` (what `Panel::markers` and the legends draw).
 pub(super) fn marker_element<'b, C, DB>(c: C, m: Marker) -> DynElement<'b, DB, C>
 where
     C: Clone + 'b,

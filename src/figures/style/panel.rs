@@ -4,12 +4,10 @@
 
 use super::axes::{Axis, AxisCoord, Scale};
 use super::legend::{
-    draw_legend_symbol, least_crowded_corner, LegendPos, LegendSymbol, LEGEND_MARGIN, LEGEND_PAD,
+    draw_legend_row, least_crowded_corner, LegendPos, LegendSymbol, LEGEND_MARGIN, LEGEND_PAD,
     LEGEND_SYMBOL_W,
 };
-use super::marks::{
-    band_style, star_vertices, Dash, LineStyle, Marker, MarkerShape, OPEN_MARKER_WIDTH,
-};
+use super::marks::{band_style, marker_element, Dash, LineStyle, Marker};
 use super::text::{draw_rich, font, rich_width, FONT_LABEL, FONT_LEGEND, FONT_TICK};
 use crate::figures::FigureError;
 use plotters::coord::Shift;
@@ -192,36 +190,11 @@ impl<'a, DB: DrawingBackend + 'a> Panel<'a, DB> {
     ) -> Result<(), FigureError> {
         let pts: Vec<(f64, f64)> = points.iter().filter_map(|&p| self.to_plot(p)).collect();
         self.drawn.extend(pts.iter().copied());
-        let (size, colour) = (marker.size, marker.colour);
-        let at = |c: &(f64, f64)| EmptyElement::at(*c);
-        let chart = &mut self.chart;
-        match marker.shape {
-            MarkerShape::FilledCircle => {
-                chart.draw_series(
-                    pts.iter()
-                        .map(|c| at(c) + Circle::new((0, 0), size, colour.filled())),
-                )?;
-            }
-            MarkerShape::OpenCircle => {
-                chart.draw_series(pts.iter().map(|c| {
-                    at(c)
-                        + Circle::new((0, 0), size, WHITE.filled())
-                        + Circle::new((0, 0), size, colour.stroke_width(OPEN_MARKER_WIDTH))
-                }))?;
-            }
-            MarkerShape::Star => {
-                chart.draw_series(
-                    pts.iter()
-                        .map(|c| at(c) + Polygon::new(star_vertices(size), colour.filled())),
-                )?;
-            }
-            MarkerShape::FilledSquare => {
-                let r = size as i32;
-                chart.draw_series(
-                    pts.iter()
-                        .map(|c| at(c) + Rectangle::new([(-r, -r), (r, r)], colour.filled())),
-                )?;
-            }
+        // One element per point, as `draw_series` would draw them (it also allots a series
+        // annotation, which no figure uses).
+        let area = self.chart.plotting_area();
+        for &c in &pts {
+            area.draw(&marker_element(c, marker))?;
         }
         self.add_legend(LegendSymbol::Marker(marker), label);
         Ok(())
@@ -336,18 +309,7 @@ impl<'a, DB: DrawingBackend + 'a> Panel<'a, DB> {
         for (i, (symbol, label)) in self.legend.iter().enumerate() {
             let top = y0 + LEGEND_PAD + i as i32 * row_h;
             let mid = top + row_h / 2;
-            let sx = x0 + LEGEND_PAD;
-            draw_legend_symbol(self.area, *symbol, (sx, mid))?;
-            // The embedded font's baseline sits half a size below the text's top; this centres
-            // the lower-case letters on the symbol.
-            let text_top = mid - (FONT_LEGEND * 0.25).round() as i32;
-            draw_rich(
-                self.area,
-                (sx + LEGEND_SYMBOL_W + LEGEND_PAD, text_top),
-                label,
-                FONT_LEGEND,
-                false,
-            )?;
+            draw_legend_row(self.area, *symbol, label, (x0 + LEGEND_PAD, mid))?;
         }
         Ok(())
     }

@@ -57,17 +57,8 @@ pub fn font(size: f64) -> TextStyle<'static> {
 
 /// `n` written with Unicode superscript digits (`-3` → `⁻³`).
 pub fn superscript(n: i32) -> String {
-    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
-    let mut out = String::new();
-    if n < 0 {
-        out.push('⁻');
-    }
-    for c in n.unsigned_abs().to_string().chars() {
-        if let Some(d) = c.to_digit(10) {
-            out.push(DIGITS[d as usize]);
-        }
-    }
-    out
+    // `n` has only digits and a sign, all of which have superscripts.
+    unicode_script(Script::Super, &n.to_string()).unwrap_or_default()
 }
 
 /// The label of the decade `10^k`: `10⁻³`, `10⁰`, `10⁶`.
@@ -311,6 +302,8 @@ mod tests {
         assert_eq!(decade_label(-3), "10⁻³");
         assert_eq!(decade_label(0), "10⁰");
         assert_eq!(decade_label(12), "10¹²");
+        assert_eq!(superscript(-120), "⁻¹²⁰");
+        assert_eq!(superscript(i32::MIN), "⁻²¹⁴⁷⁴⁸³⁶⁴⁸");
         assert_eq!(scientific(5e5), "5·10⁵");
         assert_eq!(scientific(1e-6), "10⁻⁶");
         assert_eq!(scientific(0.25), "0.25");

@@ -18,6 +18,8 @@ const GRID_LIGHT: RGBColor = RGBColor(232, 232, 232);
 
 /// A chart on one drawing area with two [`Axis`]es; data go in physical units. Axis labels,
 /// legend labels and [`Panel::text`] accept the `_{…}`/`^{…}` markup of [`parse_markup`].
+///
+/// [`parse_markup`]: super::parse_markup
 pub struct Panel<'a, DB: DrawingBackend> {
     area: &'a DrawingArea<DB, Shift>,
     chart: ChartContext<'a, DB, Cartesian2d<AxisCoord, AxisCoord>>,
@@ -315,6 +317,8 @@ impl<'a, DB: DrawingBackend + 'a> Panel<'a, DB> {
     }
 
     /// The legend rows collected so far (for a figure-wide [`legend_strip`]).
+    ///
+    /// [`legend_strip`]: super::legend_strip
     pub fn legend_entries(&self) -> &[(LegendSymbol, String)] {
         &self.legend
     }

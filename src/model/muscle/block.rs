@@ -16,6 +16,8 @@ use super::{
 /// with zero stations (no moment, no motion) to whole blocks, so that a block's values for
 /// its lanes are one vector load each (read station by station, the lanes' set-up and results
 /// were scalar code and cost a third of the sampling).
+///
+/// [`sample_station_columns`]: super::sample_station_columns
 #[derive(Debug, Clone, Default)]
 pub(super) struct StationColumns {
     pub(super) moment_re: Vec<f64>,
@@ -65,6 +67,8 @@ impl StationColumns {
     /// Whether [`Precision::Single`] may sample these stations (see
     /// [`SINGLE_VELOCITY_LIMIT`]; the padding passes).
     /// (`&`, not `&&`: no branches, so the loop vectorises.)
+    ///
+    /// [`Precision::Single`]: super::Precision::Single
     #[inline(always)]
     pub(super) fn single_precision_suffices(&self) -> bool {
         const LIMIT: f64 = SINGLE_VELOCITY_LIMIT * SINGLE_VELOCITY_LIMIT;
@@ -177,7 +181,7 @@ where
     best_k.map(|k| k.try_into().unwrap_or(0))
 }
 
-/// [`sampled_maximum`] and [`station_result`] for a block of `B` stations (a short block is
+/// `sampled_maximum` and `station_result` for a block of `B` stations (a short block is
 /// padded with zero stations, whose lanes are computed and dropped). The samples and phases
 /// each lane needs are first gathered into arrays of `B` (loads only); then the arithmetic
 /// runs as one branch-free loop over the lanes, which vectorises. One station at a time, the

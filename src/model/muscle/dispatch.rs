@@ -36,6 +36,8 @@ pub(super) fn use_avx2() -> bool {
 /// explicit `mul_add` (correctly rounded in both builds) and sums are in source order, so both
 /// give identical bits. One call covers the whole body, so that build sets up its constants
 /// once.
+///
+/// [`sample_station`]: super::sample_station
 pub fn sample_station_columns(
     stations: &[Station],
     hc: &HillConstants,
@@ -110,6 +112,8 @@ pub(super) fn sample_stations_kernel(
 
 /// The loop of [`station_mu_max_dense`], dispatched like [`sample_station_columns`].
 /// `#[inline]`: in one file with its caller, LLVM inlined it there.
+///
+/// [`station_mu_max_dense`]: super::station_mu_max_dense
 #[inline]
 pub(super) fn mu_loop(cos: &[f64], sin: &[f64], k: [f64; 5], mu: &mut [f64]) -> f64 {
     #[cfg(target_arch = "x86_64")]

@@ -86,6 +86,8 @@ fn at_most(x: f64, hi: f64) -> f64 {
 /// `v = sgn(M) w`, whether it is shortening, and `F0/F_fib = (1 + p v)/(1 + q v)` (S.12
 /// rearranged, both branches as one rational function; the floor of C8 becomes a cap of 1e12,
 /// which also covers `1 + q v ≤ 0`, i.e. `v_r ≥ 1`).
+///
+/// [`Station::velocity`]: super::Station::velocity
 #[inline(always)]
 fn force_ratio(m: f64, w: f64, g: f64) -> (f64, bool, f64) {
     // sgn(M) by the sign bit: at M = ±0 both outputs of the kernel are 0 either way.

@@ -15,7 +15,7 @@ use super::{HillConstants, PhaseTable, StationResults, SINGLE_BLOCK};
 /// The Hill constants of [`kernel_single`], each rounded to f32 once from its f64 value.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct SingleConstants {
-    /// `(p, q)` of [`force_ratio`] when shortening and when lengthening.
+    /// `(p, q)` of `force_ratio` (`double`) when shortening and when lengthening.
     shortening: (f32, f32),
     lengthening: (f32, f32),
 }
@@ -47,6 +47,8 @@ fn lanes(mut f: impl FnMut(usize) -> f32) -> Lanes {
 /// `2^y` for `y ≤ 0` in f32: [`exp2_nonpositive`]'s reduction with a degree-6 Chebyshev
 /// interpolant of `2^f` on |f| ≤ 1/2 (error 2e-9, below f32's ulp; mpmath `chebyfit`).
 /// Arguments below −126 are clamped (the result, ~1e-38, is negligible beside P_fib's 0.01).
+///
+/// [`exp2_nonpositive`]: super::exp2_nonpositive
 #[inline(always)]
 pub fn exp2_nonpositive_single(y: f32) -> f32 {
     exp2_single_in_range(if y > -126.0 { y } else { -126.0 })
@@ -87,6 +89,9 @@ fn exp2_single_in_range(y: f32) -> f32 {
 /// least `1 − 0.75` (its floor of 1e-300 is for v_r ≥ 1), and the exp's argument is above
 /// −0.75·23·log₂e ≈ −25 (its clamp is at −126). The same bits either way. The cap of
 /// `F0/F_fib` at 1e12 can act for a huge G and stays.
+///
+/// [`kernel`]: super::double::kernel
+/// [`SINGLE_VELOCITY_LIMIT`]: super::SINGLE_VELOCITY_LIMIT
 #[inline(always)]
 pub(super) fn kernel_single(m: &Lanes, w: &Lanes, k: &SingleConstants) -> (Lanes, Lanes) {
     const SIGN: u32 = 1 << 31;
@@ -140,6 +145,8 @@ pub(super) fn binary_scale(a: f64, b: f64) -> (f64, f64) {
 /// scaled by a power of two into [1, 2) before rounding to f32, so the f32 samples have full
 /// relative precision whatever the swimmer's size; the sums, the first maximum and the
 /// parabola scale back exactly in f64.
+///
+/// [`sample_block`]: super::double::sample_block
 #[inline(always)]
 pub(super) fn sample_block_single(
     block: BlockColumns<'_, SINGLE_BLOCK>,
@@ -206,6 +213,8 @@ pub(super) fn single_phase_loop_kernel(
 /// [`first_maxima`] of f32 rows of [`SINGLE_BLOCK`] as AVX2 intrinsics: the same strict `>`
 /// (NaN is never better, ties keep the first), so the same phases. LLVM split the generic form
 /// into two 4-lane halves, 13 instructions per row; this is 5.
+///
+/// [`first_maxima`]: super::block::first_maxima
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]

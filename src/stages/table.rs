@@ -76,7 +76,9 @@ impl Table {
         }
         for record in reader.records() {
             let record = record.map_err(|e| bad(e.to_string()))?;
-            let line = record.position().map_or(0, |p| p.line() as usize);
+            let line = record
+                .position()
+                .map_or(0, |p| line_of(bytes, p.byte() as usize));
             if record.len() == 1 && record[0].trim().is_empty() {
                 continue;
             }
@@ -122,6 +124,18 @@ impl Table {
             reason: reason.into(),
         }
     }
+}
+
+/// The 1-based line of the first non-blank byte at or after `offset`: the `csv` crate's own
+/// line count does not count the blank lines it skips.
+fn line_of(bytes: &[u8], offset: usize) -> usize {
+    let offset = offset.min(bytes.len());
+    let start = offset
+        + bytes[offset..]
+            .iter()
+            .take_while(|&&b| b == b'\n' || b == b'\r')
+            .count();
+    1 + bytes[..start].iter().filter(|&&b| b == b'\n').count()
 }
 
 #[cfg(test)]

@@ -14,15 +14,18 @@
 //! * [`figure`]: the fingerprint embedded in a PNG (`tEXt swimopt:fingerprint`) or an SVG
 //!   (`<swimopt:provenance fingerprint="…">`);
 //! * [`lineage`]: the upstream tree of an instance;
-//! * [`verify`], [`diff`], [`metrics`], [`rocrate`]: the audits;
+//! * [`verify`], [`diff`] (and its HTML page, [`diff_page`]), [`metrics`], [`noise`],
+//!   [`rocrate`]: the audits;
 //! * [`show`], [`export`]: reading results: one instance's artefacts, and a run as a tidy
 //!   dataset (Parquet + Frictionless `datapackage.json`).
 
 pub mod diff;
+pub mod diff_page;
 pub mod export;
 pub mod figure;
 pub mod lineage;
 pub mod metrics;
+pub mod noise;
 pub mod provenance;
 pub mod rocrate;
 pub mod runs;
@@ -32,10 +35,10 @@ pub mod verify;
 use crate::pipeline::store::StoreError;
 use std::path::PathBuf;
 
-/// SHA-256 of the Cargo.lock the binary was built with (computed by `build.rs`).
-pub const CARGO_LOCK_SHA256: &str = env!("SWIMOPT_CARGO_LOCK_SHA256");
+pub use crate::pipeline::code::CARGO_LOCK_SHA256;
 
-/// An audit error (exit status 2: the question could not be answered).
+/// An audit error: the question could not be answered (a bad name is a usage error, a missing
+/// or unreadable store entry a failure).
 #[derive(Debug, thiserror::Error)]
 pub enum AuditError {
     /// The store failed.
@@ -70,6 +73,10 @@ pub enum AuditError {
     /// Something else (message says what).
     #[error("{0}")]
     Other(String),
+    /// A name (an instance, a stage kind, a fingerprint prefix, an artefact) that matches
+    /// nothing, or more than one thing, where one is needed.
+    #[error("{0}")]
+    Unknown(String),
 }
 
 pub(crate) fn io_err(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> AuditError + '_ {

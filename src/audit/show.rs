@@ -96,7 +96,7 @@ pub fn locate(store: &Store, record: &RunRecord, key: &str) -> Result<Located, A
         });
     }
     if let Some(e) = record.instances.iter().find(|e| e.id == key) {
-        return Err(AuditError::Other(format!(
+        return Err(AuditError::Unknown(format!(
             "{key} is in run {} but was {:?}, so nothing of it is stored for that run{}",
             record.id,
             e.status,
@@ -115,7 +115,7 @@ pub fn locate(store: &Store, record: &RunRecord, key: &str) -> Result<Located, A
         [] => {}
         [one] => return locate(store, record, one),
         many => {
-            return Err(AuditError::Other(format!(
+            return Err(AuditError::Unknown(format!(
                 "stage kind `{key}` has {} instances in run {}: {}; give one id",
                 many.len(),
                 record.id,
@@ -144,10 +144,10 @@ pub fn locate(store: &Store, record: &RunRecord, key: &str) -> Result<Located, A
                 manifest: manifest(fp)?,
                 in_run,
             }),
-            [] => Err(AuditError::Other(format!(
+            [] => Err(AuditError::Unknown(format!(
                 "no stored instance has a fingerprint starting with {key}"
             ))),
-            many => Err(AuditError::Other(format!(
+            many => Err(AuditError::Unknown(format!(
                 "{} stored instances have fingerprints starting with {key}; give more digits",
                 many.len()
             ))),
@@ -156,7 +156,7 @@ pub fn locate(store: &Store, record: &RunRecord, key: &str) -> Result<Located, A
     let suggestion = crate::config::error::closest(key, done.iter().map(|e| e.id.as_str()))
         .map(|s| format!(" (did you mean `{s}`?)"))
         .unwrap_or_default();
-    Err(AuditError::Other(format!(
+    Err(AuditError::Unknown(format!(
         "no instance `{key}` in run {}{suggestion}: give an instance id such as `{}`, or at least \
          {MIN_PREFIX} hex digits of a fingerprint",
         record.id,
@@ -217,7 +217,7 @@ pub fn find_artefact(store: &Store, m: &Manifest, name: &str) -> Result<Artefact
         .collect();
     match hits.as_slice() {
         [one] => Ok((*one).clone()),
-        [] => Err(AuditError::Other(format!(
+        [] => Err(AuditError::Unknown(format!(
             "{} has no artefact `{name}`; it has: {}",
             m.spec.id,
             all.iter()
@@ -225,7 +225,7 @@ pub fn find_artefact(store: &Store, m: &Manifest, name: &str) -> Result<Artefact
                 .collect::<Vec<_>>()
                 .join(", ")
         ))),
-        many => Err(AuditError::Other(format!(
+        many => Err(AuditError::Unknown(format!(
             "`{name}` names {} artefacts of {}: {}",
             many.len(),
             m.spec.id,

@@ -1,7 +1,8 @@
 //! `swimopt provenance`, `swimopt verify`, `swimopt diff`: audits over the store
-//! (`swimopt::audit`). Exit statuses: 0 ok / nothing changed, 1 a mismatch / a change, 2 an
-//! error (the question could not be answered).
+//! (`swimopt::audit`). Outcomes: success when all is well or nothing changed, failure for a
+//! mismatch or a change (exit statuses: [`super::exit`]).
 
+use super::exit::{Outcome, Usage};
 use super::GlobalArgs;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -20,9 +21,10 @@ pub(super) fn locate(g: &GlobalArgs) -> (PathBuf, Store) {
     (root, Store::at(&store))
 }
 
-pub(super) fn fail(e: &AuditError) -> i32 {
-    eprintln!("swimopt: error: {e}");
-    2
+/// A store path that is a file or a dangling symlink: a usage error, before any work.
+pub(super) fn check_store(store: &Store) -> anyhow::Result<()> {
+    swimopt::pipeline::ops::check_store_path(store.root())
+        .map_err(|e| anyhow::Error::new(Usage(e.to_string())))
 }
 
 pub(super) fn read_runs(store: &Store) -> Runs {
@@ -50,44 +52,36 @@ pub struct ProvenanceArgs {
     pub run: String,
 }
 
-pub fn provenance_cmd(g: &GlobalArgs, a: ProvenanceArgs) -> anyhow::Result<i32> {
+pub fn provenance_cmd(g: &GlobalArgs, a: ProvenanceArgs) -> anyhow::Result<Outcome> {
     let (_root, store) = locate(g);
+    check_store(&store)?;
     let runs = read_runs(&store);
     if let [format, dir] = a.export.as_slice() {
         if format != "ro-crate" {
-            eprintln!("swimopt: error: --export {format}: the only format is `ro-crate`");
-            return Ok(2);
+            return Err(Usage(format!("--export {format}: the only format is `ro-crate`")).into());
         }
         let (root, _) = locate(g);
         let done = runs.resolve(&store, &a.run, &root).and_then(|record| {
             swimopt::audit::rocrate::export(&store, &runs, record, &root, &g.config, dir.as_ref())
                 .map(|s| (record.id.clone(), s))
         });
-        return Ok(match done {
-            Ok((run, s)) => {
-                eprintln!(
-                    "swimopt: run {run} exported as a Workflow Run RO-Crate: {} ({} files, {} actions)",
-                    s.metadata.display(),
-                    s.files,
-                    s.actions
-                );
-                0
-            }
-            Err(e) => fail(&e),
-        });
+        let (run, s) = done?;
+        eprintln!(
+            "swimopt: run {run} exported as a Workflow Run RO-Crate: {} ({} files, {} actions)",
+            s.metadata.display(),
+            s.files,
+            s.actions
+        );
+        return Ok(Outcome::Success);
     }
     let figure = a.figure.expect("clap requires FIGURE without --export");
-    let p = match resolve_figure(&store, &runs, &figure).and_then(|t| provenance(&store, &runs, t))
-    {
-        Ok(p) => p,
-        Err(e) => return Ok(fail(&e)),
-    };
+    let p = resolve_figure(&store, &runs, &figure).and_then(|t| provenance(&store, &runs, t))?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&p.to_json())?);
+        outln!("{}", serde_json::to_string_pretty(&p.to_json())?);
     } else {
-        print!("{}", p.to_text());
+        out!("{}", p.to_text());
     }
-    Ok(0)
+    Ok(Outcome::Success)
 }
 
 #[derive(Args, Debug)]
@@ -106,25 +100,33 @@ pub struct VerifyArgs {
     pub profile: Option<String>,
 }
 
-pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
+pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<Outcome> {
     let (root, store) = locate(g);
+    check_store(&store)?;
+    // An unknown profile is a usage error, found before any work.
+    if let Some(p) = &a.profile {
+        let registry = swimopt::study::registry();
+        swimopt::config::load(&g.config, Some(p), &registry.kinds())?;
+    }
     let runs = read_runs(&store);
     let resolver = swimopt::audit::lineage::Resolver::new(&store, &runs);
     let mut given = Vec::new();
+    // Instances that cannot be read are mismatches too, listed with the rest.
+    let mut unreadable: Vec<(String, String)> = Vec::new();
     let (lin, record) = if a.figures.is_empty() {
-        let latest = match runs.latest(&store) {
-            Ok(r) => r,
-            Err(e) => return Ok(fail(&e)),
-        };
+        let latest = runs.latest(&store)?;
         let fps: Vec<String> = latest
             .instances
             .iter()
             .filter(|e| swimopt::audit::runs::is_done(e))
             .filter_map(|e| e.fingerprint.clone())
             .collect();
-        match resolver.lineage(&fps, Some(latest)) {
-            Ok(l) => (l, Some(latest)),
-            Err(e) => return Ok(fail(&e)),
+        match resolver.lineage_checked(&fps, Some(latest)) {
+            Ok((l, problems)) => {
+                unreadable = problems;
+                (l, Some(latest))
+            }
+            Err(e) => return Err(e.into()),
         }
     } else {
         let mut fps = Vec::new();
@@ -136,21 +138,36 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
                     }
                     fps.push(t.fingerprint);
                 }
-                Err(e) => return Ok(fail(&e)),
+                // A figure file whose instance is gone from the store: a mismatch.
+                Err(AuditError::Figure { path, message })
+                    if Path::new(f).is_file() && message.contains("is not in the store") =>
+                {
+                    unreadable.push((path, message));
+                }
+                Err(e) => return Err(e.into()),
             }
         }
-        let record = runs.latest_with(&fps[0]);
-        match resolver.lineage(&fps, record) {
-            Ok(l) => (l, record),
-            Err(e) => return Ok(fail(&e)),
+        let record = fps.first().and_then(|fp| runs.latest_with(fp));
+        match resolver.lineage_checked(&fps, record) {
+            Ok((l, problems)) => {
+                unreadable.extend(problems);
+                (l, record)
+            }
+            Err(e) => return Err(e.into()),
         }
     };
-    let report = verify::check(&store, &root, &lin, &given);
+    let mut report = verify::check(&store, &root, &lin, &given);
+    let mut problems: Vec<verify::Problem> = unreadable
+        .into_iter()
+        .map(|(file, message)| verify::Problem { file, message })
+        .collect();
+    problems.append(&mut report.problems);
+    report.problems = problems;
     for p in &report.problems {
-        println!("MISMATCH {}: {}", p.file, p.message);
+        outln!("MISMATCH {}: {}", p.file, p.message);
     }
     let mut bad = !report.problems.is_empty();
-    println!(
+    outln!(
         "{} {} instances, {} files checked, {} mismatches",
         if bad { "FAILED" } else { "ok" },
         report.instances,
@@ -173,12 +190,9 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
             project_root: &root,
         };
         for i in verify::choose(&lin, a.recompute, a.seed) {
-            let r = match verify::recompute(&store, &lin, i, &setup) {
-                Ok(r) => r,
-                Err(e) => return Ok(fail(&e)),
-            };
+            let r = verify::recompute(&store, &lin, i, &setup)?;
             match &r.outcome {
-                Ok(()) => println!(
+                Ok(()) => outln!(
                     "recomputed {} ({}): {} artefacts bit-identical",
                     r.id,
                     short(&r.fingerprint),
@@ -186,12 +200,12 @@ pub fn verify_cmd(g: &GlobalArgs, a: VerifyArgs) -> anyhow::Result<i32> {
                 ),
                 Err(why) => {
                     bad = true;
-                    println!("NOT REPRODUCED {} ({}): {why}", r.id, short(&r.fingerprint));
+                    outln!("NOT REPRODUCED {} ({}): {why}", r.id, short(&r.fingerprint));
                 }
             }
         }
     }
-    Ok(if bad { 1 } else { 0 })
+    Ok(Outcome::failed_if(bad))
 }
 
 fn short(h: &str) -> &str {
@@ -235,14 +249,15 @@ pub struct DiffArgs {
     pub output: Option<PathBuf>,
 }
 
-pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
+pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<Outcome> {
     let (root, store) = locate(g);
+    check_store(&store)?;
     if !(a.tolerance >= 0.0 && a.tolerance.is_finite()) {
-        eprintln!(
-            "swimopt: error: --tolerance {} must be finite and ≥ 0",
+        return Err(Usage(format!(
+            "--tolerance {} must be finite and ≥ 0",
             a.tolerance
-        );
-        return Ok(2);
+        ))
+        .into());
     }
     let runs = read_runs(&store);
     let (name_a, name_b) = match (&a.run_a, &a.run_b) {
@@ -253,19 +268,13 @@ pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
     let resolved = runs
         .resolve(&store, &name_a, &root)
         .and_then(|ra| Ok((ra, runs.resolve(&store, &name_b, &root)?)));
-    let (ra, rb) = match resolved {
-        Ok(x) => x,
-        Err(e) => return Ok(fail(&e)),
-    };
-    let mut d = match swimopt::audit::diff::diff(&store, ra, rb, a.tolerance) {
-        Ok(d) => d,
-        Err(e) => return Ok(fail(&e)),
-    };
+    let (ra, rb) = resolved?;
+    let mut d = swimopt::audit::diff::diff(&store, ra, rb, a.tolerance)?;
     d.only_changed = a.only_changed;
     match a.format {
-        DiffFormat::Table => print!("{}", d.to_table()),
-        DiffFormat::Markdown => print!("{}", d.to_markdown()),
-        DiffFormat::Json => println!("{}", serde_json::to_string_pretty(&d.to_json())?),
+        DiffFormat::Table => out!("{}", d.to_table()),
+        DiffFormat::Markdown => out!("{}", d.to_markdown()),
+        DiffFormat::Json => outln!("{}", serde_json::to_string_pretty(&d.to_json())?),
         DiffFormat::Html => {}
     }
     let dir = a
@@ -293,12 +302,9 @@ pub fn diff_cmd(g: &GlobalArgs, a: DiffArgs) -> anyhow::Result<i32> {
                     w.png.display(),
                     w.svg.display()
                 ),
-                Err(e) => {
-                    eprintln!("swimopt: error: overlay figure: {e}");
-                    return Ok(2);
-                }
+                Err(e) => return Err(anyhow::Error::new(e).context("overlay figure")),
             }
         }
     }
-    Ok(if d.changed { 1 } else { 0 })
+    Ok(Outcome::failed_if(d.changed))
 }

@@ -1,5 +1,5 @@
 //! `swimopt diff --format html [--output FILE]`: the diff as one self-contained HTML page
-//! (`swimopt::figures::html::diff`).
+//! (`swimopt::audit::diff_page`).
 
 use std::path::Path;
 use swimopt::audit::diff::Diff;
@@ -20,7 +20,7 @@ pub fn write(
         }
         None => None,
     };
-    let html = swimopt::figures::html::diff::render_diff_html(store, d, overlay.as_deref())
+    let html = swimopt::audit::diff_page::render_diff_html(store, d, overlay.as_deref())
         .context("the diff page")?;
     if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;

@@ -1,8 +1,9 @@
 //! `swimopt export DIR [--run RUN]`: a run's results as a tidy dataset (Parquet tables, a
-//! Frictionless `datapackage.json`, a README; `swimopt::audit::export`). Exit status: 0 ok,
-//! 2 an error.
+//! Frictionless `datapackage.json`, a README; `swimopt::audit::export`). Exit status (`exit`):
+//! 0 ok, 2 an unknown run, 1 a failure while reading or writing.
 
-use super::audit::{fail, locate, read_runs};
+use super::audit::{check_store, locate, read_runs};
+use super::exit::Outcome;
 use super::GlobalArgs;
 use clap::Args;
 use std::path::PathBuf;
@@ -17,17 +18,12 @@ pub struct ExportArgs {
     pub run: String,
 }
 
-pub fn run(g: &GlobalArgs, a: ExportArgs) -> anyhow::Result<i32> {
+pub fn run(g: &GlobalArgs, a: ExportArgs) -> anyhow::Result<Outcome> {
     let (root, store) = locate(g);
+    check_store(&store)?;
     let runs = read_runs(&store);
-    let record = match runs.resolve(&store, &a.run, &root) {
-        Ok(r) => r,
-        Err(e) => return Ok(fail(&e)),
-    };
-    let s = match swimopt::audit::export::export(&store, record, &a.dir) {
-        Ok(s) => s,
-        Err(e) => return Ok(fail(&e)),
-    };
+    let record = runs.resolve(&store, &a.run, &root)?;
+    let s = swimopt::audit::export::export(&store, record, &a.dir)?;
     for why in &s.skipped {
         eprintln!("swimopt: note: not exported: {why}");
     }
@@ -42,5 +38,5 @@ pub fn run(g: &GlobalArgs, a: ExportArgs) -> anyhow::Result<i32> {
         a.dir.display(),
         tables.join(", ")
     );
-    Ok(0)
+    Ok(Outcome::Success)
 }

@@ -4,16 +4,20 @@
 //!
 //! Exit codes: 0 ok, 1 the run itself failed (e.g. no feasible start), 2 bad arguments.
 
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use super::exit::{Outcome, Usage};
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::SeedableRng;
 use rand_chacha::ChaCha12Rng;
-use swimopt::model::{FLAG_NAMES, OUTPUT_NAMES, VARIABLE_NAMES};
+use swimopt::config::limits::{
+    MAX_DIM, MAX_EVALUATIONS, MAX_OPTIMISER_BYTES, MAX_POPULATION, MAX_THREADS,
+};
+use swimopt::model::{Model, FLAG_NAMES, OUTPUT_NAMES, VARIABLE_NAMES};
 use swimopt::optim::cmaes::{CmaEs, CmaEsParams};
 use swimopt::optim::constraints::Member;
 use swimopt::optim::driver::{self, Budget, Control, GenerationRecord, Optimiser};
@@ -21,7 +25,7 @@ use swimopt::optim::mocmaes::{MoCmaEs, MoCmaEsParams};
 use swimopt::optim::nsga2::{Nsga2, Nsga2Params};
 use swimopt::optim::problems::{TestFunction, TestProblem};
 use swimopt::optim::Problem;
-use swimopt::swimmer_problem::SwimmerProblem;
+use swimopt::swimmer_problem::{SwimmerObjective, SwimmerProblem};
 
 /// Which optimiser.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -73,33 +77,22 @@ pub struct OptimiseArgs {
     pub log: Option<PathBuf>,
 }
 
-/// A usage error (exit status 2).
-#[derive(Debug)]
-pub struct UsageError(pub String);
-
-impl std::fmt::Display for UsageError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-impl std::error::Error for UsageError {}
-
 /// Builds the named problem. The swimmer is plugged in here by the model work: return its
 /// `Box<dyn Problem>` from the `"swimmer"` arm.
-pub fn build_problem(name: &str, args: &OptimiseArgs) -> Result<Box<dyn Problem>, UsageError> {
+pub fn build_problem(name: &str, args: &OptimiseArgs) -> Result<Box<dyn Problem>, Usage> {
     if name == "swimmer" {
         return Ok(Box::new(SwimmerProblem::paper(swimmer_mass(args)?)));
     }
     let Some(f) = TestFunction::from_name(name) else {
         let names: Vec<&str> = TestFunction::ALL.iter().map(|(n, _)| *n).collect();
-        return Err(UsageError(format!(
+        return Err(Usage(format!(
             "unknown problem `{name}` (expected one of {}, swimmer)",
             names.join(", ")
         )));
     };
     if let Some(d) = args.dim {
         if d < f.min_dim() {
-            return Err(UsageError(format!(
+            return Err(Usage(format!(
                 "--dim {d} is too small for {name} (minimum {})",
                 f.min_dim()
             )));
@@ -108,11 +101,79 @@ pub fn build_problem(name: &str, args: &OptimiseArgs) -> Result<Box<dyn Problem>
     Ok(Box::new(TestProblem::new(f, args.dim)))
 }
 
-pub fn run(args: OptimiseArgs) -> anyhow::Result<i32> {
+/// The swimmer problem for `--mass`: the paper's, or with `--config FILE` the study's `model:`
+/// constants and `bounds:` box (its base config).
+fn swimmer_problem(args: &OptimiseArgs, config: Option<&Path>) -> anyhow::Result<SwimmerProblem> {
+    let m = swimmer_mass(args)?;
+    let Some(file) = config else {
+        return Ok(SwimmerProblem::paper(m));
+    };
+    let registry = swimopt::study::registry();
+    let cfg = swimopt::config::load(file, None, &registry.kinds())?;
+    let model = Model::new(cfg.model).map_err(|e| Usage(format!("{}: {e}", file.display())))?;
+    Ok(SwimmerProblem::new(
+        model,
+        m,
+        swimopt::stages::common::swimmer_bounds(&cfg.bounds),
+        SwimmerObjective::SpeedAndCost,
+    ))
+}
+
+/// The sizes against their documented maxima (config::limits) and the memory the optimiser's
+/// state implies: MO-CMA-ES keeps a covariance matrix and its Cholesky factor per parent and
+/// per offspring (2 μ · 2 n² numbers), CMA-ES one matrix and its eigen decomposition (3 n²)
+/// plus λ points, NSGA-II 2 N points.
+fn check_sizes(args: &OptimiseArgs) -> Result<(), Usage> {
+    let over = |opt: &str, x: usize, max: usize| {
+        Usage(format!(
+            "{opt} {x}: must be at most {max} (README, \"Limits\")"
+        ))
+    };
+    if args.population > MAX_POPULATION {
+        return Err(over("--population", args.population, MAX_POPULATION));
+    }
+    if args.evaluations > MAX_EVALUATIONS {
+        return Err(over("--evaluations", args.evaluations, MAX_EVALUATIONS));
+    }
+    if let Some(t) = args.threads.filter(|&t| t > MAX_THREADS) {
+        return Err(over("--threads", t, MAX_THREADS));
+    }
+    if let Some(d) = args.dim.filter(|&d| d > MAX_DIM) {
+        return Err(over("--dim", d, MAX_DIM));
+    }
+    let n = args.dim.unwrap_or(30) as u64;
+    let p = args.population as u64;
+    let numbers = match args.algorithm {
+        Algorithm::MoCmaEs => 4 * p * n * n,
+        Algorithm::CmaEs => 3 * n * n + p * n,
+        Algorithm::Nsga2 => 2 * p * n,
+    };
+    let bytes = numbers.saturating_mul(8);
+    if bytes > MAX_OPTIMISER_BYTES {
+        return Err(Usage(format!(
+            "--population {} with --dim {n}: the optimiser's state needs about {:.1} GiB of \
+             memory, more than the limit of {} GiB (README, \"Limits\")",
+            args.population,
+            bytes as f64 / (1u64 << 30) as f64,
+            MAX_OPTIMISER_BYTES >> 30
+        )));
+    }
+    Ok(())
+}
+
+pub fn run(args: OptimiseArgs, config: Option<&Path>) -> anyhow::Result<Outcome> {
+    check_sizes(&args)?;
+    if config.is_some() && args.problem != "swimmer" {
+        return Err(Usage(format!(
+            "--config applies to --problem swimmer (its model constants and bounds); {} has none",
+            args.problem
+        ))
+        .into());
+    }
     if args.problem == "swimmer" {
         // Built here (not through the boxed trait object) so the front can list every C20
         // output of each organism.
-        let problem = SwimmerProblem::paper(swimmer_mass(&args)?);
+        let problem = swimmer_problem(&args, config)?;
         let describe = |x: &[f64]| -> Vec<f64> {
             let xi = SwimmerProblem::variables(x);
             let mut row: Vec<f64> = xi.to_vec();
@@ -146,12 +207,12 @@ pub fn run(args: OptimiseArgs) -> anyhow::Result<i32> {
 }
 
 /// The validated `--mass` of the swimmer problem.
-fn swimmer_mass(args: &OptimiseArgs) -> Result<f64, UsageError> {
+fn swimmer_mass(args: &OptimiseArgs) -> Result<f64, Usage> {
     let Some(m) = args.mass else {
-        return Err(UsageError("--problem swimmer needs --mass M (kg)".into()));
+        return Err(Usage("--problem swimmer needs --mass M (kg)".into()));
     };
     if !(m > 0.0 && m.is_finite()) {
-        return Err(UsageError(format!(
+        return Err(Usage(format!(
             "--mass must be a positive number of kg, got {m}"
         )));
     }
@@ -170,7 +231,7 @@ fn make_optimiser(
     let rng = ChaCha12Rng::seed_from_u64(args.seed);
     let need = |want_multi: bool| -> anyhow::Result<()> {
         match (want_multi, m) {
-            (true, 1) => Err(UsageError(format!(
+            (true, 1) => Err(Usage(format!(
                 "{} needs a multi-objective problem; {} has one objective (use --algorithm cma-es)",
                 args.algorithm
                     .to_possible_value()
@@ -178,7 +239,7 @@ fn make_optimiser(
                 args.problem
             ))
             .into()),
-            (false, k) if k != 1 => Err(UsageError(format!(
+            (false, k) if k != 1 => Err(Usage(format!(
                 "cma-es needs a single-objective problem; {} has {k} objectives",
                 args.problem
             ))
@@ -198,16 +259,14 @@ fn make_optimiser(
         Algorithm::Nsga2 => {
             need(true)?;
             if args.population < 2 {
-                bail!(UsageError(
-                    "--population must be at least 2 for nsga2".into()
-                ));
+                bail!(Usage("--population must be at least 2 for nsga2".into()));
             }
             Box::new(Nsga2::new(problem, Nsga2Params::new(args.population), rng)?)
         }
         Algorithm::CmaEs => {
             need(false)?;
             if args.population < 2 {
-                bail!(UsageError(
+                bail!(Usage(
                     "--population (λ) must be at least 2 for cma-es".into()
                 ));
             }
@@ -222,7 +281,7 @@ fn make_optimiser(
 
 /// Runs the chosen optimiser on an already built problem (the hook for problems built
 /// elsewhere) and writes the output files.
-pub fn run_with_problem(problem: &dyn Problem, args: &OptimiseArgs) -> anyhow::Result<i32> {
+pub fn run_with_problem(problem: &dyn Problem, args: &OptimiseArgs) -> anyhow::Result<Outcome> {
     run_with_problem_described(problem, args, None)
 }
 
@@ -230,15 +289,15 @@ fn run_with_problem_described(
     problem: &dyn Problem,
     args: &OptimiseArgs,
     describe: Option<Describe<'_>>,
-) -> anyhow::Result<i32> {
+) -> anyhow::Result<Outcome> {
     if args.population == 0 {
-        bail!(UsageError("--population must be at least 1".into()));
+        bail!(Usage("--population must be at least 1".into()));
     }
     if args.evaluations == 0 {
-        bail!(UsageError("--evaluations must be at least 1".into()));
+        bail!(Usage("--evaluations must be at least 1".into()));
     }
     if args.threads == Some(0) {
-        bail!(UsageError("--threads must be at least 1".into()));
+        bail!(Usage("--threads must be at least 1".into()));
     }
     let mut opt = make_optimiser(problem, args)?;
     let pool = {
@@ -305,7 +364,7 @@ fn run_with_problem_described(
         Ok(o) => o,
         Err(e) => {
             eprintln!("swimopt optimise: the run failed: {e}");
-            return Ok(1);
+            return Ok(Outcome::Failure);
         }
     };
     let members = match args.algorithm {
@@ -336,18 +395,7 @@ fn run_with_problem_described(
         members.len(),
         args.output.display()
     );
-    Ok(0)
-}
-
-/// Writes `text` to `path` through a temporary file in the same folder and a rename.
-fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
-    let tmp = path.with_extension("tmp~");
-    let mut f =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    f.write_all(text.as_bytes())?;
-    f.sync_all().ok();
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+    Ok(Outcome::Success)
 }
 
 fn write_front(
@@ -378,7 +426,7 @@ fn write_front(
         s.push_str(&row.join(","));
         s.push('\n');
     }
-    write_atomic(path, &s)
+    super::output::write_file(path, s.as_bytes())
 }
 
 fn write_log(path: &Path, rows: &[GenerationRecord]) -> anyhow::Result<()> {
@@ -396,5 +444,5 @@ fn write_log(path: &Path, rows: &[GenerationRecord]) -> anyhow::Result<()> {
             r.best_fitness
         ));
     }
-    write_atomic(path, &s)
+    super::output::write_file(path, s.as_bytes())
 }

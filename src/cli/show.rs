@@ -1,8 +1,9 @@
 //! `swimopt show ID [ARTEFACT]`: list a stored instance's artefacts, or print one
-//! (`swimopt::audit::show`). Exit status: 0 ok, 2 an error (unknown instance, run or artefact;
-//! a format the artefact cannot have).
+//! (`swimopt::audit::show`). Exit status (`exit`): 0 ok, 2 an unknown instance, run or artefact
+//! or a format the artefact cannot have, 1 a stored file that cannot be read or fails its hash.
 
-use super::audit::{fail, locate, read_runs};
+use super::audit::{check_store, locate, read_runs};
+use super::exit::{Outcome, Usage};
 use super::GlobalArgs;
 use clap::{Args, ValueEnum};
 use std::io::Write;
@@ -40,17 +41,12 @@ pub struct ShowArgs {
     pub path: bool,
 }
 
-pub fn run(g: &GlobalArgs, a: ShowArgs) -> anyhow::Result<i32> {
+pub fn run(g: &GlobalArgs, a: ShowArgs) -> anyhow::Result<Outcome> {
     let (root, store) = locate(g);
+    check_store(&store)?;
     let runs = read_runs(&store);
-    let record = match runs.resolve(&store, &a.run, &root) {
-        Ok(r) => r,
-        Err(e) => return Ok(fail(&e)),
-    };
-    let located = match show::locate(&store, record, &a.id) {
-        Ok(l) => l,
-        Err(e) => return Ok(fail(&e)),
-    };
+    let record = runs.resolve(&store, &a.run, &root)?;
+    let located = show::locate(&store, record, &a.id)?;
     let out = std::io::stdout();
     let mut out = std::io::BufWriter::new(out.lock());
     let Some(name) = &a.artefact else {
@@ -65,31 +61,25 @@ pub fn run(g: &GlobalArgs, a: ShowArgs) -> anyhow::Result<i32> {
             write!(out, "{}", show::listing(&located, record, &items))?;
         }
         out.flush()?;
-        return Ok(0);
+        return Ok(Outcome::Success);
     };
-    let art = match show::find_artefact(&store, &located.manifest, name) {
-        Ok(x) => x,
-        Err(e) => return Ok(fail(&e)),
-    };
+    let art = show::find_artefact(&store, &located.manifest, name)?;
     if a.path {
         writeln!(out, "{}", art.path.display())?;
         out.flush()?;
-        return Ok(0);
+        return Ok(Outcome::Success);
     }
-    let bad_format = |what: &str| {
-        eprintln!(
-            "swimopt: error: {} is {what}; --format {:?} does not apply (use --path for the file)",
+    let bad_format = |what: &str| -> anyhow::Result<Outcome> {
+        Err(Usage(format!(
+            "{} is {what}; --format {:?} does not apply (use --path for the file)",
             art.name,
             a.format.expect("a format was given")
-        );
-        Ok(2)
+        ))
+        .into())
     };
     match (art.kind, a.format) {
         (ArtefactKind::Table, f) => {
-            let df = match show::read_table(&art) {
-                Ok(df) => df,
-                Err(e) => return Ok(fail(&e)),
-            };
+            let df = show::read_table(&art)?;
             if f == Some(ShowFormat::Json) {
                 show::write_json_records(&df, &mut out)?;
             } else {
@@ -97,24 +87,18 @@ pub fn run(g: &GlobalArgs, a: ShowArgs) -> anyhow::Result<i32> {
             }
         }
         (ArtefactKind::Json, None | Some(ShowFormat::Json)) => {
-            let bytes = match show::read_checked(&art) {
-                Ok(b) => b,
-                Err(e) => return Ok(fail(&e)),
-            };
+            let bytes = show::read_checked(&art)?;
             let v: serde_json::Value = serde_json::from_slice(&bytes)?;
             serde_json::to_writer_pretty(&mut out, &v)?;
             writeln!(out)?;
         }
         (ArtefactKind::Json, Some(_)) => return bad_format("a JSON document"),
         (ArtefactKind::File, None) => {
-            let bytes = match show::read_checked(&art) {
-                Ok(b) => b,
-                Err(e) => return Ok(fail(&e)),
-            };
+            let bytes = show::read_checked(&art)?;
             out.write_all(&bytes)?;
         }
         (ArtefactKind::File, Some(_)) => return bad_format("a published file"),
     }
     out.flush()?;
-    Ok(0)
+    Ok(Outcome::Success)
 }

@@ -1,12 +1,13 @@
 //! The CLI side of the Slurm executor: `swimopt run --executor slurm …` and the submitted-work
 //! section of `swimopt status` (the work itself is in `swimopt::pipeline::slurm`).
 
-use super::run::RunArgs;
+use super::exit::{Outcome, Usage};
 use super::GlobalArgs;
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 use swimopt::config::resolve::{slurm_partition, slurm_time};
 use swimopt::config::schema::ExecutorKind;
+use swimopt::config::ResolvedConfig;
 use swimopt::pipeline::ops::{Session, StatusLine};
 use swimopt::pipeline::slurm::{self, Invocation, SlurmSettings};
 
@@ -40,19 +41,23 @@ pub struct SlurmArgs {
     pub dry_run: bool,
 }
 
-fn usage(msg: &str) -> anyhow::Result<Option<i32>> {
-    eprintln!("swimopt: error: {msg}");
-    Ok(Some(2))
+fn usage(msg: &str) -> anyhow::Result<Option<Outcome>> {
+    Err(Usage(msg.to_string()).into())
 }
 
 fn absolute(p: &Path) -> PathBuf {
     std::fs::canonicalize(p).unwrap_or_else(|_| std::path::absolute(p).unwrap_or(p.to_path_buf()))
 }
 
-/// `Some(exit code)` when the run went to Slurm (or its options were wrong); `None` for a local
-/// run.
-pub fn dispatch(g: &GlobalArgs, a: &RunArgs, session: &Session) -> anyhow::Result<Option<i32>> {
-    let s = &a.slurm;
+/// `Some(outcome)` when the run went to Slurm; `None` for a local run. `only` and `jobs` are
+/// `swimopt run`'s.
+pub fn dispatch(
+    g: &GlobalArgs,
+    s: &SlurmArgs,
+    only: &[String],
+    jobs: usize,
+    session: &Session<ResolvedConfig>,
+) -> anyhow::Result<Option<Outcome>> {
     let cfg = &session.cfg.executor;
     let kind = match s.executor {
         Some(ExecutorArg::Local) => ExecutorKind::Local,
@@ -69,7 +74,12 @@ pub fn dispatch(g: &GlobalArgs, a: &RunArgs, session: &Session) -> anyhow::Resul
         }
         return Ok(None);
     }
-    let mut settings = SlurmSettings::from_config(cfg);
+    let mut settings = SlurmSettings {
+        partition: cfg.partition.clone(),
+        array_limit: cfg.array_limit,
+        time: cfg.time.clone(),
+        cpus_per_task: cfg.cpus_per_task,
+    };
     if let Some(p) = &s.partition {
         if let Err(m) = slurm_partition(p) {
             return usage(&format!("--partition {p:?}: {m}"));
@@ -92,31 +102,25 @@ pub fn dispatch(g: &GlobalArgs, a: &RunArgs, session: &Session) -> anyhow::Resul
         store: absolute(session.store.root()),
         workdir: absolute(&session.project_root),
         profile: session.cfg.profile.clone(),
-        only: a.only.clone(),
-        jobs: a.jobs,
+        only: only.to_vec(),
+        jobs,
     };
-    let done = match slurm::submit(session, &inv, &settings, s.dry_run) {
-        Ok(d) => d,
-        Err(e) => {
-            eprintln!("swimopt: error: {e}");
-            return Ok(Some(e.exit_code()));
-        }
-    };
+    let done = slurm::submit(session, &inv, &settings, s.dry_run)?;
     let sub = &done.submission;
     if sub.tasks.is_empty() && sub.downstream.is_empty() {
         eprintln!("swimopt: nothing to submit: the selection is fresh in the store");
-        return Ok(Some(0));
+        return Ok(Some(Outcome::Success));
     }
     if s.dry_run {
-        println!("# {}", done.dir.join("instances.tsv").display());
-        print!("{}", done.list);
+        outln!("# {}", done.dir.join("instances.tsv").display());
+        out!("{}", done.list);
         if let Some(text) = &done.array_script {
-            println!("# {}", done.dir.join("array.sbatch").display());
-            print!("{text}");
+            outln!("# {}", done.dir.join("array.sbatch").display());
+            out!("{text}");
         }
         if let Some(text) = &done.downstream_script {
-            println!("# {}", done.dir.join("downstream.sbatch").display());
-            print!("{text}");
+            outln!("# {}", done.dir.join("downstream.sbatch").display());
+            out!("{text}");
         }
         eprintln!(
             "swimopt: dry run: would submit {} array task(s){}",
@@ -130,7 +134,7 @@ pub fn dispatch(g: &GlobalArgs, a: &RunArgs, session: &Session) -> anyhow::Resul
                 )
             }
         );
-        return Ok(Some(0));
+        return Ok(Some(Outcome::Success));
     }
     if let Some(j) = &sub.array_job {
         eprintln!(
@@ -154,17 +158,17 @@ pub fn dispatch(g: &GlobalArgs, a: &RunArgs, session: &Session) -> anyhow::Resul
         sub.id,
         done.dir.display()
     );
-    Ok(Some(0))
+    Ok(Some(Outcome::Success))
 }
 
 /// After the instance lines of `swimopt status`: the latest Slurm submission, if any.
-pub fn print_status(session: &Session, lines: &[StatusLine]) {
+pub fn print_status(session: &Session<ResolvedConfig>, lines: &[StatusLine]) {
     let Ok(Some(sub)) = slurm::latest(session.store.root()) else {
         return;
     };
     let (jobs, error) = slurm::job_lines(&sub, lines);
-    println!();
-    println!(
+    outln!();
+    outln!(
         "slurm submission {} ({}){}",
         sub.id,
         sub.submitted_utc,
@@ -182,7 +186,7 @@ pub fn print_status(session: &Session, lines: &[StatusLine]) {
             .map(|s| format!("  store: {}", s.name()))
             .unwrap_or_default();
         let line = format!("  {:<wj$}  {:<ww$}  {:<ws$}{store}", j.job, j.what, j.slurm);
-        println!("{}", line.trim_end());
+        outln!("{}", line.trim_end());
     }
     if let Some(e) = error {
         eprintln!("swimopt: warning: cannot ask Slurm about the jobs: {e}");

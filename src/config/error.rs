@@ -81,16 +81,26 @@ impl ConfigError {
     }
 }
 
-/// The closest candidate to `word` by Levenshtein distance, if close enough to be a typo.
-pub fn closest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
-    let mut best: Option<(usize, &str)> = None;
-    for c in candidates {
-        let d = strsim::levenshtein(&word.to_lowercase(), &c.to_lowercase());
-        if best.is_none_or(|(bd, _)| d < bd) {
-            best = Some((d, c));
-        }
+pub use crate::pipeline::suggest::closest;
+
+/// `s` cut to at most `max` bytes (at a character boundary) with what was left out, for error
+/// messages that quote a bad value: a 1 MB value is not repeated whole.
+pub fn brief(s: &str, max: usize) -> String {
+    if s.len() <= max {
+        return s.to_string();
     }
-    let (d, c) = best?;
-    let limit = (word.chars().count().max(c.chars().count()) / 2).max(2);
-    (d <= limit).then(|| c.to_string())
+    let mut end = max;
+    while !s.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}… ({} bytes in all)", &s[..end], s.len())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn brief_cuts_long_values_at_a_character_boundary() {
+        assert_eq!(super::brief("abc", 3), "abc");
+        assert_eq!(super::brief("ééé", 3), "é… (6 bytes in all)");
+    }
 }

@@ -1,6 +1,6 @@
 //! The resolved, validated config: a profile applied to the base, every value range-checked.
 
-use super::error::{closest, ConfigError, Location};
+use super::error::{brief, closest, ConfigError, Location};
 use super::schema::*;
 use crate::model::ModelConstants;
 use serde::Serialize;
@@ -57,21 +57,44 @@ pub struct ResolvedConfig {
     pub toy: Toy,
     /// Execution settings.
     pub executor: Executor,
+    /// [`ResolvedConfig::to_json`], computed once: every declared parameter of every instance
+    /// is read from it.
+    #[serde(skip)]
+    json: JsonCache,
+}
+
+/// A lazily computed JSON form; not part of the config's value (equal configs compare equal
+/// whether or not it was computed).
+#[derive(Debug, Clone, Default)]
+struct JsonCache(std::sync::OnceLock<Value>);
+
+impl PartialEq for JsonCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl ResolvedConfig {
     /// The whole config as JSON (field names as in `pipeline.yaml`; `masses` is the resolved list).
     pub fn to_json(&self) -> Value {
-        serde_json::to_value(self).expect("a resolved config always serialises")
+        self.json_ref().clone()
     }
 
-    /// The value at a dotted path (`model.F0`, `figures.fig3`), or `None`.
+    fn json_ref(&self) -> &Value {
+        self.json.0.get_or_init(|| {
+            serde_json::to_value(self).expect("a resolved config always serialises")
+        })
+    }
+
+    /// The value at a dotted path (`model.F0`, `figures.fig3`), or `None`. The JSON form is
+    /// computed once (every instance's every parameter is read through here: serialising the
+    /// whole config each time, with a list of 10 000 masses, made planning quadratic).
     pub fn select(&self, path: &str) -> Option<Value> {
-        let mut v = self.to_json();
+        let mut v = self.json_ref();
         for seg in path.split('.') {
-            v = v.get_mut(seg)?.take();
+            v = v.get(seg)?;
         }
-        Some(v)
+        Some(v.clone())
     }
 
     /// The mass with this label ([`mass_label`]), if it is one of the config's masses.
@@ -90,6 +113,14 @@ pub fn mass_label(m: f64) -> String {
         return format!("{m}");
     }
     let e = m.abs().log10().floor() as i32;
+    if !(-9..=15).contains(&e) {
+        // Far outside any body mass: `1e-310`, `1.234e300` (the decimal form had 301 digits,
+        // and 10^313 overflowed to NaN for subnormal masses).
+        let s = format!("{m:.3e}");
+        let (mantissa, exponent) = s.split_once('e').expect("exponent form");
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
+    }
     let k = 3 - e;
     let r = if k >= 0 {
         let s = 10f64.powi(k);
@@ -122,7 +153,18 @@ pub fn load_str(
     profile: Option<&str>,
     kinds: &[&str],
 ) -> Result<ResolvedConfig, ConfigError> {
-    let raw: RawConfig = serde_norway::from_str(text).map_err(|e| schema_error(&e, file))?;
+    let text = super::text::strip_bom(text);
+    super::text::check(text).map_err(|t| ConfigError::Schema {
+        at: Box::new(Location {
+            file: file.to_string(),
+            line: Some(t.line),
+            column: Some(t.column),
+        }),
+        path: "(document)".into(),
+        message: t.message,
+        suggestion: None,
+    })?;
+    let raw: RawConfig = serde_norway::from_str(text).map_err(|e| schema_error(&e, text, file))?;
     let invalid = |issue: Issue, prefix: &str| {
         let path = format!("{prefix}{}", issue.path);
         ConfigError::Invalid {
@@ -137,24 +179,30 @@ pub fn load_str(
         }
     };
     // The base first, then every profile (so a broken profile is reported whichever is run).
-    let base = finish(raw.clone(), None);
-    validate(&base, kinds).map_err(|i| invalid(i, ""))?;
+    let base = resolved(raw.clone(), None, kinds).map_err(|i| invalid(i, ""))?;
     let mut selected = None;
     for (pname, p) in &raw.profiles {
         let mut r = raw.clone();
         p.apply(&mut r);
-        let resolved = finish(r, Some(pname.clone()));
-        if let Err(issue) = validate(&resolved, kinds) {
+        let resolved = resolved(r, Some(pname.clone()), kinds);
+        if let Err(issue) = &resolved {
             let set = serde_json::to_value(p).unwrap_or(Value::Null);
             let prefix = if sets(&set, &issue.path) {
                 format!("profiles.{pname}.")
             } else {
                 String::new()
             };
-            return Err(invalid(issue, &prefix));
+            return Err(invalid(
+                Issue {
+                    path: issue.path.clone(),
+                    value: issue.value.clone(),
+                    message: issue.message.clone(),
+                },
+                &prefix,
+            ));
         }
         if Some(pname.as_str()) == profile {
-            selected = Some(resolved);
+            selected = resolved.ok();
         }
     }
     match profile {
@@ -169,6 +217,34 @@ pub fn load_str(
             }
         }),
     }
+}
+
+/// Check the sizes, generate the masses, validate: a raw config (with a profile applied) resolved.
+fn resolved(
+    raw: RawConfig,
+    profile: Option<String>,
+    kinds: &[&str],
+) -> Result<ResolvedConfig, Issue> {
+    super::limits::check_raw(&raw).map_err(Issue::from)?;
+    let c = finish(raw, profile);
+    validate(&c, kinds)?;
+    super::limits::check(&c).map_err(Issue::from)?;
+    Ok(c)
+}
+
+/// `figures.out_dir` without empty and `.` segments (`figs/`, `./figs`, `figs//x` →
+/// `figs`, `figs`, `figs/x`); `validate` rejects what is left if it is not a plain relative
+/// path (`.` alone becomes empty and is rejected).
+pub fn normalise_out_dir(dir: &str) -> String {
+    let segs: Vec<&str> = dir
+        .split('/')
+        .filter(|s| !s.is_empty() && *s != ".")
+        .collect();
+    if dir.starts_with('/') {
+        // Absolute: left for validate to reject as written.
+        return dir.to_string();
+    }
+    segs.join("/")
 }
 
 fn finish(raw: RawConfig, profile: Option<String>) -> ResolvedConfig {
@@ -195,9 +271,31 @@ fn finish(raw: RawConfig, profile: Option<String>) -> ResolvedConfig {
         seeds: raw.seeds.unwrap_or_else(|| DEFAULT_SEEDS.to_vec()),
         optimiser: raw.optimiser,
         stages: raw.stages,
-        figures: raw.figures,
+        figures: Figures {
+            out_dir: normalise_out_dir(&raw.figures.out_dir),
+            ..raw.figures
+        },
         toy: raw.toy,
         executor: raw.executor,
+        json: JsonCache::default(),
+    }
+}
+
+impl crate::pipeline::study_config::StudyConfig for ResolvedConfig {
+    fn stage_kinds(&self) -> &[String] {
+        &self.pipeline
+    }
+    fn profile(&self) -> Option<&str> {
+        self.profile.as_deref()
+    }
+    fn to_json(&self) -> Value {
+        ResolvedConfig::to_json(self)
+    }
+    fn select(&self, path: &str) -> Option<Value> {
+        ResolvedConfig::select(self, path)
+    }
+    fn default_jobs(&self) -> usize {
+        self.executor.jobs
     }
 }
 
@@ -225,11 +323,27 @@ struct Issue {
     message: String,
 }
 
+/// Longest bad value quoted in a message \[bytes\].
+const MAX_QUOTED: usize = 200;
+
 fn issue(path: &str, value: impl Serialize, message: impl Into<String>) -> Issue {
     Issue {
         path: path.to_string(),
-        value: serde_json::to_string(&value).unwrap_or_else(|_| "?".into()),
-        message: message.into(),
+        value: brief(
+            &serde_json::to_string(&value).unwrap_or_else(|_| "?".into()),
+            MAX_QUOTED,
+        ),
+        message: brief(&message.into(), 4 * MAX_QUOTED),
+    }
+}
+
+impl From<super::limits::Exceeded> for Issue {
+    fn from(e: super::limits::Exceeded) -> Issue {
+        Issue {
+            path: e.path,
+            value: e.value,
+            message: e.message,
+        }
     }
 }
 
@@ -287,6 +401,27 @@ fn masses_in(path: &str, list: &[f64], cfg: &ResolvedConfig) -> Result<(), Issue
                 &format!("{path}[{i}]"),
                 m,
                 "must be one of the masses of `masses`",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Each entry of `list` must be one of the outline files `known` (stems in `data/outlines/`).
+fn known_outlines(path: &str, list: &[String], known: &[&str]) -> Result<(), Issue> {
+    for (i, name) in list.iter().enumerate() {
+        if !known.contains(&name.as_str()) {
+            let hint = closest(name, known.iter().copied())
+                .map(|h| format!("; did you mean `{h}`?"))
+                .unwrap_or_default();
+            return Err(issue(
+                &format!("{path}[{i}]"),
+                name,
+                format!(
+                    "no outline `data/outlines/{}.csv` (known: {}){hint}",
+                    brief(name, 60),
+                    known.join(", ")
+                ),
             ));
         }
     }
@@ -553,6 +688,12 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
         1.0,
     )?;
     at_least("stages.similarity.samples", s.similarity.samples, 10)?;
+    known_outlines(
+        "stages.similarity.species",
+        &s.similarity.species,
+        &OUTLINES,
+    )?;
+    validate_convergence(&s.convergence)?;
     // figures
     let f = &c.figures;
     if f.out_dir.is_empty()
@@ -562,7 +703,22 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
         return Err(issue(
             "figures.out_dir",
             &f.out_dir,
-            "must be a relative path inside the project",
+            "must be a directory below the project root (a relative path, not `.`, no `..`)",
+        ));
+    }
+    if let Some(seg) = f.out_dir.split('/').find(|seg| {
+        seg.starts_with('.')
+            || !seg
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+    }) {
+        return Err(issue(
+            "figures.out_dir",
+            &f.out_dir,
+            format!(
+                "`{seg}`: each directory name must use [A-Za-z0-9_.-] and not start with a dot \
+                 (the names published files may have)"
+            ),
         ));
     }
     for (k, x) in [("width_px", f.width_px), ("height_px", f.height_px)] {
@@ -616,10 +772,99 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
     Ok(())
 }
 
+/// `stages.convergence`: masses positive with distinct labels; settings with n_pop ≥ 2 and
+/// n_gen ≥ 1, none twice; seeds distinct; seed counts in 1..=|seeds|; the paper setting among
+/// the settings and seed counts.
+fn validate_convergence(c: &ConvergenceStage) -> Result<(), Issue> {
+    const P: &str = "stages.convergence";
+    if c.masses.is_empty() {
+        return Err(issue(
+            &format!("{P}.masses"),
+            &c.masses,
+            "must list at least one mass",
+        ));
+    }
+    for (i, &m) in c.masses.iter().enumerate() {
+        positive(&format!("{P}.masses[{i}]"), m)?;
+        if c.masses[..i]
+            .iter()
+            .any(|&x| mass_label(x) == mass_label(m))
+        {
+            return Err(issue(
+                &format!("{P}.masses[{i}]"),
+                m,
+                "listed twice (same label)",
+            ));
+        }
+    }
+    if c.settings.is_empty() {
+        return Err(issue(
+            &format!("{P}.settings"),
+            &c.settings,
+            "must list at least one [n_pop, n_gen]",
+        ));
+    }
+    for (i, st) in c.settings.iter().enumerate() {
+        let path = format!("{P}.settings[{i}]");
+        if st[0] < 2 || st[1] < 1 {
+            return Err(issue(
+                &path,
+                st,
+                "must be [n_pop, n_gen] with n_pop ≥ 2 and n_gen ≥ 1",
+            ));
+        }
+        if c.settings[..i].contains(st) {
+            return Err(issue(&path, st, "listed twice"));
+        }
+    }
+    if c.seeds.is_empty() {
+        return Err(issue(
+            &format!("{P}.seeds"),
+            &c.seeds,
+            "must list at least one seed",
+        ));
+    }
+    for (i, s) in c.seeds.iter().enumerate() {
+        if c.seeds[..i].contains(s) {
+            return Err(issue(&format!("{P}.seeds[{i}]"), s, "listed twice"));
+        }
+    }
+    if c.seed_counts.is_empty() {
+        return Err(issue(
+            &format!("{P}.seed_counts"),
+            &c.seed_counts,
+            "must list at least one count",
+        ));
+    }
+    for (i, &k) in c.seed_counts.iter().enumerate() {
+        let path = format!("{P}.seed_counts[{i}]");
+        if k == 0 || k > c.seeds.len() {
+            return Err(issue(
+                &path,
+                k,
+                format!("must lie in [1, {}] (the number of `seeds`)", c.seeds.len()),
+            ));
+        }
+        if c.seed_counts[..i].contains(&k) {
+            return Err(issue(&path, k, "listed twice"));
+        }
+    }
+    let [pop, gen, k] = c.paper_setting;
+    if !c.settings.contains(&[pop, gen]) || !c.seed_counts.contains(&k) {
+        return Err(issue(
+            &format!("{P}.paper_setting"),
+            c.paper_setting,
+            "must be [n_pop, n_gen, seeds] with [n_pop, n_gen] one of `settings` and seeds one \
+             of `seed_counts`",
+        ));
+    }
+    Ok(())
+}
+
 /// Turn a serde_norway error into a typed error with file, line, field path and suggestion.
-fn schema_error(e: &serde_norway::Error, file: &str) -> ConfigError {
+fn schema_error(e: &serde_norway::Error, text: &str, file: &str) -> ConfigError {
     let loc = e.location();
-    let full = e.to_string();
+    let full = brief(&e.to_string(), 4 * MAX_QUOTED);
     let msg = match full.rfind(" at line ") {
         Some(i) => &full[..i],
         None => full.as_str(),
@@ -648,16 +893,77 @@ fn schema_error(e: &serde_norway::Error, file: &str) -> ConfigError {
     if path.is_empty() {
         path = "(document)".into();
     }
+    let mut line = loc.as_ref().map(|l| l.line());
+    let mut column = loc.as_ref().map(|l| l.column());
+    if let (Some(key), Some(l), Some(c)) = (
+        message
+            .strip_prefix("duplicate field `")
+            .and_then(|r| r.split('`').next()),
+        line,
+        column,
+    ) {
+        // The parser names the mapping's first key; the second occurrence is the duplicate.
+        if let Some(dup) = duplicate_key_line(text, l, c, key) {
+            (line, column) = (Some(dup.0), Some(dup.1));
+        }
+    }
     ConfigError::Schema {
         at: Box::new(Location {
             file: file.to_string(),
-            line: loc.as_ref().map(|l| l.line()),
-            column: loc.as_ref().map(|l| l.column()),
+            line,
+            column,
         }),
         path,
         message,
         suggestion,
     }
+}
+
+/// Where `key` occurs a second time in the mapping whose first key is at (`line`, `column`)
+/// (1-based): the same line for a flow mapping, else the following lines at the same indentation.
+fn duplicate_key_line(text: &str, line: usize, column: usize, key: &str) -> Option<(usize, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let first = lines.get(line.checked_sub(1)?)?;
+    let is_key = |t: &str| {
+        let t = t.trim_start_matches(['"', '\'']);
+        t.strip_prefix(key).is_some_and(|r| {
+            r.trim_start_matches(['"', '\''])
+                .trim_start()
+                .starts_with(':')
+        })
+    };
+    let start: usize = first.char_indices().nth(column - 1).map(|(b, _)| b)?;
+    let before = &first[..start];
+    if before.contains('{') {
+        // Flow style: the second `key:` after the first on this line.
+        let mut seen = 0;
+        for (b, _) in first.char_indices().skip(column - 1) {
+            let t = &first[b..];
+            let boundary = b == start || matches!(first[..b].chars().last(), Some(',' | ' ' | '{'));
+            if boundary && is_key(t) {
+                seen += 1;
+                if seen == 2 {
+                    return Some((line, first[..b].chars().count() + 1));
+                }
+            }
+        }
+        return None;
+    }
+    let indent = column - 1;
+    for (i, l) in lines.iter().enumerate().skip(line) {
+        let t = l.trim_start_matches(' ');
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        let ind = l.len() - t.len();
+        if ind < indent {
+            break;
+        }
+        if ind == indent && is_key(t) {
+            return Some((i + 1, indent + 1));
+        }
+    }
+    None
 }
 
 /// The 1-based line of the key at a dotted `path` in block-style YAML (list indices ignored);

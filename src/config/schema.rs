@@ -283,6 +283,29 @@ section! {
 }
 
 section! {
+    /// `stages.convergence:` the convergence study (ESM 1.3.1): MO-CMA-ES runs of a few masses
+    /// at several (n_pop, n_gen) and seed counts. Its kinds (`convergence_run`, `convergence`,
+    /// `figs_convergence`) are not in the paper's `pipeline:`; the `convergence` profile runs them.
+    ConvergenceStage / ConvergenceStageOverride {
+        /// Masses \[kg\] studied (any positive masses; they need not be in `masses`).
+        masses: Vec<f64> = vec![0.01, 1.0, 100.0],
+        /// The optimiser settings run, each `[n_pop, n_gen]` (μ = λ = n_pop, n_gen generations);
+        /// every other optimiser setting is `optimiser:`'s.
+        settings: Vec<[usize; 2]> = vec![
+            [125, 500], [250, 500], [500, 500], [1000, 500],
+            [500, 125], [500, 250], [500, 1000], [1000, 1000],
+        ],
+        /// Seeds of the runs: every setting is run with each.
+        seeds: Vec<u64> = vec![1, 2, 3, 4, 5, 6, 7, 8],
+        /// Seed counts k: the fronts of the first k seeds are merged (as `merge` and `front` do).
+        seed_counts: Vec<usize> = vec![1, 2, 4, 8],
+        /// The setting `[n_pop, n_gen, seeds]` whose gap to the largest setting is reported
+        /// (the paper's 500 × 500 with 4 seeds); must be among `settings` × `seed_counts`.
+        paper_setting: [usize; 3] = [500, 500, 4],
+    }
+}
+
+section! {
     /// `stages:` per-stage settings.
     Stages / StagesOverride {}
     nested {
@@ -300,6 +323,8 @@ section! {
         allometry: AllometryStage / AllometryStageOverride,
         /// The similarity.
         similarity: SimilarityStage / SimilarityStageOverride,
+        /// The convergence study.
+        convergence: ConvergenceStage / ConvergenceStageOverride,
     }
 }
 
@@ -611,3 +636,25 @@ mod tests {
         assert_eq!(o.generations, Optimiser::default().generations);
     }
 }
+
+/// The outline files shipped in `data/outlines/` (file stems), in a fixed order.
+///
+/// They are the values `stages.similarity.species` may name, so the list lives with the schema.
+pub const OUTLINES: [&str; 16] = [
+    "krm_atlantic_cod_39cm",
+    "krm_atlantic_mackerel_19.52cm",
+    "krm_atlantic_mackerel_26.94cm",
+    "krm_black_crappie_236",
+    "krm_bocaccio_56cm",
+    "krm_channel_catfish_1086",
+    "krm_largemouth_bass_620",
+    "krm_largemouth_bass_627",
+    "krm_pacific_sardine_21cm",
+    "krm_sandfish_175_male",
+    "krm_sandfish_200_female",
+    "krm_skipjack_tuna_41.18cm",
+    "krm_skipjack_tuna_46.54cm",
+    "krm_striped_bass_205",
+    "krm_striped_bass_628",
+    "right_whale_height_derived",
+];

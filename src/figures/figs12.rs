@@ -3,12 +3,15 @@
 //! series and the renderer are [`super::fig2`]'s).
 
 use super::fig2::{
-    empirical_summary, load_empirical, mass_axis_data, transitions, with_empirical_data,
-    MassAxisFigure, MassAxisInputs, PanelSpec,
+    all_seed_ranges, empirical_summary, load_empirical, mass_axis_data, transitions,
+    with_empirical_data, with_seed_spread, MassAxisFigure, MassAxisInputs, PanelSpec,
+    WHISKER_CAPTION,
 };
-use super::stage::{fig_err, figure_spec, front_tables, per_mass_id, publish, Caption};
+use super::stage::FigureStage;
+use super::stage::{fig_err, figure_spec, front_tables, Caption};
 use crate::config::ResolvedConfig;
-use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
+use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
+use crate::stages::ids::per_mass_inputs;
 
 /// The panels of Fig. S12.
 pub const FIGS12_PANELS: [PanelSpec; 6] = [
@@ -38,40 +41,25 @@ pub const FIGS12_PANELS: [PanelSpec; 6] = [
     },
 ];
 
-const DEPS: &[&str] = &[
-    "figures/figs12",
-    "figures/fig2",
-    "figures/stage",
-    "figures/output",
-    "figures/empirical",
-    "figures/style",
-    "stages/outlines",
-];
-
 /// The `figs12` stage.
 pub struct FigS12;
 
-impl Stage for FigS12 {
-    fn kind(&self) -> &'static str {
-        "figs12"
-    }
-    fn code_deps(&self) -> &'static [&'static str] {
-        DEPS
-    }
-    fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
+impl FigureStage for FigS12 {
+    type Drawing = MassAxisFigure;
+    crate::stage_kind!("figs12");
+    fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
         let mut s = with_empirical_data(figure_spec(cfg, "figs12")).input("allometry");
-        for &m in &cfg.masses {
-            s = s.input(per_mass_id("front", m));
-        }
-        vec![s]
+        s = per_mass_inputs(s, "front", &cfg.masses);
+        s
     }
-    fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
+    fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(MassAxisFigure, Caption), StageError> {
         let m_range: [f64; 2] = ctx.param("figures.figs12.m_range")?;
         let quantities: Vec<&str> = FIGS12_PANELS.iter().map(|p| p.quantity).collect();
         let fronts = front_tables(inputs.of_kind("front"), &quantities)?;
+        let ranges = all_seed_ranges(inputs, &quantities)?;
         let (rt_u, rt_cot) = transitions(inputs.get("allometry")?)?;
         let (points, relations) = load_empirical(ctx)?;
-        let data = mass_axis_data(MassAxisInputs {
+        let mut data = mass_axis_data(MassAxisInputs {
             panels: &FIGS12_PANELS,
             fronts: &fronts,
             alternatives: &[],
@@ -83,6 +71,7 @@ impl Stage for FigS12 {
             re_cr: None,
         })
         .map_err(fig_err)?;
+        with_seed_spread(&mut data, &ranges);
         let fig = MassAxisFigure {
             name: "figs12".into(),
             data,
@@ -93,8 +82,9 @@ impl Stage for FigS12 {
             text: "U/L, stride length λ_S/L, max |v_r|, L, D/L and B/L of Π(m) against m, drawn \
                    as Fig. 2 (band: range of Π(m); blue/red circles: COT-/U-optimal; dashed: \
                    ends of R_T; stars: data/ fish and cetaceans; thin line in (d): the \
-                   empirical length law L = 0.443 m^0.321)."
-                .into(),
+                   empirical length law L = 0.443 m^0.321). "
+                .to_string()
+                + WHISKER_CAPTION,
             panels: vec![
                 "(a) relative speed U/L [1/s]".into(),
                 "(b) stride length over body length λ_S/L = UT/L [–]".into(),
@@ -111,6 +101,6 @@ impl Stage for FigS12 {
                 "No C_P^M/C_P^T lines here (the paper's Fig. S12 has none either).".into(),
             ],
         };
-        publish(ctx, DEPS, &fig, &caption)
+        Ok((fig, caption))
     }
 }

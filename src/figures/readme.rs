@@ -6,8 +6,17 @@ use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 
 /// The figure kinds, in the order the README lists them.
-pub const FIGURE_KINDS: [&str; 9] = [
-    "fig2", "fig3", "fig4", "fig5", "figs12", "figs4", "figs6", "figs8", "figs9",
+pub const FIGURE_KINDS: [&str; 10] = [
+    "fig2",
+    "fig3",
+    "fig4",
+    "fig5",
+    "figs12",
+    "figs4",
+    "figs6",
+    "figs8",
+    "figs9",
+    "figs_convergence",
 ];
 
 /// The README text for `captions` (pure).
@@ -54,13 +63,8 @@ pub fn readme(captions: &[Caption]) -> String {
 /// The `figures_readme` stage.
 pub struct FiguresReadme;
 
-impl Stage for FiguresReadme {
-    fn kind(&self) -> &'static str {
-        "figures_readme"
-    }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &["figures/readme", "figures/stage"]
-    }
+impl Stage<ResolvedConfig> for FiguresReadme {
+    crate::stage_kind!("figures_readme");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("figures_readme", &[]).param(cfg, "figures.out_dir");
         for k in FIGURE_KINDS {

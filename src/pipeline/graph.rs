@@ -1,9 +1,8 @@
 //! The DAG of stage instances, built from the config's `pipeline:` kinds and their declared
 //! inputs, and its text, DOT and Mermaid renderings.
 
-use super::registry::Registry;
+use super::registry::{Registry, StudyConfig};
 use super::stage::InstanceSpec;
-use crate::config::ResolvedConfig;
 use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write;
 
@@ -22,6 +21,11 @@ pub enum GraphError {
     /// A kind of `pipeline:` is not registered.
     #[error("stage kind `{0}` is not registered")]
     UnknownKind(String),
+    /// An instance declared a parameter path the config does not have.
+    #[error(
+        "instance `{instance}` reads the config path `{path}`, which the config does not have"
+    )]
+    UnknownParam { instance: String, path: String },
 }
 
 /// One instance in the DAG.
@@ -45,13 +49,19 @@ pub struct Dag {
 
 impl Dag {
     /// Build the DAG of `cfg`'s pipeline.
-    pub fn build(cfg: &ResolvedConfig, registry: &Registry) -> Result<Dag, GraphError> {
+    pub fn build<C: StudyConfig>(cfg: &C, registry: &Registry<C>) -> Result<Dag, GraphError> {
         let mut specs = Vec::new();
-        for kind in &cfg.pipeline {
+        for kind in cfg.stage_kinds() {
             let stage = registry
                 .get(kind)
                 .ok_or_else(|| GraphError::UnknownKind(kind.clone()))?;
             specs.extend(stage.instances(cfg));
+        }
+        if let Some(s) = specs.iter().find(|s| !s.missing_params.is_empty()) {
+            return Err(GraphError::UnknownParam {
+                instance: s.id.clone(),
+                path: s.missing_params[0].clone(),
+            });
         }
         Self::from_specs(specs)
     }
@@ -148,17 +158,21 @@ impl Dag {
         Ok(sel)
     }
 
-    /// Every node upstream of `i` (transitively), in topological order.
+    /// Every node upstream of `i` (transitively), in topological order. Costs O(k log k) for
+    /// k ancestors, not O(nodes): the executor asks it for every instance it dispatches.
     pub fn ancestors(&self, i: usize) -> Vec<usize> {
-        let mut mark = vec![false; self.nodes.len()];
+        let mut seen = std::collections::HashSet::new();
         let mut stack = self.nodes[i].inputs.clone();
+        let mut out = Vec::new();
         while let Some(j) = stack.pop() {
-            if !mark[j] {
-                mark[j] = true;
+            if seen.insert(j) {
+                out.push(j);
                 stack.extend(self.nodes[j].inputs.iter().copied());
             }
         }
-        (0..self.nodes.len()).filter(|&j| mark[j]).collect()
+        // Node indices are a topological order.
+        out.sort_unstable();
+        out
     }
 
     /// A text tree from each sink down to its inputs; a subtree already shown is marked `(*)`.

@@ -20,6 +20,7 @@
 //! key-value metadata (which holds the fingerprint). Dependants' fingerprints use the content
 //! hash, so a recomputed instance with identical data leaves them fresh (early cutoff).
 
+use super::atomic::{self, remove_dead_temps};
 use super::fingerprint::{canonical_json, sha256_hex, FingerprintParts};
 use super::stage::{Artefacts, InstanceSpec, Outputs};
 use fs4::FileExt;
@@ -29,7 +30,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::{self, File, OpenOptions};
-use std::io::{self, Cursor, Write};
+use std::io::{self, Cursor};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -219,8 +220,16 @@ impl Store {
     /// Look an instance up and verify every artefact's hash.
     pub fn lookup(&self, fp: &str) -> Lookup {
         let dir = self.object_dir(fp);
-        if !dir.exists() {
-            return Lookup::Missing;
+        match fs::symlink_metadata(&dir) {
+            Err(_) => return Lookup::Missing,
+            // A file, a symlink, anything but a directory: not an object (moved aside by commit).
+            Ok(md) if !md.is_dir() => {
+                return Lookup::Corrupt(vec![format!(
+                    "{} is not an object directory",
+                    dir.display()
+                )])
+            }
+            Ok(_) => {}
         }
         let m = match self.read_manifest(fp) {
             Ok(m) => m,
@@ -309,9 +318,7 @@ impl Store {
     ) -> Result<Manifest, StoreError> {
         let fp = parts.hash();
         let tmp = self.objects().join(format!(".tmp-{fp}"));
-        if tmp.exists() {
-            fs::remove_dir_all(&tmp).map_err(io_err(&tmp))?;
-        }
+        remove_any(&tmp)?;
         fs::create_dir_all(&tmp).map_err(io_err(&tmp))?;
         let mut artefacts = BTreeMap::new();
         for (name, df) in &outputs.frames {
@@ -402,14 +409,13 @@ impl Store {
         }
         fsync_dir(&tmp)?;
         let dest = self.object_dir(&fp);
-        if dest.exists() {
-            // A corrupt old copy: move it aside, then drop it.
+        if fs::symlink_metadata(&dest).is_ok() {
+            // A corrupt old copy, or anything else at its path (a file, a symlink): move it
+            // aside, then drop it.
             let trash = self.objects().join(format!(".trash-{fp}"));
-            if trash.exists() {
-                fs::remove_dir_all(&trash).map_err(io_err(&trash))?;
-            }
+            remove_any(&trash)?;
             fs::rename(&dest, &trash).map_err(io_err(&dest))?;
-            fs::remove_dir_all(&trash).map_err(io_err(&trash))?;
+            remove_any(&trash)?;
         }
         fs::rename(&tmp, &dest).map_err(io_err(&dest))?;
         fsync_dir(&self.objects())?;
@@ -520,8 +526,7 @@ impl Store {
                 None => continue,
             };
             if let Some(_lock) = self.try_lock_instance(&fp)? {
-                let p = entry.path();
-                fs::remove_dir_all(&p).map_err(io_err(&p))?;
+                remove_any(&entry.path())?;
                 removed.push(name);
             }
         }
@@ -546,16 +551,14 @@ impl Store {
     /// Remove a stored instance (under its lock, via a rename so that it disappears at once).
     pub fn remove(&self, fp: &str) -> Result<(), StoreError> {
         let dir = self.object_dir(fp);
-        if !dir.exists() {
+        if fs::symlink_metadata(&dir).is_err() {
             return Ok(());
         }
         let trash = self.objects().join(format!(".trash-{fp}"));
-        if trash.exists() {
-            fs::remove_dir_all(&trash).map_err(io_err(&trash))?;
-        }
+        remove_any(&trash)?;
         fs::rename(&dir, &trash).map_err(io_err(&dir))?;
         fsync_dir(&self.objects())?;
-        fs::remove_dir_all(&trash).map_err(io_err(&trash))?;
+        remove_any(&trash)?;
         Ok(())
     }
 
@@ -584,6 +587,18 @@ impl Store {
         }
         Ok(out)
     }
+}
+
+/// Remove whatever is at `p` (a directory tree, a file, a symlink, not what it points to);
+/// nothing there is fine.
+fn remove_any(p: &Path) -> Result<(), StoreError> {
+    let r = match fs::symlink_metadata(p) {
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => Err(e),
+        Ok(md) if md.is_dir() => fs::remove_dir_all(p),
+        Ok(_) => fs::remove_file(p),
+    };
+    r.map_err(io_err(p))
 }
 
 fn dir_size(dir: &Path) -> u64 {
@@ -669,119 +684,21 @@ pub fn parquet_metadata(bytes: &[u8]) -> PolarsResult<BTreeMap<String, String>> 
 }
 
 fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
-    let mut f = File::create(path).map_err(io_err(path))?;
-    f.write_all(bytes).map_err(io_err(path))?;
-    f.sync_all().map_err(io_err(path))?;
-    Ok(())
+    atomic::write_synced(path, bytes).map_err(io_err(path))
 }
 
 fn fsync_dir(dir: &Path) -> Result<(), StoreError> {
-    File::open(dir)
-        .and_then(|f| f.sync_all())
-        .map_err(io_err(dir))
+    atomic::fsync_dir(dir).map_err(io_err(dir))
 }
 
-/// Write a file atomically: a temporary file in the same directory, fsync, rename, fsync the
-/// directory.
+/// [`atomic::write_atomic`] with the path in the error.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(
-        ".{name}.tmp-{}-{}",
-        temp_host(),
-        std::process::id()
-    ));
-    write_synced(&tmp, bytes)?;
-    fs::rename(&tmp, path).map_err(io_err(path))?;
-    fsync_dir(&dir)?;
-    remove_dead_temps(&dir);
-    Ok(())
-}
-
-/// This host's name as it appears in temporary file names (no `/`).
-fn temp_host() -> String {
-    super::record::host_name()
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
-/// Remove `.<name>.tmp-<host>-<pid>` files of [`write_atomic`] whose process is gone (killed
-/// mid-write). Only this host's: on a store shared by cluster nodes, another node's process id
-/// says nothing here.
-pub fn remove_dead_temps(dir: &Path) {
-    let Ok(rd) = fs::read_dir(dir) else { return };
-    let here = temp_host();
-    for e in rd.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        if !name.starts_with('.') {
-            continue;
-        }
-        let Some((_, owner)) = name.rsplit_once(".tmp-") else {
-            continue;
-        };
-        // `<host>-<pid>`, or a bare `<pid>` from before hosts were recorded.
-        let pid = match owner.rsplit_once('-') {
-            Some((host, pid)) if host == here => pid,
-            Some(_) => continue,
-            None => owner,
-        };
-        let Ok(pid) = pid.parse::<i32>() else {
-            continue;
-        };
-        if pid != std::process::id() as i32 && !process_alive(pid) {
-            let _ = fs::remove_file(e.path());
-        }
-    }
-}
-
-fn process_alive(pid: i32) -> bool {
-    // SAFETY: signal 0 only checks for existence and permission.
-    let rc = unsafe { libc::kill(pid, 0) };
-    rc == 0 || io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+    atomic::write_atomic(path, bytes).map_err(io_err(path))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn dead_temporaries_are_removed_only_for_this_host() {
-        let dir = tempfile::tempdir().unwrap();
-        // Beyond any pid_max: no such process.
-        let dead = 2_000_000_000;
-        let files = [
-            format!(".r.json.tmp-{}-{dead}", temp_host()),
-            format!(".r.json.tmp-{dead}"),
-            format!(".r.json.tmp-other-node-{dead}"),
-            format!(".r.json.tmp-{}-{}", temp_host(), std::process::id()),
-        ];
-        for f in &files {
-            fs::write(dir.path().join(f), b"x").unwrap();
-        }
-        remove_dead_temps(dir.path());
-        let left: Vec<bool> = files.iter().map(|f| dir.path().join(f).exists()).collect();
-        assert_eq!(
-            left,
-            [false, false, true, true],
-            "removed: this host's dead writer and the host-less form; kept: another node's \
-             (its pid means nothing here) and a live writer's"
-        );
-        write_atomic(&dir.path().join("r.json"), b"{}").unwrap();
-        assert_eq!(fs::read(dir.path().join("r.json")).unwrap(), b"{}");
-    }
 
     #[test]
     fn floats_round_trip_bit_for_bit_through_parquet() {

@@ -11,12 +11,12 @@
 
 pub mod checks;
 
-use super::common::{bools, f64s, fail, swimmer_bounds, FrameBuilder, LOG10_RE};
+use super::common::{bools, f64s, fail, strs, swimmer_bounds, u64s, FrameBuilder, LOG10_RE};
 use crate::config::schema::Bounds;
 use crate::config::ResolvedConfig;
 use crate::model::{muscle, ModelConstants, VARIABLE_NAMES};
 use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::pipeline::study::{per_mass_id, sweep_id};
+use crate::stages::ids::{per_mass_id, per_mass_inputs, sweep_id};
 use checks::{
     Claim, EmpiricalFit, Fit, MassData, Match, Nsga2Comparison, Organism, Study, SweepRun, Verdict,
 };
@@ -27,13 +27,8 @@ use std::collections::BTreeMap;
 /// The report stage.
 pub struct Report;
 
-impl Stage for Report {
-    fn kind(&self) -> &'static str {
-        "report"
-    }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &["model", "stages/common", "stages/report"]
-    }
+impl Stage<ResolvedConfig> for Report {
+    crate::stage_kind!("report");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let has = |k: &str| cfg.pipeline.iter().any(|p| p == k);
         let mut s = InstanceSpec::new("report", &[])
@@ -58,9 +53,7 @@ impl Stage for Report {
             }
         }
         if has("nsga2") {
-            for &m in &cfg.stages.nsga2.masses {
-                s = s.input(per_mass_id("nsga2", m));
-            }
+            s = per_mass_inputs(s, "nsga2", &cfg.stages.nsga2.masses);
         }
         vec![s]
     }
@@ -88,24 +81,6 @@ fn mass_of(a: &Artefacts) -> Result<f64, StageError> {
         .get("m")
         .and_then(|v| v.as_f64())
         .ok_or_else(|| fail(format!("{} has no mass parameter", a.spec.id)))
-}
-
-fn strs(df: &DataFrame, col: &str) -> Result<Vec<String>, StageError> {
-    Ok(df
-        .column(col)?
-        .str()?
-        .iter()
-        .map(|s| s.unwrap_or("").to_string())
-        .collect())
-}
-
-fn u64s(df: &DataFrame, col: &str) -> Result<Vec<u64>, StageError> {
-    Ok(df
-        .column(col)?
-        .u64()?
-        .iter()
-        .map(|v| v.unwrap_or(0))
-        .collect())
 }
 
 /// The organisms of a population-like frame (front, CMA-ES optima).

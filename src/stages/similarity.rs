@@ -10,7 +10,9 @@
 //! compared with every mass. The best match is the organism of largest S over the fronts of
 //! those masses: shape only (`stages.similarity.kinematics_weight` must be 0; kinematics are not
 //! weighed in yet). Where two specimens of a species exist, `pairs` gives S between them (each
-//! as the reference in turn) and the difference of their best-match S.
+//! as the reference in turn) and the difference of their best-match S. `seed_spread`: per
+//! outline, the spread over the seeds of the best S among the members of Π(m) each seed
+//! contributed (the front's `seed` column), so that Π's best S is the largest of them.
 
 use super::common::{f64s, fail, FrameBuilder};
 use super::outlines::{outline_path, parse_outline, Outline, OUTLINES};
@@ -18,7 +20,7 @@ use crate::config::schema::SimilarityStage;
 use crate::config::ResolvedConfig;
 use crate::model::shape::ShapeParams;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::pipeline::study::per_mass_id;
+use crate::stages::ids::{mass_param, per_mass_inputs};
 use polars::prelude::DataFrame;
 
 /// Half-width of a specimen's mass range, in decades.
@@ -65,18 +67,8 @@ fn species_key(o: &Outline) -> String {
     o.species.clone()
 }
 
-impl Stage for Similarity {
-    fn kind(&self) -> &'static str {
-        "similarity"
-    }
-    fn code_deps(&self) -> &'static [&'static str] {
-        &[
-            "model",
-            "stages/common",
-            "stages/outlines",
-            "stages/similarity",
-        ]
-    }
+impl Stage<ResolvedConfig> for Similarity {
+    crate::stage_kind!("similarity");
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         let mut s = InstanceSpec::new("similarity", &[])
             .param(cfg, "stages.similarity")
@@ -84,9 +76,7 @@ impl Stage for Similarity {
         for stem in selected(&cfg.stages.similarity.species) {
             s = s.data_file(&outline_path(stem));
         }
-        for &m in &cfg.masses {
-            s = s.input(per_mass_id("front", m));
-        }
+        s = per_mass_inputs(s, "front", &cfg.masses);
         vec![s]
     }
     fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
@@ -97,33 +87,7 @@ impl Stage for Similarity {
             ));
         }
         let x = sample_points(settings.samples.max(2));
-        // The fronts, mass ascending, with each organism's sampled height.
-        let mut fronts: Vec<(f64, &DataFrame, Vec<Vec<f64>>)> = Vec::new();
-        for a in inputs.of_kind("front") {
-            let m = a
-                .spec
-                .params
-                .get("m")
-                .and_then(|v| v.as_f64())
-                .ok_or_else(|| fail(format!("{} has no mass parameter", a.spec.id)))?;
-            let df = a.frame("front")?;
-            let cols: Vec<Vec<f64>> = ["D_over_L", "B_over_L", "C0", "C1", "C2"]
-                .iter()
-                .map(|c| f64s(df, c))
-                .collect::<Result<_, _>>()?;
-            let heights = (0..df.height())
-                .map(|i| {
-                    let shape = ShapeParams {
-                        tail_height: cols[0][i],
-                        width: cols[1][i],
-                        coefficients: [cols[2][i], cols[3][i], cols[4][i]],
-                    };
-                    organism_height(&shape, &x)
-                })
-                .collect();
-            fronts.push((m, df, heights));
-        }
-        fronts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let fronts = front_heights(inputs, &x)?;
         let masses: Vec<f64> = fronts.iter().map(|f| f.0).collect();
 
         let mut outlines = Vec::new();
@@ -135,34 +99,14 @@ impl Stage for Similarity {
         let mut rows = MatchRows::default();
         let mut profiles = ProfileRows::default();
         let mut best_s: Vec<f64> = Vec::new();
+        let mut seed_rows: (Vec<String>, Vec<f64>, Vec<f64>, Vec<u64>) = Default::default();
         for o in &outlines {
             ctx.check_cancelled()?;
             let d_r: Vec<f64> = x.iter().map(|&v| o.height_at(v)).collect();
             let m_spec = o.length_m.map(mass_from_length);
-            let in_range: Vec<usize> = match m_spec {
-                Some(ms) => {
-                    let lo = ms / 10f64.powf(MASS_RANGE_DECADES);
-                    let hi = ms * 10f64.powf(MASS_RANGE_DECADES);
-                    let v: Vec<usize> = (0..masses.len())
-                        .filter(|&k| masses[k] >= lo && masses[k] <= hi)
-                        .collect();
-                    if v.is_empty() {
-                        (0..masses.len())
-                            .min_by(|&a, &b| {
-                                (masses[a] / ms)
-                                    .log10()
-                                    .abs()
-                                    .total_cmp(&(masses[b] / ms).log10().abs())
-                            })
-                            .into_iter()
-                            .collect()
-                    } else {
-                        v
-                    }
-                }
-                None => (0..masses.len()).collect(),
-            };
+            let in_range = masses_near(&masses, m_spec);
             let mut best: Option<(f64, usize, usize)> = None;
+            let mut by_seed: std::collections::BTreeMap<u64, f64> = Default::default();
             let mut n_org = 0;
             for &k in &in_range {
                 for (i, h) in fronts[k].2.iter().enumerate() {
@@ -171,8 +115,15 @@ impl Stage for Similarity {
                     if best.is_none_or(|(bs, _, _)| s > bs) {
                         best = Some((s, k, i));
                     }
+                    let e = by_seed.entry(fronts[k].3[i]).or_insert(f64::NEG_INFINITY);
+                    *e = e.max(s);
                 }
             }
+            let sp = crate::stages::spread::Spread::of(by_seed.into_values());
+            seed_rows.0.push(o.stem.clone());
+            seed_rows.1.push(sp.min);
+            seed_rows.2.push(sp.max);
+            seed_rows.3.push(sp.n_seeds as u64);
             rows.stem.push(o.stem.clone());
             rows.species.push(o.species.clone());
             rows.scientific.push(o.scientific_name.clone());
@@ -204,25 +155,7 @@ impl Stage for Similarity {
                 }
             }
         }
-        // Same-species pairs.
-        let mut pairs = PairRows::default();
-        for a in 0..outlines.len() {
-            for b in a + 1..outlines.len() {
-                if species_key(&outlines[a]) != species_key(&outlines[b]) {
-                    continue;
-                }
-                let da: Vec<f64> = x.iter().map(|&v| outlines[a].height_at(v)).collect();
-                let db: Vec<f64> = x.iter().map(|&v| outlines[b].height_at(v)).collect();
-                pairs.species.push(outlines[a].species.clone());
-                pairs.a.push(outlines[a].stem.clone());
-                pairs.b.push(outlines[b].stem.clone());
-                pairs.s_ab.push(similarity(&da, &db));
-                pairs.s_ba.push(similarity(&db, &da));
-                pairs.best_a.push(best_s[a]);
-                pairs.best_b.push(best_s[b]);
-                pairs.best_diff.push((best_s[a] - best_s[b]).abs());
-            }
-        }
+        let pairs = same_species_pairs(&outlines, &x, &best_s).frame()?;
         let mut fb = FrameBuilder::new()
             .str("outline", rows.stem)
             .str("species", rows.species)
@@ -246,21 +179,105 @@ impl Stage for Similarity {
             .f64("outline_height_over_L", profiles.outline)
             .f64("organism_height_over_L", profiles.organism)
             .build()?;
-        let pairs = FrameBuilder::new()
-            .str("species", pairs.species)
-            .str("outline_a", pairs.a)
-            .str("outline_b", pairs.b)
-            .f64("S_a_ref_b", pairs.s_ab)
-            .f64("S_b_ref_a", pairs.s_ba)
-            .f64("best_S_a", pairs.best_a)
-            .f64("best_S_b", pairs.best_b)
-            .f64("best_S_spread", pairs.best_diff)
+        let seed_spread = FrameBuilder::new()
+            .str("outline", seed_rows.0)
+            .f64("S_min", seed_rows.1)
+            .f64("S_max", seed_rows.2)
+            .u64("n_seeds", seed_rows.3)
             .build()?;
         Ok(Outputs::default()
             .frame("matches", matches)
             .frame("profiles", profiles)
-            .frame("pairs", pairs))
+            .frame("pairs", pairs)
+            .frame("seed_spread", seed_spread))
     }
+}
+
+/// A front with each organism's sampled height and seed: (m, front, heights, seeds).
+type FrontHeights<'a> = (f64, &'a DataFrame, Vec<Vec<f64>>, Vec<u64>);
+
+/// The `front[m]` inputs, mass ascending, with each organism's height sampled at `x`.
+fn front_heights<'a>(inputs: &'a Inputs, x: &[f64]) -> Result<Vec<FrontHeights<'a>>, StageError> {
+    let mut fronts: Vec<FrontHeights> = Vec::new();
+    for a in inputs.of_kind("front") {
+        let m = mass_param(&a.spec)
+            .ok_or_else(|| fail(format!("{} has no mass parameter", a.spec.id)))?;
+        let df = a.frame("front")?;
+        let cols: Vec<Vec<f64>> = ["D_over_L", "B_over_L", "C0", "C1", "C2"]
+            .iter()
+            .map(|c| f64s(df, c))
+            .collect::<Result<_, _>>()?;
+        let heights = (0..df.height())
+            .map(|i| {
+                let shape = ShapeParams {
+                    tail_height: cols[0][i],
+                    width: cols[1][i],
+                    coefficients: [cols[2][i], cols[3][i], cols[4][i]],
+                };
+                organism_height(&shape, x)
+            })
+            .collect();
+        let seeds: Vec<u64> = match df.column("seed") {
+            Ok(c) => c
+                .cast(&polars::prelude::DataType::UInt64)?
+                .u64()?
+                .into_no_null_iter()
+                .collect(),
+            Err(_) => vec![0; df.height()],
+        };
+        fronts.push((m, df, heights, seeds));
+    }
+    fronts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(fronts)
+}
+
+/// Indices of the masses within [`MASS_RANGE_DECADES`] of the specimen's mass `m_spec` (the
+/// closest one if none is; every mass without a specimen mass).
+fn masses_near(masses: &[f64], m_spec: Option<f64>) -> Vec<usize> {
+    let Some(ms) = m_spec else {
+        return (0..masses.len()).collect();
+    };
+    let lo = ms / 10f64.powf(MASS_RANGE_DECADES);
+    let hi = ms * 10f64.powf(MASS_RANGE_DECADES);
+    let v: Vec<usize> = (0..masses.len())
+        .filter(|&k| masses[k] >= lo && masses[k] <= hi)
+        .collect();
+    if !v.is_empty() {
+        return v;
+    }
+    (0..masses.len())
+        .min_by(|&a, &b| {
+            (masses[a] / ms)
+                .log10()
+                .abs()
+                .total_cmp(&(masses[b] / ms).log10().abs())
+        })
+        .into_iter()
+        .collect()
+}
+
+/// Every pair of outlines of one species: S of each against the other, and how far their best
+/// matches' S differ (how much S varies between specimens).
+fn same_species_pairs(outlines: &[Outline], x: &[f64], best_s: &[f64]) -> PairRows {
+    let mut pairs = PairRows::default();
+    for a in 0..outlines.len() {
+        for b in a + 1..outlines.len() {
+            if species_key(&outlines[a]) != species_key(&outlines[b]) {
+                continue;
+            }
+            let da: Vec<f64> = x.iter().map(|&v| outlines[a].height_at(v)).collect();
+            let db: Vec<f64> = x.iter().map(|&v| outlines[b].height_at(v)).collect();
+            pairs.species.push(outlines[a].species.clone());
+            pairs.a.push(outlines[a].stem.clone());
+            pairs.b.push(outlines[b].stem.clone());
+            pairs.s_ab.push(similarity(&da, &db));
+            pairs.s_ba.push(similarity(&db, &da));
+            pairs.best_a.push(best_s[a]);
+            pairs.best_b.push(best_s[b]);
+            pairs.best_diff.push((best_s[a] - best_s[b]).abs());
+        }
+    }
+    pairs
 }
 
 /// Columns of the best-matching organism copied into `matches`.
@@ -301,6 +318,22 @@ struct PairRows {
     best_a: Vec<f64>,
     best_b: Vec<f64>,
     best_diff: Vec<f64>,
+}
+
+impl PairRows {
+    /// The `pairs` artefact.
+    fn frame(self) -> Result<DataFrame, StageError> {
+        FrameBuilder::new()
+            .str("species", self.species)
+            .str("outline_a", self.a)
+            .str("outline_b", self.b)
+            .f64("S_a_ref_b", self.s_ab)
+            .f64("S_b_ref_a", self.s_ba)
+            .f64("best_S_a", self.best_a)
+            .f64("best_S_b", self.best_b)
+            .f64("best_S_spread", self.best_diff)
+            .build()
+    }
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 # SWIMOPT_BROWSER_TEST=1):
 #   1. installs Debian's headless-capable Chromium (package `chromium`) when it is missing
 #      (needs root and the package registry),
-#   2. runs the ignored test `pages_render_in_a_real_browser` (tests/results.rs): the quick
+#   2. runs the ignored test `pages_render_in_a_real_browser` (tests/all/results/browser.rs): the quick
 #      profile in a temporary project, its figures/quick/index.html, and the diff page of a
 #      seeds-only change (every figure redrawn), each loaded in Chromium over the DevTools
 #      protocol (--remote-debugging-pipe, no network); it fails on any console error, failed

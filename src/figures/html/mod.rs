@@ -1,5 +1,5 @@
 //! Self-contained HTML pages of a run's results (issue 24): `index.html` beside the figures'
-//! `README.md` ([`write_index_html`]) and the page of `swimopt diff --format html` ([`diff`]).
+//! `README.md` ([`write_index_html`]); the pieces the page of `swimopt diff --format html` (`audit::diff_page`) shares.
 //!
 //! A page is one file that needs no network: the CSS is inline, there is no script and no
 //! font but the reader's own sans-serif, every figure's SVG is inlined (its `<metadata>`
@@ -9,14 +9,13 @@
 //! Like the figures' provenance sidecars (`pipeline::sidecar`), `index.html` carries what is
 //! particular to a run (its id, times, commit), so it is written after the run, not as a stage
 //! artefact: nothing of it enters a fingerprint. The store is read here ([`mod@extract`]); the
-//! pages are rendered from the extracted data alone ([`index`], [`diff`], [`dag`]).
+//! pages are rendered from the extracted data alone ([`index`], [`dag`]).
 
 pub mod dag;
-pub mod diff;
 pub mod extract;
 pub mod index;
 
-pub use extract::write_index_html;
+pub use extract::{write_index_html, IndexHtml};
 
 use std::path::{Component, Path};
 
@@ -117,7 +116,15 @@ pub fn page(title: &str, body: &str) -> String {
 
 /// A number for the pages: 6 significant digits (as `swimopt diff` prints them).
 pub fn num(v: f64) -> String {
-    crate::audit::diff::num(Some(v))
+    match v {
+        x if x.is_nan() => "NaN".into(),
+        0.0 => "0".into(),
+        x if (1e-3..1e6).contains(&x.abs()) => {
+            let decimals = (5 - x.abs().log10().floor() as i32).max(0) as usize;
+            format!("{x:.decimals$}")
+        }
+        x => format!("{x:.5e}"),
+    }
 }
 
 /// The pages' style sheet.

@@ -5,12 +5,11 @@
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Command;
 use swimopt::pipeline::fingerprint::sha256_hex;
 
-const BIN: &str = env!("CARGO_BIN_EXE_swimopt");
-const PIPELINE: &str = include_str!("../pipeline.yaml");
+use crate::harness::{Project, BIN};
 
 const TOY: &str = "\
 pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]
@@ -20,80 +19,12 @@ toy: {rows: 50}
 figures: {toy_fig: {overlay: data/overlay.csv}}
 ";
 
-/// A temporary project: a directory with a pipeline.yaml, data files and the default store.
-struct Project {
-    dir: tempfile::TempDir,
-}
-
-impl Project {
-    fn new(yaml: &str) -> Project {
-        let p = Project {
-            dir: tempfile::tempdir().unwrap(),
-        };
-        p.write(yaml);
-        fs::create_dir_all(p.path().join("data")).unwrap();
-        fs::write(p.path().join("data/overlay.csv"), "m,y\n1,2\n3,4\n").unwrap();
-        p
-    }
-
-    /// The study's pipeline.yaml with the given stage kinds and the outlines.
-    fn study(kinds: &str) -> Project {
-        let yaml = PIPELINE.replacen(
-            &PIPELINE[PIPELINE.find("pipeline: [").unwrap()..][..PIPELINE
-                [PIPELINE.find("pipeline: [").unwrap()..]
-                .find(']')
-                .unwrap()
-                + 1],
-            &format!("pipeline: [{kinds}]"),
-            1,
-        );
-        let p = Project::new(&yaml);
-        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/outlines");
-        let dst = p.path().join("data/outlines");
-        fs::create_dir_all(&dst).unwrap();
-        for e in fs::read_dir(src).unwrap().flatten() {
-            fs::copy(e.path(), dst.join(e.file_name())).unwrap();
-        }
-        p
-    }
-
-    fn path(&self) -> &Path {
-        self.dir.path()
-    }
-
-    fn write(&self, yaml: &str) {
-        fs::write(self.path().join("pipeline.yaml"), yaml).unwrap();
-    }
-
-    fn yaml(&self) -> String {
-        fs::read_to_string(self.path().join("pipeline.yaml")).unwrap()
-    }
-
-    fn run(&self, args: &[&str]) -> Output {
-        Command::new(BIN)
-            .current_dir(self.path())
-            .args(args)
-            .env_remove("SWIMOPT_TEST_CODE_SALT")
-            .output()
-            .unwrap()
-    }
-
-    /// Run and expect exit status `code`; returns stdout.
-    fn expect(&self, args: &[&str], code: i32) -> String {
-        let o = self.run(args);
-        assert_eq!(
-            o.status.code(),
-            Some(code),
-            "swimopt {args:?}:\nstdout:\n{}\nstderr:\n{}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        );
-        String::from_utf8(o.stdout).unwrap()
-    }
-
-    fn store(&self) -> PathBuf {
-        self.path().join(".swimopt")
-    }
+/// The toy project of these tests: `yaml` and the overlay data file its `toy_fig` reads.
+fn toy_project(yaml: &str) -> Project {
+    let p = Project::new(yaml);
+    fs::create_dir_all(p.path().join("data")).unwrap();
+    fs::write(p.path().join("data/overlay.csv"), "m,y\n1,2\n3,4\n").unwrap();
+    p
 }
 
 fn ids(v: &Value) -> BTreeSet<String> {
@@ -120,7 +51,7 @@ fn toy_ids() -> BTreeSet<String> {
 
 #[test]
 fn provenance_of_a_figure_lists_every_upstream_instance_and_data_file() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     p.expect(&["run"], 0);
     let out = p.expect(&["provenance", "figures/toy_fig.svg", "--json"], 0);
     let v: Value = serde_json::from_str(&out).unwrap();
@@ -171,7 +102,7 @@ fn provenance_of_a_figure_lists_every_upstream_instance_and_data_file() {
 
 #[test]
 fn verify_names_a_flipped_byte_and_an_edited_figure() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     p.expect(&["run"], 0);
     let ok = p.expect(&["verify", "figures/toy_fig.svg"], 0);
     assert!(ok.starts_with("ok 11 instances"), "{ok}");
@@ -219,7 +150,7 @@ fn verify_names_a_flipped_byte_and_an_edited_figure() {
 
 #[test]
 fn verify_recompute_reproduces_upstream_instances_bit_for_bit() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     p.expect(&["run"], 0);
     let out = p.expect(&["verify", "toy_fig", "--recompute", "1", "--seed", "7"], 0);
     let lines: Vec<&str> = out
@@ -427,7 +358,7 @@ fn diff_reports_exactly_the_changed_constant_its_instances_and_the_metric_deltas
 
 #[test]
 fn diff_without_metrics_counts_changed_artefacts_and_runs_are_named_by_git_revision() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     let git = |args: &[&str]| {
         let o = Command::new("git")
             .current_dir(p.path())
@@ -463,11 +394,11 @@ fn diff_without_metrics_counts_changed_artefacts_and_runs_are_named_by_git_revis
     p.expect(&["run-instance", "toy_merge[m=1]"], 0);
     let again = diff_json(&p, &[], 0);
     assert_eq!(again["run_b"]["id"], d["run_b"]["id"]);
-    // A code change is named per instance and per group.
+    // A code change is named per instance and per module.
     let o = Command::new(BIN)
         .current_dir(p.path())
         .args(["run"])
-        .env("SWIMOPT_TEST_CODE_SALT", "figures/style=edited")
+        .env("SWIMOPT_TEST_CODE_SALT", "stages::toy::fig=edited")
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(0));
@@ -475,11 +406,20 @@ fn diff_without_metrics_counts_changed_artefacts_and_runs_are_named_by_git_revis
     assert_eq!(changed_ids(&d), BTreeSet::from(["toy_fig".to_string()]));
     assert_eq!(
         d["instances"][0]["reasons"][0],
-        "code of figures/style changed"
+        "code of stages::toy::fig changed"
     );
-    assert_eq!(d["code_groups"], serde_json::json!(["figures/style"]));
+    assert_eq!(d["code_modules"], serde_json::json!(["stages::toy::fig"]));
     let o = p.run(&["diff", "no-such-rev"]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// A property's values: RO-Crate writes a single value without the array (RO-Crate 1.1).
+fn one_or_many(v: &Value) -> Vec<&Value> {
+    match v {
+        Value::Array(a) => a.iter().collect(),
+        Value::Null => Vec::new(),
+        x => vec![x],
+    }
 }
 
 /// Parse a crate and check it: the context, the root, every File present in the crate with its
@@ -550,7 +490,7 @@ fn check_crate(dir: &Path) -> BTreeMap<String, Value> {
 
 #[test]
 fn the_ro_crate_references_every_figure_data_file_artefact_and_instance() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     p.expect(&["run"], 0);
     p.expect(&["provenance", "--export", "ro-crate", "crate"], 0);
     let dir = p.path().join("crate");
@@ -575,10 +515,8 @@ fn the_ro_crate_references_every_figure_data_file_artefact_and_instance() {
         assert_eq!(a["@type"], "CreateAction");
         assert_eq!(a["name"], n["id"]);
         assert!(graph.contains_key(a["instrument"]["@id"].as_str().unwrap()));
-        assert!(!a["object"].as_array().unwrap().is_empty(), "{a}");
-        let results: BTreeSet<&str> = a["result"]
-            .as_array()
-            .unwrap()
+        assert!(!one_or_many(&a["object"]).is_empty(), "{a}");
+        let results: BTreeSet<&str> = one_or_many(&a["result"])
             .iter()
             .map(|r| r["@id"].as_str().unwrap())
             .collect();
@@ -619,7 +557,8 @@ fn the_ro_crate_references_every_figure_data_file_artefact_and_instance() {
     bytes[10] ^= 1;
     fs::write(&stored, bytes).unwrap();
     let o = p.run(&["provenance", "--export", "ro-crate", "crate2"]);
-    assert_eq!(o.status.code(), Some(2));
+    // A corrupt store is a failure of the work (1), not a usage error (2).
+    assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("swimopt verify"));
     assert!(svg.is_file());
 }
@@ -645,7 +584,7 @@ fn the_study_run_exports_with_every_outline() {
 
 #[test]
 fn provenance_and_verify_read_the_fingerprint_of_a_png_figure() {
-    let p = Project::new(TOY);
+    let p = toy_project(TOY);
     p.expect(&["run"], 0);
     let v: Value =
         serde_json::from_str(&p.expect(&["provenance", "toy_fig", "--json"], 0)).unwrap();

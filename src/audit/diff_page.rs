@@ -8,8 +8,8 @@
 //! when the diff has them; without them, a metric's verdict is its change beyond the tolerance.
 //! Rows: beyond noise first, then those finite in one run only, within noise, unchanged.
 
-use super::{anchor, attr, inline_svg, num, page, text, HtmlError};
-use crate::audit::diff::{Change, Diff, RunSummary};
+use super::diff::{Change, Diff, RunSummary};
+use crate::figures::html::{anchor, attr, inline_svg, num, page, text, HtmlError};
 use crate::figures::readme::FIGURE_KINDS;
 use crate::pipeline::fingerprint::canonical_json;
 use crate::pipeline::store::Store;
@@ -71,7 +71,7 @@ fn spread_text(v: Option<&Value>) -> String {
 fn value_ci(v: Option<f64>, ci: Option<(f64, f64)>) -> String {
     let n = |x: Option<f64>| match x {
         None => "–".to_string(),
-        some => crate::audit::diff::num(some),
+        some => super::diff::num(some),
     };
     match ci {
         Some((lo, hi)) if v.is_some() => format!("{}\n[{}, {}]", n(v), n(Some(lo)), n(Some(hi))),
@@ -331,11 +331,11 @@ fn changes_section(d: &Diff, s: &mut String) {
         }
         s.push_str("</table>\n");
     }
-    if !d.code_groups.is_empty() {
+    if !d.code_modules.is_empty() {
         let _ = writeln!(
             s,
             "<p>Code changed: <code>{}</code></p>",
-            text(&d.code_groups.join(", "))
+            text(&d.code_modules.join(", "))
         );
     }
     let _ = writeln!(

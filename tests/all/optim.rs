@@ -209,6 +209,29 @@ fn brute_hv(p: &[Vec<f64>], r: [f64; 2]) -> f64 {
     hv
 }
 
+/// NSGA-II at the paper's population sorts 2 × 10 000 points per generation: the two-objective
+/// sort (the O(N log N) sweep) gives exactly the fronts of Deb et al.'s O(N²) definition on a
+/// population of that size, with the many layered fronts and the ties of an NSGA-II union.
+#[test]
+fn the_two_objective_sort_equals_the_quadratic_one_at_nsga2_scale() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha12Rng::seed_from_u64(7);
+    let p: Vec<Vec<f64>> = (0..20_000)
+        .map(|i| {
+            if i % 5 == 0 {
+                // Duplicates and shared coordinates.
+                vec![(i % 37) as f64 / 37.0, (i % 11) as f64 / 11.0]
+            } else {
+                let (a, b): (f64, f64) = (rng.random(), rng.random());
+                vec![a, (1.0 - a) * 0.5 + b]
+            }
+        })
+        .collect();
+    let fast = pareto::non_dominated_sort_2d(&p);
+    assert!(fast.len() > 50, "{} fronts", fast.len());
+    assert_eq!(fast, pareto::non_dominated_sort_general(&p));
+}
+
 /// Points on a coarse integer lattice, so that ties and duplicates are frequent.
 fn lattice_points(m: usize) -> impl Strategy<Value = Vec<Vec<f64>>> {
     prop::collection::vec(

@@ -3,7 +3,7 @@
 # 2 cores; `test` runs in seconds. Every field, its unit and default: README, "pipeline.yaml".
 
 # The stage kinds of the study; the DAG comes from the inputs each instance declares.
-pipeline: [sweep, merge, front, alternatives, nsga2, allometry, similarity,
+pipeline: [sweep, merge, front, alternatives, nsga2, sensitivity, allometry, similarity,
            fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9,
            figures_readme, report]
 
@@ -84,13 +84,25 @@ stages:
     start_attempts: 10000  # evaluations allowed to find a feasible random start (one point)
     restarts: 3            # runs from random starts (λ doubled each) after the one from Π's best
     warm_sigma0: 0.05      # initial step size of the run started from Π's best member
-  nsga2:
+  nsga2:                   # the paper ran 10 000 x 500; why 10 000 x 200 here: docs/report.md
     masses: [0.01, 1.0, 100.0]
-    population: 500
-    generations: 500
+    population: 10000
+    generations: 200
     crossover_prob: 0.9
     crossover_eta: 20.0
     mutation_eta: 20.0
+  sensitivity:             # ESM 1.3.1: CMA-ES over a subset, the other variables at Π's optimum
+    masses: [0.01, 1.0, 100.0]
+    subsets:
+      kinematics: [log10_Re, hT_over_L]
+      motion: [log10_Re, hT_over_L, R0, R1]                # the motion variables of ESM 1.2
+      shape: [D_over_L, B_over_L, C0, C1, C2]              # the shape variables of ESM 1.1
+    objectives: [U, COT]
+    population: 0          # 0 = CMA-ES default 4 + floor(3 ln n) of the subset
+    generations: 300
+    sigma0: 0.3
+    restarts: 3            # runs after the first, from new feasible random starts, λ doubled
+    start_attempts: 10000
   allometry:
     Re_cr: 500000.0
     rt_rule: below_re_cr
@@ -145,6 +157,7 @@ profiles:
       sweep: {sample_generations: [1, 10, 50, 100, 200, 400]}
       alternatives: {generations: 40}
       nsga2: {population: 400, generations: 400}
+      sensitivity: {generations: 100, restarts: 1}
   # The convergence study (ESM 1.3.1) alone: `stages.convergence` above (63 million
   # evaluations, about 1.3 times the paper profile); figures/convergence/.
   convergence:
@@ -160,6 +173,7 @@ profiles:
       sweep: {sample_generations: [1, 4]}
       alternatives: {generations: 4}
       nsga2: {masses: [1.0], population: 8, generations: 4}
+      sensitivity: {masses: [1.0], generations: 4, restarts: 0}
       similarity: {samples: 20}
     figures:
       out_dir: figures/test

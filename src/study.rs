@@ -18,7 +18,8 @@ pub fn registry() -> Registry<ResolvedConfig> {
         fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9, figs_convergence,
     };
     use crate::stages::{
-        allometry, alternatives, convergence, front, merge, nsga2, report, similarity, sweep, toy,
+        allometry, alternatives, convergence, front, merge, nsga2, report, sensitivity, similarity,
+        sweep, toy,
     };
     let mut r = Registry::empty();
     r.register(sweep::Sweep);
@@ -26,6 +27,7 @@ pub fn registry() -> Registry<ResolvedConfig> {
     r.register(front::Front);
     r.register(alternatives::Alternatives);
     r.register(nsga2::Nsga2Run);
+    r.register(sensitivity::Sensitivity);
     r.register(allometry::Allometry);
     r.register(similarity::Similarity);
     r.register(report::Report);

@@ -15,11 +15,12 @@ pub const MAX_SEEDS: usize = 1_000;
 /// Sweep instances (masses × seeds).
 pub const MAX_SWEEPS: usize = 100_000;
 /// Population of any optimiser (`optimiser.population`, `stages.nsga2.population`,
-/// `stages.alternatives.population`, `optimise --population`).
+/// `stages.alternatives.population`, `stages.sensitivity.population`, `optimise --population`).
 pub const MAX_POPULATION: usize = 100_000;
 /// Generations of any optimiser run.
 pub const MAX_GENERATIONS: usize = 1_000_000;
-/// Evaluations of the feasible random start of a CMA-ES run (`stages.alternatives.start_attempts`).
+/// Evaluations of the feasible random start of a CMA-ES run (`stages.alternatives.start_attempts`,
+/// `stages.sensitivity.start_attempts`).
 pub const MAX_START_ATTEMPTS: usize = 10_000_000;
 /// Entries of a list of generations or orders.
 pub const MAX_LIST: usize = 1_000;
@@ -179,6 +180,23 @@ pub fn check(c: &ResolvedConfig) -> Result<(), Exceeded> {
         "stages.nsga2.generations",
         s.nsga2.generations,
         MAX_GENERATIONS,
+    )?;
+    let v = &s.sensitivity;
+    list_at_most("stages.sensitivity.masses", v.masses.len(), MAX_MASSES)?;
+    at_most(
+        "stages.sensitivity.population",
+        v.population,
+        MAX_POPULATION,
+    )?;
+    at_most(
+        "stages.sensitivity.generations",
+        v.generations,
+        MAX_GENERATIONS,
+    )?;
+    at_most(
+        "stages.sensitivity.start_attempts",
+        v.start_attempts,
+        MAX_START_ATTEMPTS,
     )?;
     at_most(
         "stages.similarity.samples",

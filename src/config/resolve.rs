@@ -14,6 +14,7 @@ pub const DEFAULT_PIPELINE: &[&str] = &[
     "front",
     "alternatives",
     "nsga2",
+    "sensitivity",
     "allometry",
     "similarity",
     "fig2",
@@ -428,6 +429,83 @@ fn known_outlines(path: &str, list: &[String], known: &[&str]) -> Result<(), Iss
     Ok(())
 }
 
+/// `stages.sensitivity`: its masses are the study's, every subset a non-empty list of distinct
+/// variable columns, the objectives `U` or `COT`.
+fn sensitivity_settings(s: &SensitivityStage, c: &ResolvedConfig) -> Result<(), Issue> {
+    const VARIABLES: [&str; 9] = [
+        "log10_Re",
+        "hT_over_L",
+        "R0",
+        "R1",
+        "D_over_L",
+        "B_over_L",
+        "C0",
+        "C1",
+        "C2",
+    ];
+    masses_in("stages.sensitivity.masses", &s.masses, c)?;
+    if s.subsets.is_empty() {
+        return Err(issue(
+            "stages.sensitivity.subsets",
+            &s.subsets,
+            "must name at least one subset",
+        ));
+    }
+    for (name, vars) in &s.subsets {
+        let path = format!("stages.sensitivity.subsets.{name}");
+        if vars.is_empty() {
+            return Err(issue(&path, vars, "must list at least one variable"));
+        }
+        for (i, v) in vars.iter().enumerate() {
+            if !VARIABLES.contains(&v.as_str()) {
+                let hint = closest(v, VARIABLES.iter().copied())
+                    .map(|h| format!("; did you mean `{h}`?"))
+                    .unwrap_or_default();
+                return Err(issue(
+                    &format!("{path}[{i}]"),
+                    v,
+                    format!("unknown variable (known: {}){hint}", VARIABLES.join(", ")),
+                ));
+            }
+            if vars[..i].contains(v) {
+                return Err(issue(&format!("{path}[{i}]"), v, "listed twice"));
+            }
+        }
+    }
+    if s.objectives.is_empty() {
+        return Err(issue(
+            "stages.sensitivity.objectives",
+            &s.objectives,
+            "must list `U` and/or `COT`",
+        ));
+    }
+    for (i, o) in s.objectives.iter().enumerate() {
+        if o != "U" && o != "COT" {
+            return Err(issue(
+                &format!("stages.sensitivity.objectives[{i}]"),
+                o,
+                "unknown objective (known: U, COT)",
+            ));
+        }
+    }
+    at_least("stages.sensitivity.generations", s.generations, 1)?;
+    if !(s.sigma0 > 0.0 && s.sigma0 <= 1.0) {
+        return Err(issue(
+            "stages.sensitivity.sigma0",
+            s.sigma0,
+            "must lie in (0, 1]",
+        ));
+    }
+    if s.restarts > 10 {
+        return Err(issue(
+            "stages.sensitivity.restarts",
+            s.restarts,
+            "must be at most 10 (λ doubles with each restart)",
+        ));
+    }
+    at_least("stages.sensitivity.start_attempts", s.start_attempts, 1)
+}
+
 /// A Slurm partition name: empty (the default partition) or letters, digits, `_`, `-`, `.`
 /// (one name or a comma-separated list, as `sbatch --partition` takes).
 pub fn slurm_partition(p: &str) -> Result<(), String> {
@@ -666,6 +744,7 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
         0.0,
         1000.0,
     )?;
+    sensitivity_settings(&s.sensitivity, c)?;
     positive("stages.allometry.Re_cr", s.allometry.re_cr)?;
     if !(s.allometry.rt_margin >= 0.0 && s.allometry.rt_margin < 1.0) {
         return Err(issue(

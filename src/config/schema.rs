@@ -247,6 +247,48 @@ section! {
     }
 }
 
+section! {
+    /// `stages.sensitivity:` the sensitivity analysis of ESM 1.3.1: per mass, subset and
+    /// objective, single-objective CMA-ES over a subset of the nine variables with the others
+    /// fixed at Π(m)'s optimum for that objective.
+    SensitivityStage / SensitivityStageOverride {
+        /// Masses \[kg\] to run (each must be one of `masses`).
+        masses: Vec<f64> = vec![0.01, 1.0, 100.0],
+        /// Named subsets of the variables optimised (names of the population table's variable
+        /// columns: log10_Re, hT_over_L, R0, R1, D_over_L, B_over_L, C0, C1, C2).
+        subsets: BTreeMap<String, Vec<String>> = default_sensitivity_subsets(),
+        /// Objectives, each optimised alone: `U` (maximised) and/or `COT` (minimised).
+        objectives: Vec<String> = vec!["U".into(), "COT".into()],
+        /// CMA-ES population λ of the first run (0 = the default 4 + ⌊3 ln n⌋ of the subset).
+        population: usize = 0,
+        /// Generations per run.
+        generations: usize = 300,
+        /// Initial step size σ0 in normalised coordinates [-].
+        sigma0: f64 = 0.3,
+        /// Runs after the first, each from a new feasible random start with λ doubled (IPOP).
+        restarts: usize = 3,
+        /// Evaluations allowed to find the feasible random start of each run.
+        start_attempts: usize = 10000,
+    }
+}
+
+/// The paper's own groups of variables (ESM 1.1: the shape; ESM 1.2: the motion) and the
+/// two kinematic ones alone.
+pub fn default_sensitivity_subsets() -> BTreeMap<String, Vec<String>> {
+    let group = |v: &[&str]| v.iter().map(|s| s.to_string()).collect();
+    BTreeMap::from([
+        ("kinematics".to_string(), group(&["log10_Re", "hT_over_L"])),
+        (
+            "motion".to_string(),
+            group(&["log10_Re", "hT_over_L", "R0", "R1"]),
+        ),
+        (
+            "shape".to_string(),
+            group(&["D_over_L", "B_over_L", "C0", "C1", "C2"]),
+        ),
+    ])
+}
+
 /// Rule that detects the transition regions R_T.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -319,6 +361,8 @@ section! {
         alternatives: AlternativesStage / AlternativesStageOverride,
         /// The NSGA-II cross-check.
         nsga2: Nsga2Stage / Nsga2StageOverride,
+        /// The sensitivity analysis.
+        sensitivity: SensitivityStage / SensitivityStageOverride,
         /// The allometry fits.
         allometry: AllometryStage / AllometryStageOverride,
         /// The similarity.

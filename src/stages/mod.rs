@@ -13,6 +13,7 @@ pub mod merge;
 pub mod nsga2;
 pub mod outlines;
 pub mod report;
+pub mod sensitivity;
 pub mod similarity;
 pub mod spread;
 pub mod stats;

@@ -2,17 +2,20 @@
 //! NSGA-II (`optim::nsga2`, population `stages.nsga2.population`, SBX with
 //! `crossover_prob`/`crossover_eta`, polynomial mutation with `mutation_eta` and p_m = 1/9) on
 //! the same problem as the sweep, stream `ChaCha12Rng::from_seed(derived_seed("nsga2", seed, m.to_bits()))`
-//! with the first of `seeds`. Equal evaluations: the run stops after `stages.nsga2.generations`
-//! or before a generation would take it past the evaluations of all the MO-CMA-ES runs of that
-//! mass together (the runs whose union is Π(m); read from their `generations` logs), whichever
-//! comes first; both counts are reported.
+//! with the first of `seeds`, for `stages.nsga2.generations` generations (the paper's NSGA-II ran
+//! 10 000 × 500; the budget of the `paper` profile and why is in docs/report.md). On its way
+//! the run is also snapshotted when one more generation would take it past the evaluations of
+//! all the MO-CMA-ES runs of that mass together (the runs whose union is Π(m); read from their
+//! `generations` logs): NSGA-II at equal evaluations. Splitting the run there does not change
+//! it (the driver resumes the same state).
 //!
 //! Artefacts: `front` (NSGA-II's final feasible non-dominated set, the columns of `front[m]`),
-//! `generations` (its per-generation log, columns as the sweep's) and `comparison` (one row per
-//! algorithm: `algorithm`, `evaluations`, `front_size`, `hypervolume`, `reference_0`,
-//! `reference_1`). Both hypervolumes use one reference point in (−Ũ, COT~): `fixed` → that
-//! point; `nadir_margin` → the nadir of the two fronts together plus `margin` times their joint
-//! extent.
+//! `generations` (its per-generation log, columns as the sweep's) and `comparison` (rows
+//! `mo-cma-es` (Π(m)), `nsga2_equal` (the snapshot) and `nsga2` (the end of the run):
+//! `algorithm`, `evaluations`, `front_size`, `hypervolume`, `reference_0`, `reference_1`,
+//! `u_max` [m/s] and `cot_min` of the front). The three hypervolumes use one reference point in
+//! (−Ũ, COT~): `fixed` → that point; `nadir_margin` → the nadir of the three fronts together
+//! plus `margin` times their joint extent.
 
 use super::common::{
     f64s, fail, generations_frame, log_reference, population_frame, FrameBuilder,
@@ -33,6 +36,16 @@ use rand_chacha::ChaCha12Rng;
 
 /// The NSGA-II stage.
 pub struct Nsga2Run;
+
+/// The largest U and smallest COT of a front (NaN when empty).
+fn front_ends(front: &DataFrame) -> Result<(f64, f64), StageError> {
+    let u = f64s(front, "U")?;
+    let c = f64s(front, "COT")?;
+    Ok((
+        u.iter().copied().fold(f64::NAN, f64::max),
+        c.iter().copied().fold(f64::NAN, f64::min),
+    ))
+}
 
 fn normalised(front: &DataFrame) -> Result<Vec<[f64; 2]>, StageError> {
     let u = f64s(front, "U_norm")?;
@@ -85,10 +98,13 @@ impl Stage<ResolvedConfig> for Nsga2Run {
         let mut reporter = GenerationReporter::new(ctx);
         let total = s.generations as u64;
         let mut observer = |r: &GenerationRecord| {
-            log.push(r.clone());
+            if log.last().map(|l| l.generation) != Some(r.generation) {
+                log.push(r.clone());
+            }
             reporter.report(r, r.generation as u64, total)
         };
-        let budget = Budget {
+        // First up to MO-CMA-ES's evaluations (the snapshot), then on to the full budget.
+        let mut budget = Budget {
             max_evaluations: if mo_evaluations > 0 {
                 mo_evaluations as usize
             } else {
@@ -97,39 +113,61 @@ impl Stage<ResolvedConfig> for Nsga2Run {
             max_generations: Some(s.generations),
         };
         driver::run(&mut es, &problem, budget, &mut observer).map_err(fail)?;
+        let snapshot = (es.evaluations() as u64, es.population());
+        budget.max_evaluations = usize::MAX;
+        driver::run(&mut es, &problem, budget, &mut observer).map_err(fail)?;
         if reporter.cancelled {
             return Err(StageError::Cancelled);
         }
-        let pop = population_frame(&problem, &es.population(), ctx.seed())?;
-        let (front, _) = pareto_front(&pop, 0.0, &reference)?;
+        let nsga_front = |members: &[crate::optim::constraints::Member]| {
+            let pop = population_frame(&problem, members, ctx.seed())?;
+            Ok::<_, StageError>(pareto_front(&pop, 0.0, &reference)?.0)
+        };
+        let front = nsga_front(&es.population())?;
+        let equal = nsga_front(&snapshot.1)?;
 
         let mo_front = inputs
             .of_kind("front")
             .next()
             .ok_or_else(|| fail("nsga2 has no front input"))?
             .frame("front")?;
-        let a = normalised(mo_front)?;
-        let b = normalised(&front)?;
-        let both: Vec<[f64; 2]> = a.iter().chain(&b).copied().collect();
+        let fronts = [mo_front, &equal, &front];
+        let pts: Vec<Vec<[f64; 2]>> = fronts
+            .iter()
+            .map(|f| normalised(f))
+            .collect::<Result<_, _>>()?;
+        let both: Vec<[f64; 2]> = pts.iter().flatten().copied().collect();
         let r = if both.is_empty() {
             [f64::NAN; 2]
         } else {
             reference_point(&both, &reference)
         };
-        let hv = |pts: &[[f64; 2]]| {
-            if pts.is_empty() {
+        let hv = |p: &[[f64; 2]]| {
+            if p.is_empty() {
                 0.0
             } else {
-                pareto::hypervolume_2d(pts, r)
+                pareto::hypervolume_2d(p, r)
             }
         };
+        let ends: Vec<(f64, f64)> = fronts
+            .iter()
+            .map(|f| front_ends(f))
+            .collect::<Result<_, _>>()?;
         let comparison = FrameBuilder::new()
-            .str("algorithm", vec!["mo-cma-es".into(), "nsga2".into()])
-            .u64("evaluations", vec![mo_evaluations, es.evaluations() as u64])
-            .u64("front_size", vec![a.len() as u64, b.len() as u64])
-            .f64("hypervolume", vec![hv(&a), hv(&b)])
-            .f64("reference_0", vec![r[0]; 2])
-            .f64("reference_1", vec![r[1]; 2])
+            .str(
+                "algorithm",
+                vec!["mo-cma-es".into(), "nsga2_equal".into(), "nsga2".into()],
+            )
+            .u64(
+                "evaluations",
+                vec![mo_evaluations, snapshot.0, es.evaluations() as u64],
+            )
+            .u64("front_size", pts.iter().map(|p| p.len() as u64).collect())
+            .f64("hypervolume", pts.iter().map(|p| hv(p)).collect())
+            .f64("reference_0", vec![r[0]; 3])
+            .f64("reference_1", vec![r[1]; 3])
+            .f64("u_max", ends.iter().map(|e| e.0).collect())
+            .f64("cot_min", ends.iter().map(|e| e.1).collect())
             .build()?;
         let generations = generations_frame(&log)?;
         Ok(Outputs::default()

@@ -613,6 +613,26 @@ const MALFORMED: &[(&str, &str)] = &[
         "stages: {alternatives: {objectives: [C_P_X]}}\n",
         "stages.alternatives.objectives[0]",
     ),
+    (
+        "stages: {sensitivity: {subsets: {shape: [D_over_L, C9]}}}\n",
+        "stages.sensitivity.subsets.shape[1]",
+    ),
+    (
+        "stages: {sensitivity: {subsets: {kin: [R0, R0]}}}\n",
+        "stages.sensitivity.subsets.kin[1]",
+    ),
+    (
+        "stages: {sensitivity: {objectives: [U, C_P_M]}}\n",
+        "stages.sensitivity.objectives[1]",
+    ),
+    (
+        "stages: {sensitivity: {sigma0: 0.0}}\n",
+        "stages.sensitivity.sigma0",
+    ),
+    (
+        "stages: {sensitivity: {generations: 2000000}}\n",
+        "stages.sensitivity.generations",
+    ),
     ("figures: {width_px: 10}\n", "figures.width_px"),
     ("figures: {out_dir: /tmp/x}\n", "figures.out_dir"),
     (

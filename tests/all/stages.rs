@@ -251,6 +251,7 @@ fn the_test_profile_produces_the_documented_artefacts() {
             "similarity",
             "alternatives",
             "nsga2",
+            "sensitivity",
             "-q",
         ],
         "2",
@@ -412,9 +413,20 @@ fn the_test_profile_produces_the_documented_artefacts() {
             "front_size",
             "hypervolume",
             "reference_0",
-            "reference_1"
+            "reference_1",
+            "u_max",
+            "cot_min"
         ])
     );
+    let algorithms: Vec<&str> = cmp
+        .column("algorithm")
+        .unwrap()
+        .str()
+        .unwrap()
+        .iter()
+        .map(|a| a.unwrap_or(""))
+        .collect();
+    assert_eq!(algorithms, ["mo-cma-es", "nsga2_equal", "nsga2"]);
     let evals: Vec<u64> = cmp
         .column("evaluations")
         .unwrap()
@@ -423,9 +435,23 @@ fn the_test_profile_produces_the_documented_artefacts() {
         .into_no_null_iter()
         .collect();
     assert!(
-        evals[1] <= evals[0],
-        "NSGA-II within MO-CMA-ES's evaluations: {evals:?}"
+        evals[1] <= evals[0] && evals[1] <= evals[2],
+        "the snapshot within MO-CMA-ES's evaluations and before the end: {evals:?}"
     );
+    let sens = read_both(&obj["sensitivity[m=1]"].join("runs.parquet"));
+    let mut sc = population_columns();
+    sc.extend(strs(&[
+        "subset",
+        "variables",
+        "objective",
+        "pi",
+        "value",
+        "shortfall",
+        "variable_shift",
+        "evaluations",
+    ]));
+    assert_eq!(columns(&sens), sc);
+    assert_eq!(sens.height(), 6, "3 subsets × 2 objectives");
     let sim = obj
         .get("similarity")
         .unwrap_or_else(|| panic!("no similarity in {:?}", obj.keys()));

@@ -15,10 +15,10 @@ use std::path::Path;
 pub fn registry() -> Registry<ResolvedConfig> {
     use crate::figures::stage::FigureKind;
     use crate::figures::{
-        fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9, figs_convergence,
+        fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9, figs_convergence, report,
     };
     use crate::stages::{
-        allometry, alternatives, convergence, front, merge, nsga2, report, sensitivity, similarity,
+        allometry, alternatives, convergence, front, merge, nsga2, sensitivity, similarity,
         sweep, toy,
     };
     let mut r = Registry::empty();

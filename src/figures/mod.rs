@@ -11,6 +11,10 @@
 //!   `<name>.provenance.json` sidecar atomically. Provenance is *supplied by the caller* (the
 //!   pipeline); nothing here computes it.
 //! * [`figs4`], [`figs9`]: the two figures that need only the model library.
+//! * [`report`]: the reproduction report (`REPORT.md`, `report.json`), published beside the
+//!   figures. It is a stage of the study, not a figure, but it reads the figures' data readers
+//!   ([`empirical`]) and Fig. S4's series ([`figs4`]), and `figures` sits above `stages` in the
+//!   folders' import graph (which has no cycle), so it lives here.
 //!
 //! Text is drawn with DejaVu Sans compiled into the binary ([`style::register_fonts`]): no
 //! fontconfig, freetype or system font is used, so rendering works on a bare machine.
@@ -34,6 +38,7 @@ pub mod figure;
 pub mod model_figures;
 pub mod output;
 pub mod readme;
+pub mod report;
 pub mod sidecar;
 pub mod stage;
 pub mod style;

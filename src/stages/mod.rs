@@ -12,7 +12,6 @@ pub mod ids;
 pub mod merge;
 pub mod nsga2;
 pub mod outlines;
-pub mod report;
 pub mod sensitivity;
 pub mod similarity;
 pub mod spread;

@@ -35,6 +35,19 @@ pub fn copy_outlines(dir: &Path) {
     }
 }
 
+/// Copy the directory `src` into `dst`, recursively.
+pub fn copy_dir(src: &Path, dst: &Path) {
+    fs::create_dir_all(dst).unwrap();
+    for e in fs::read_dir(src).unwrap().flatten() {
+        let to = dst.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &to);
+        } else {
+            fs::copy(e.path(), to).unwrap();
+        }
+    }
+}
+
 /// A temporary project: the repository's pipeline.yaml and a copy of its data/outlines/.
 pub fn study_project() -> tempfile::TempDir {
     let d = tempfile::tempdir().unwrap();

@@ -1,15 +1,23 @@
 //! The `report` stage through the built binary on the `test` profile of the real
 //! `pipeline.yaml`: it runs after the study's stages, publishes `figures/REPORT.md` and
-//! `figures/report.json`, both parse and list every claim of `stages::report::checks` with a
+//! `figures/report.json`, both parse and list every claim of `figures::report::checks` with a
 //! computed verdict.
 
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::fs;
 use std::process::Command;
-use swimopt::stages::report::checks::{self, Study};
+use swimopt::figures::report::checks::{self, Study};
 
-use crate::harness::{study_project as project, BIN};
+use crate::harness::{copy_dir, repo_root, study_project, BIN};
+
+/// A temporary project: the repository's pipeline.yaml and a copy of its whole data/ (the
+/// report reads the measured periods and speeds besides the outlines).
+fn project() -> tempfile::TempDir {
+    let d = study_project();
+    copy_dir(&repo_root().join("data"), &d.path().join("data"));
+    d
+}
 
 fn claim_ids() -> Vec<&'static str> {
     checks::all(&Study::default())
@@ -39,7 +47,7 @@ fn the_report_lists_every_claim_with_a_computed_verdict() {
         ids.len(),
         "claim ids must be unique: {ids:?}"
     );
-    assert!(ids.len() >= 19);
+    assert!(ids.len() >= 38, "{} claims", ids.len());
 
     let doc: Value = serde_json::from_str(
         &fs::read_to_string(dir.path().join("figures/test/report.json")).unwrap(),
@@ -60,6 +68,35 @@ fn the_report_lists_every_claim_with_a_computed_verdict() {
             );
         }
         assert!(c["numbers"].is_object());
+        let differs = v == "partly" || v == "not_reproduced";
+        assert_eq!(
+            c.get("why_differs").is_some(),
+            differs,
+            "{}: why_differs",
+            c["id"]
+        );
+        if differs {
+            let cause = c["why_differs"]["cause"].as_str().unwrap();
+            assert!(
+                ["model", "convergence", "range", "unknown"].contains(&cause),
+                "{cause}"
+            );
+            assert!(!c["why_differs"]["evidence"].as_str().unwrap().is_empty());
+        }
+    }
+    // The CMA-ES check per mass (interface 4).
+    let check = doc["cmaes_check"].as_array().unwrap();
+    assert_eq!(check.len(), 2);
+    for row in check {
+        for key in [
+            "m",
+            "pi_U_max",
+            "cmaes_U_max",
+            "pi_COT_min",
+            "cmaes_COT_min",
+        ] {
+            assert!(row.get(key).is_some(), "cmaes_check lacks {key}: {row}");
+        }
     }
     let summary = doc["summary"].as_object().unwrap();
     let total: u64 = summary.values().map(|v| v.as_u64().unwrap()).sum();
@@ -95,6 +132,11 @@ fn the_report_lists_every_claim_with_a_computed_verdict() {
         let n = summary[key].as_u64().unwrap();
         assert!(md.contains(&format!("{n} {label}")), "summary of {label}");
     }
+    let differing = claims
+        .iter()
+        .filter(|c| c.get("why_differs").is_some())
+        .count();
+    assert_eq!(md.matches("**Why it differs — ").count(), differing);
 
     // A second run is fresh and republishes nothing different.
     let before = fs::read(dir.path().join("figures/test/REPORT.md")).unwrap();

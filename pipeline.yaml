@@ -106,7 +106,7 @@ stages:
   allometry:
     Re_cr: 500000.0
     rt_rule: below_re_cr
-    rt_margin: 0.5
+    rt_margin: 0.02       # R_T: optima pinned within 2 % below Re_cr (docs/report.md, rule 2)
     confidence: 0.95
   similarity:
     species: []            # empty = every outline in data/

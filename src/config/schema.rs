@@ -305,8 +305,9 @@ section! {
         re_cr: f64 = 5e5,
         /// The R_T detection rule.
         rt_rule: RtRule = RtRule::BelowReCr,
-        /// Relative width of the band below Re_cr [-].
-        rt_margin: f64 = 0.5,
+        /// Relative width of the band below Re_cr [-]: the optima of R_T are pinned at Re_cr
+        /// (0.993–1.000 Re_cr in the paper profile), the next ones 5 % and more below it.
+        rt_margin: f64 = 0.02,
         /// Confidence level of the exponent intervals [-].
         confidence: f64 = 0.95,
     }

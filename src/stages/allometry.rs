@@ -533,7 +533,7 @@ mod tests {
             let re = if mass < 1.0 {
                 1e4 * mass
             } else if mass <= 10.0 {
-                4e5
+                4.95e5
             } else {
                 1e7 * mass.sqrt()
             };

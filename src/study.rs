@@ -18,8 +18,8 @@ pub fn registry() -> Registry<ResolvedConfig> {
         fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9, figs_convergence, report,
     };
     use crate::stages::{
-        allometry, alternatives, convergence, front, merge, nsga2, sensitivity, similarity,
-        sweep, toy,
+        allometry, alternatives, convergence, front, merge, nsga2, sensitivity, similarity, sweep,
+        toy,
     };
     let mut r = Registry::empty();
     r.register(sweep::Sweep);

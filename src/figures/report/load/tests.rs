@@ -2,9 +2,9 @@
 //! `cmaes_check` of report.json (interface 4) built from it or, without it, from `optima`.
 
 use super::load_check;
-use crate::stages::common::FrameBuilder;
 use crate::figures::report::checks::{MassData, Organism, Study};
 use crate::figures::report::render::cmaes_check;
+use crate::stages::common::FrameBuilder;
 use polars::prelude::DataFrame;
 use std::collections::BTreeMap;
 

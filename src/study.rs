@@ -15,10 +15,11 @@ use std::path::Path;
 pub fn registry() -> Registry<ResolvedConfig> {
     use crate::figures::stage::FigureKind;
     use crate::figures::{
-        fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9, figs_convergence,
+        fig2, fig3, fig4, fig5, figs12, figs4, figs6, figs8, figs9, figs_convergence, report,
     };
     use crate::stages::{
-        allometry, alternatives, convergence, front, merge, nsga2, report, similarity, sweep, toy,
+        allometry, alternatives, convergence, front, merge, nsga2, sensitivity, similarity, sweep,
+        toy,
     };
     let mut r = Registry::empty();
     r.register(sweep::Sweep);
@@ -26,6 +27,7 @@ pub fn registry() -> Registry<ResolvedConfig> {
     r.register(front::Front);
     r.register(alternatives::Alternatives);
     r.register(nsga2::Nsga2Run);
+    r.register(sensitivity::Sensitivity);
     r.register(allometry::Allometry);
     r.register(similarity::Similarity);
     r.register(report::Report);

@@ -138,7 +138,12 @@ struct Pending {
 }
 
 enum Phase {
+    /// The feasible uniform random start is being searched (`x0` is `None`).
     Init(FeasibleInit),
+    /// The given start `x0` is evaluated before the first generation, so that it counts as a
+    /// point the run has seen: its normalised coordinates and the point itself, clamped into the
+    /// box (evaluated as given, not after a round trip through normalised coordinates).
+    Start(Vec<f64>, Vec<f64>),
     Running,
 }
 
@@ -163,6 +168,7 @@ pub struct CmaEs {
     evaluations: usize,
     generation: usize,
     best: Option<Member>,
+    best_feasible: Option<Member>,
     history: VecDeque<f64>,
     last_values: Vec<f64>,
 }
@@ -204,7 +210,13 @@ impl CmaEs {
                         reason: format!("length {} != dim {n}", x0.len()),
                     });
                 }
-                (Phase::Running, DVector::from_vec(map.to_u(x0)))
+                let u = map.to_u(x0);
+                let x = x0
+                    .iter()
+                    .zip(problem.lower().iter().zip(problem.upper()))
+                    .map(|(&v, (&lo, &hi))| v.clamp(lo, hi))
+                    .collect();
+                (Phase::Start(u.clone(), x), DVector::from_vec(u))
             }
             None => (
                 Phase::Init(FeasibleInit::new(
@@ -234,6 +246,7 @@ impl CmaEs {
             evaluations: 0,
             generation: 0,
             best: None,
+            best_feasible: None,
             history: VecDeque::new(),
             last_values: Vec::new(),
             params,
@@ -254,9 +267,24 @@ impl CmaEs {
         &self.params
     }
 
-    /// The best member seen so far.
+    /// The member of least penalised fitness among every point evaluated so far (the start
+    /// included): what the strategy itself ranks best. It can be infeasible when a slightly
+    /// violating point's penalty is smaller than its gain in the objective.
     pub fn best(&self) -> Option<&Member> {
         self.best.as_ref()
+    }
+
+    /// The feasible member (evaluable, no constraint violated, finite objective) of least
+    /// objective among every point evaluated so far, the start included; `None` while no
+    /// feasible point was seen. A run started from a feasible point can therefore never report
+    /// a feasible result worse than its start.
+    pub fn best_feasible(&self) -> Option<&Member> {
+        self.best_feasible.as_ref()
+    }
+
+    /// [`Self::best_feasible`] if the run has seen a feasible point, else [`Self::best`].
+    pub fn result(&self) -> Option<&Member> {
+        self.best_feasible.as_ref().or(self.best.as_ref())
     }
 
     /// The current mean in problem coordinates (clipped into the box).
@@ -269,6 +297,8 @@ impl CmaEs {
         self.sigma
     }
 
+    /// Keeps `m` if it beats the best so far (penalised fitness) or the best feasible point so
+    /// far (raw objective). Every evaluated point must pass through here.
     fn consider_best(&mut self, m: &Member) {
         if self
             .best
@@ -276,6 +306,14 @@ impl CmaEs {
             .is_none_or(|b| m.fitness[0] < b.fitness[0])
         {
             self.best = Some(m.clone());
+        }
+        if m.evaluation.is_feasible()
+            && self
+                .best_feasible
+                .as_ref()
+                .is_none_or(|b| m.evaluation.objectives[0] < b.evaluation.objectives[0])
+        {
+            self.best_feasible = Some(m.clone());
         }
     }
 
@@ -296,8 +334,10 @@ impl CmaEs {
 
 impl Optimiser for CmaEs {
     fn ask(&mut self, problem: &dyn Problem) -> Result<Vec<Vec<f64>>, OptimError> {
-        if let Phase::Init(init) = &mut self.phase {
-            return Ok(init.ask(problem, &self.map, &mut self.rng));
+        match &mut self.phase {
+            Phase::Init(init) => return Ok(init.ask(problem, &self.map, &mut self.rng)),
+            Phase::Start(_, x) => return Ok(vec![x.clone()]),
+            Phase::Running => {}
         }
         let n = self.n;
         let cap = self.params.constraints.resample_cap;
@@ -333,6 +373,17 @@ impl Optimiser for CmaEs {
             }
             return Ok(());
         }
+        if let Phase::Start(u, x) = &self.phase {
+            crate::optim::error::check_batch(1, evaluations.len())?;
+            let (u, x) = (u.clone(), x.clone());
+            let d2 = self.map.clip_to_x(&u).1;
+            let e = evaluations.into_iter().next().expect("one evaluation");
+            self.evaluations += 1;
+            let m = Member::new(u, x, d2, e, self.params.constraints.alpha);
+            self.consider_best(&m);
+            self.phase = Phase::Running;
+            return Ok(());
+        }
         crate::optim::error::check_batch(self.pending.len(), evaluations.len())?;
         self.evaluations += evaluations.len();
         let alpha = self.params.constraints.alpha;
@@ -349,7 +400,9 @@ impl Optimiser for CmaEs {
                 .total_cmp(&members[b].fitness[0])
                 .then(a.cmp(&b))
         });
-        self.consider_best(&members[order[0]]);
+        for m in &members {
+            self.consider_best(m);
+        }
         self.last_values = members.iter().map(|m| m.fitness[0]).collect();
 
         let p = &self.params;
@@ -396,7 +449,7 @@ impl Optimiser for CmaEs {
 
     fn next_batch_size(&self) -> Option<usize> {
         match self.phase {
-            Phase::Init(_) => None,
+            Phase::Init(_) | Phase::Start(..) => None,
             Phase::Running => Some(self.params.lambda),
         }
     }
@@ -479,5 +532,88 @@ mod tests {
         assert!((p.c_sigma - (mu_eff + 2.0) / (15.0 + mu_eff)).abs() < 1e-15);
         assert!((p.c_1 - 2.0 / (11.3f64.powi(2) + mu_eff)).abs() < 1e-15);
         assert!((p.d_sigma - (1.0 + p.c_sigma)).abs() < 1e-15); // μ_eff ≈ 3.17 < n + 2
+    }
+
+    /// f = 20 Σ (x_i − 2)² on [−5, 5]³, feasible iff x_0 ≤ 1: the constrained optimum (1, 2, 2)
+    /// (f = 20) lies on the constraint, where f falls at a rate 40 against the penalty's 10, so
+    /// the penalised optimum (x_0 ≈ 1.13) is infeasible.
+    struct Shifted;
+    impl Problem for Shifted {
+        fn dim(&self) -> usize {
+            3
+        }
+        fn n_objectives(&self) -> usize {
+            1
+        }
+        fn lower(&self) -> &[f64] {
+            &[-5.0; 3]
+        }
+        fn upper(&self) -> &[f64] {
+            &[5.0; 3]
+        }
+        fn evaluate(&self, x: &[f64]) -> Evaluation {
+            Evaluation {
+                objectives: vec![20.0 * x.iter().map(|v| (v - 2.0) * (v - 2.0)).sum::<f64>()],
+                violation: x[0] - 1.0,
+                evaluable: true,
+            }
+        }
+    }
+
+    fn run_from(x0: Vec<f64>, sigma0: f64, seed: u64) -> CmaEs {
+        let mut p = CmaEsParams::new(3);
+        p.x0 = Some(x0);
+        p.sigma0 = sigma0;
+        let mut es = CmaEs::with_seed(&Shifted, p, seed).unwrap();
+        let budget = crate::optim::driver::Budget {
+            max_evaluations: usize::MAX,
+            max_generations: Some(30),
+        };
+        crate::optim::driver::run(&mut es, &Shifted, budget, &mut |_| {
+            crate::optim::driver::Control::Continue
+        })
+        .unwrap();
+        es
+    }
+
+    #[test]
+    fn a_run_never_reports_worse_than_its_start() {
+        // Started at the constrained optimum with a large step: every sample is worse or
+        // infeasible, so before the start was evaluated `best` was a sample worse than it.
+        let start = vec![1.0, 2.0, 2.0];
+        for seed in 1..=10 {
+            let es = run_from(start.clone(), 0.3, seed);
+            let f = es.best_feasible().expect("the start is feasible");
+            assert!(f.evaluation.is_feasible());
+            assert!(f.evaluation.objectives[0] <= 20.0, "seed {seed}: {f:?}");
+            assert!(es.best().unwrap().fitness[0] <= 20.0);
+            assert_eq!(es.result(), es.best_feasible());
+            // The start is counted: one evaluation before the 30 generations.
+            assert_eq!(es.evaluations(), 1 + 30 * es.params().lambda);
+        }
+        // From elsewhere the run improves on its start and stays feasible in its result.
+        let es = run_from(vec![-3.0, -3.0, -3.0], 0.1, 1);
+        let f = es.best_feasible().unwrap();
+        assert!(f.evaluation.objectives[0] < 1500.0 && f.evaluation.is_feasible());
+    }
+
+    #[test]
+    fn best_feasible_ignores_points_whose_penalty_is_smaller_than_their_gain() {
+        // The strategy converges to the infeasible penalised optimum; the feasible result is
+        // still feasible and no worse than the feasible start (f = 45).
+        let mut infeasible_best = 0;
+        for seed in 1..=5 {
+            let es = run_from(vec![0.5, 2.0, 2.0], 0.05, seed);
+            let b = es.best().unwrap();
+            let f = es.best_feasible().unwrap();
+            assert!(f.evaluation.is_feasible());
+            assert!(f.evaluation.objectives[0] <= 45.0);
+            assert!(b.fitness[0] <= f.fitness[0]);
+            infeasible_best += usize::from(!b.evaluation.is_feasible());
+        }
+        assert!(
+            infeasible_best >= 1,
+            "the penalised best was always feasible"
+        );
     }
 }

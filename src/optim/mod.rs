@@ -15,6 +15,7 @@ pub mod nsga2;
 pub mod pareto;
 pub mod problem;
 pub mod problems;
+pub mod restarts;
 
 pub use error::OptimError;
 pub use problem::{Evaluation, Problem};

@@ -31,6 +31,10 @@ pub struct GenerationRecord {
     pub max_sigma: f64,
     /// Best penalised fitness so far (single objective only, else NaN).
     pub best_fitness: f64,
+    /// Per objective, the least raw (minimised) value among the population's feasible
+    /// members at this generation, NaN when none is feasible; empty when the optimiser does
+    /// not report it (MO-CMA-ES does).
+    pub feasible_best: Vec<f64>,
 }
 
 impl GenerationRecord {
@@ -57,7 +61,21 @@ impl GenerationRecord {
             min_sigma: if n > 0 { lo } else { f64::NAN },
             max_sigma: if n > 0 { hi } else { f64::NAN },
             best_fitness: f64::NAN,
+            feasible_best: Vec::new(),
         }
+    }
+
+    /// [`Self::feasible_best`] of `members` for `m` objectives.
+    pub(crate) fn feasible_best_of(members: &[&Member], m: usize) -> Vec<f64> {
+        let mut best = vec![f64::NAN; m];
+        for mem in members.iter().filter(|x| x.evaluation.is_feasible()) {
+            for (b, &f) in best.iter_mut().zip(&mem.evaluation.objectives) {
+                if b.is_nan() || f < *b {
+                    *b = f;
+                }
+            }
+        }
+        best
     }
 }
 

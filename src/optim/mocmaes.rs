@@ -552,6 +552,8 @@ impl Optimiser for MoCmaEs {
     fn record(&self) -> GenerationRecord {
         let sigmas: Vec<f64> = self.pop.iter().map(|i| i.sigma).collect();
         let mut r = GenerationRecord::with_sigmas(self.generation, self.evaluations, &sigmas);
+        let members: Vec<&Member> = self.pop.iter().map(|i| &i.member).collect();
+        r.feasible_best = GenerationRecord::feasible_best_of(&members, self.m);
         let fit: Vec<&[f64]> = self
             .pop
             .iter()

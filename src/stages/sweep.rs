@@ -5,8 +5,10 @@
 //! whatever the scheduling and the thread count.
 //!
 //! Artefacts (docs/stages.md): `population` (the final population with every C20 output),
-//! `generations` (the per-generation log) and `samples` (the population's objectives at
-//! `stages.sweep.sample_generations`, for Fig. S8).
+//! `generations` (the per-generation log, with `u_max` [m/s] and `cot_min` [-]: the largest U
+//! and the smallest COT of the population's feasible members at that generation, NaN if none)
+//! and `samples` (the population's objectives at `stages.sweep.sample_generations`, for
+//! Fig. S8).
 
 use super::common::{
     fail, generations_frame, mocmaes_params, population_frame, FrameBuilder, GenerationReporter,
@@ -17,6 +19,7 @@ use crate::optim::driver::{self, Budget, GenerationRecord, Optimiser as _};
 use crate::optim::mocmaes::MoCmaEs;
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::swimmer_problem::SwimmerObjective;
+use polars::prelude::Column;
 use rand::SeedableRng;
 use rand_chacha::ChaCha12Rng;
 
@@ -102,7 +105,18 @@ impl Stage<ResolvedConfig> for Sweep {
         ctx.check_cancelled()?;
 
         let population = population_frame(&problem, &es.population(), ctx.seed())?;
-        let generations = generations_frame(&log)?;
+        let mut generations = generations_frame(&log)?;
+        let (u_ref, cot_ref) = normalisations(m);
+        // MO-CMA-ES minimises (−Ũ, COT~): the feasible minima are the largest Ũ and least COT~.
+        let feasible_best = |k: usize| -> Vec<f64> {
+            log.iter()
+                .map(|r| r.feasible_best.get(k).copied().unwrap_or(f64::NAN))
+                .collect()
+        };
+        let u_max: Vec<f64> = feasible_best(0).iter().map(|f| -f * u_ref).collect();
+        let cot_min: Vec<f64> = feasible_best(1).iter().map(|f| f * cot_ref).collect();
+        generations.with_column(Column::new("u_max".into(), u_max))?;
+        generations.with_column(Column::new("cot_min".into(), cot_min))?;
         let samples = FrameBuilder::new()
             .u64("generation", samples.generation)
             .u32("index", samples.index)
@@ -119,11 +133,16 @@ impl Stage<ResolvedConfig> for Sweep {
     }
 }
 
+/// The scales of Ũ and COT~ at mass `m` [kg]: U = Ũ·0.50 m^0.27 [m/s], COT = COT~·0.33 m^−0.24
+/// (eq. 10, ESM 1.3).
+fn normalisations(m: f64) -> (f64, f64) {
+    (0.50 * m.powf(0.27), 0.33 * m.powf(-0.24))
+}
+
 /// The objectives of the current population: Ũ = −f1 and COT~ = f2, and U, COT in SI units
-/// from the normalisations U = Ũ·0.50 m^0.27, COT = COT~·0.33 m^−0.24 (eq. 10).
+/// from the normalisations of eq. 10 ([`normalisations`]).
 fn sample(problem: &crate::swimmer_problem::SwimmerProblem, es: &MoCmaEs, s: &mut Samples) {
-    let m = problem.mass;
-    let (u_ref, cot_ref) = (0.50 * m.powf(0.27), 0.33 * m.powf(-0.24));
+    let (u_ref, cot_ref) = normalisations(problem.mass);
     for (i, mem) in es.population().iter().enumerate() {
         let f = &mem.evaluation.objectives;
         s.generation.push(es.generation() as u64);

@@ -272,10 +272,35 @@ fn the_test_profile_produces_the_documented_artefacts() {
                 "front_size",
                 "mean_sigma",
                 "min_sigma",
-                "max_sigma"
+                "max_sigma",
+                "u_max",
+                "cot_min"
             ])
         );
         assert_eq!(gens.height(), 5, "generations 0..=4");
+        // The last logged generation is the final population: its u_max and cot_min are the
+        // largest U and smallest COT of the population's feasible members.
+        let last = |c: &str| gens.column(c).unwrap().f64().unwrap().get(4).unwrap();
+        let feasible = pop.column("feasible").unwrap().bool().unwrap();
+        let col = |c: &str| pop.column(c).unwrap().f64().unwrap().clone();
+        let (u, cot) = (col("U"), col("COT"));
+        let (mut u_max, mut cot_min) = (f64::NEG_INFINITY, f64::INFINITY);
+        for i in 0..pop.height() {
+            if feasible.get(i).unwrap() {
+                u_max = u_max.max(u.get(i).unwrap());
+                cot_min = cot_min.min(cot.get(i).unwrap());
+            }
+        }
+        assert!(
+            u_max.is_finite(),
+            "the test profile's population has a feasible member"
+        );
+        assert!(
+            (last("u_max") - u_max).abs() <= 1e-12 * u_max,
+            "{} {u_max}",
+            last("u_max")
+        );
+        assert!((last("cot_min") - cot_min).abs() <= 1e-12 * cot_min);
         let samples = read_both(&sweep.join("samples.parquet"));
         assert_eq!(
             columns(&samples),

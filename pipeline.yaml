@@ -78,12 +78,15 @@ stages:
     feasibility_tolerance: 0.0
   alternatives:
     objectives: [C_P_M, C_P_T, U, COT]
-    population: 0          # 0 = CMA-ES default 4 + floor(3 ln n)
-    generations: 500
-    sigma0: 0.3
+    population: 0          # λ of the polish and the first independent run; 0 = 4 + floor(3 ln n)
+    generations: 500       # most generations of one run
+    warm_sigma0: 0.05      # σ0 of the polish started from Π's best member for the objective
+    sigma0: 0.3            # σ0 of the independent runs from feasible random starts
+    restart_rule: ipop     # ipop | bipop: how the independent runs restart
+    budget: 35000          # evaluations of the independent runs per objective (restarts until spent)
+    restarts: 10           # most restarts after the first independent run
     start_attempts: 10000  # evaluations allowed to find a feasible random start (one point)
-    restarts: 3            # runs from random starts (λ doubled each) after the one from Π's best
-    warm_sigma0: 0.05      # initial step size of the run started from Π's best member
+    box_penalty: 1.0       # α of the squared distance outside the box (normalised), all runs here
   nsga2:
     masses: [0.01, 1.0, 100.0]
     population: 500
@@ -143,7 +146,7 @@ profiles:
     optimiser: {population: 400, generations: 400}
     stages:
       sweep: {sample_generations: [1, 10, 50, 100, 200, 400]}
-      alternatives: {generations: 40}
+      alternatives: {generations: 40, budget: 2800}
       nsga2: {population: 400, generations: 400}
   # The convergence study (ESM 1.3.1) alone: `stages.convergence` above (63 million
   # evaluations, about 1.3 times the paper profile); figures/convergence/.
@@ -158,7 +161,7 @@ profiles:
     optimiser: {population: 8, generations: 4}
     stages:
       sweep: {sample_generations: [1, 4]}
-      alternatives: {generations: 4}
+      alternatives: {generations: 4, budget: 240}
       nsga2: {masses: [1.0], population: 8, generations: 4}
       similarity: {samples: 20}
     figures:

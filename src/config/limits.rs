@@ -164,6 +164,7 @@ pub fn check(c: &ResolvedConfig) -> Result<(), Exceeded> {
         a.start_attempts,
         MAX_START_ATTEMPTS,
     )?;
+    at_most("stages.alternatives.budget", a.budget, MAX_EVALUATIONS)?;
     list_at_most(
         "stages.alternatives.objectives",
         a.objectives.len(),

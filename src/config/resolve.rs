@@ -633,11 +633,26 @@ fn validate(c: &ResolvedConfig, kinds: &[&str]) -> Result<(), Issue> {
             "must lie in (0, 1]",
         ));
     }
-    if s.alternatives.restarts > 10 {
+    if s.alternatives.restarts > 30 {
         return Err(issue(
             "stages.alternatives.restarts",
             s.alternatives.restarts,
-            "must be at most 10 (λ doubles with each restart)",
+            "must be at most 30 (λ doubles with each restart; `budget` ends them)",
+        ));
+    }
+    if s.alternatives.population == 1 {
+        return Err(issue(
+            "stages.alternatives.population",
+            s.alternatives.population,
+            "must be 0 (the default λ = 10) or at least 2",
+        ));
+    }
+    at_least("stages.alternatives.budget", s.alternatives.budget, 1)?;
+    if !(s.alternatives.box_penalty > 0.0 && s.alternatives.box_penalty <= 1e12) {
+        return Err(issue(
+            "stages.alternatives.box_penalty",
+            s.alternatives.box_penalty,
+            "must lie in (0, 1e12]",
         ));
     }
     at_least(

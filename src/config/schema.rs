@@ -206,26 +206,47 @@ section! {
     }
 }
 
+/// How the independent CMA-ES runs of `stages.alternatives` restart (`optim::restarts`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RestartRule {
+    /// λ doubled at every restart (Auger & Hansen 2005).
+    Ipop,
+    /// Large (λ doubling) and small (random smaller λ and σ0) regimes alternated by the
+    /// evaluations each has spent (Hansen 2009).
+    Bipop,
+}
+
 section! {
-    /// `stages.alternatives:` single-objective CMA-ES runs per mass.
+    /// `stages.alternatives:` single-objective CMA-ES runs per mass: per objective, a polish from
+    /// Π(m)'s best member and independent runs from feasible random starts with restarts.
     AlternativesStage / AlternativesStageOverride {
         /// Objectives optimised separately (C20 column names: C_P_M, C_P_T, U, COT).
         objectives: Vec<String> = vec!["C_P_M".into(), "C_P_T".into(), "U".into(), "COT".into()],
-        /// CMA-ES population λ (0 = the default 4 + ⌊3 ln n⌋).
+        /// CMA-ES population λ of the polish and of the first independent run (0 = the default
+        /// 4 + ⌊3 ln n⌋ = 10).
         population: usize = 0,
-        /// Number of generations.
+        /// Most generations of any one run (the polish runs this many unless CMA-ES's own
+        /// stopping rules end it first).
         generations: usize = 500,
-        /// Initial step size σ0 in normalised coordinates [-].
+        /// Initial step size σ0 of the independent runs, normalised coordinates [-].
         sigma0: f64 = 0.3,
-        /// Evaluations allowed for the feasible uniform random start of each run (one point).
-        /// Below 1e-2 kg only ~1 % of the box is feasible, so the optimiser's default of 100
-        /// failed for some masses.
+        /// Evaluations allowed for the feasible uniform random start of each independent run
+        /// (one point). Below 1e-2 kg only ~1 % of the box is feasible, so the optimiser's
+        /// default of 100 failed for some masses.
         start_attempts: usize = 10000,
-        /// Runs from feasible random points after the run started from Π(m)'s best member,
-        /// λ doubled each time (IPOP restarts).
-        restarts: usize = 3,
-        /// Initial step size of the run started from Π(m)'s best member [-].
+        /// Restart rule of the independent runs: `ipop` or `bipop`.
+        restart_rule: RestartRule = RestartRule::Ipop,
+        /// Evaluations of the independent runs of one objective, every restart and feasible start
+        /// included; restarts go on until it is spent (or `restarts` is reached).
+        budget: usize = 35000,
+        /// Most restarts after the first independent run.
+        restarts: usize = 10,
+        /// Initial step size of the polish started from Π(m)'s best member [-].
         warm_sigma0: f64 = 0.05,
+        /// Weight α of the squared distance outside the box (normalised coordinates) added to
+        /// the objective of a point outside the box, in every run of this stage [-].
+        box_penalty: f64 = 1.0,
     }
 }
 

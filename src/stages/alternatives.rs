@@ -1,31 +1,37 @@
 //! `alternatives[m]`: single-objective CMA-ES runs per mass (Fig. 2's C_P^M and C_P^T lines,
-//! and the CMA-ES cross-checks of ESM 1.3.1): minimise C_P^M = P_mech/P0 (`C_P_M`), minimise
-//! C_P^T = P_musc/P0 (`C_P_T`), maximise Ũ (`U`) and minimise COT~ (`COT`). Per objective,
-//! `1 + restarts` runs of `generations` each: run 0 from Π(m)'s best member for the objective
-//! (σ0 = `warm_sigma0`; does local search improve on MO-CMA-ES?), runs 1..=`restarts` from
-//! feasible uniform random points (σ0 = `sigma0`) with λ = `population` (0 = 4 + ⌊3 ln 9⌋ = 10)
-//! doubled each time (IPOP). One CMA-ES run with λ = 10 from a random point (5 000 evaluations)
-//! stalled far from Π's extremes at every mass: most of the box is infeasible. Stream of run r:
-//! `ChaCha12Rng::from_seed(derived_seed("alternatives/<o>/<r>", seed, m.to_bits()))`. The result is the
-//! best member seen over the runs (penalised fitness, so feasible whenever any feasible point
-//! was found).
+//! and the CMA-ES cross-check of ESM 1.3.1): minimise C_P^M = P_mech/P0 (`C_P_M`), minimise
+//! C_P^T = P_musc/P0 (`C_P_T`), maximise Ũ (`U`) and minimise COT~ (`COT`). Per objective:
 //!
-//! Artefacts: `optima` (one row per objective: the population columns of `sweep`, plus
-//! `objective`, `generations` and `evaluations` summed over the runs, `stop` of the best run and
-//! `start`, `front` or `random`, where the best run began) and `comparison` (the CMA-ES U- and
-//! COT-extremes against Π(m)'s U-optimal and COT-optimal organisms).
+//! * the **polish**: one run from Π(m)'s best member for the objective with σ0 = `warm_sigma0`,
+//!   λ = `population` (0 = 4 + ⌊3 ln 9⌋ = 10), `generations` generations (does local search
+//!   improve on the MO-CMA-ES result?);
+//! * the **independent** runs (the paper's check, "running it separately for COT and U
+//!   optimisation"): CMA-ES from feasible uniform random starts with IPOP or BIPOP restarts
+//!   (`restart_rule`, `optim::restarts`), σ0 = `sigma0`, first λ = `population`, until `budget`
+//!   evaluations are spent or `restarts` restarts are made, each run at most `generations`.
+//!
+//! Every run's result is the best *feasible* point it evaluated, its start included
+//! (`CmaEs::result`; the least penalised point only when none was feasible). Streams:
+//! `derived_seed("alternatives/<o>/0", seed, m.to_bits())` for the polish and
+//! `derived_seed("alternatives/<o>/independent/<r>", seed, m.to_bits())` for independent run r.
+//!
+//! Artefacts: `optima` (one row per objective: the better of the polish and the independent
+//! result, with the population columns of `sweep`, `objective`, `generations` and `evaluations`
+//! summed over all runs, `stop` of the run that found it and `start`, `front` or `random`),
+//! `check` (docs/stages.md: Π(m)'s ends against the two kinds of runs, for `U` and `COT`) and
+//! `runs` (one row per CMA-ES run).
 
-use super::common::{
-    bools, f64s, fail, population_frame, variable_columns, FrameBuilder, GenerationReporter,
-};
-use crate::config::schema::AlternativesStage;
+use super::common::{bools, GenerationReporter};
+use super::common::{f64s, fail, population_frame, variable_columns, FrameBuilder};
+use crate::config::schema::{AlternativesStage, RestartRule};
 use crate::config::ResolvedConfig;
-use crate::optim::cmaes::{CmaEs, CmaEsParams};
-use crate::optim::constraints::Member;
-use crate::optim::driver::{self, Budget, GenerationRecord};
+use crate::optim::cmaes::{CmaEs, CmaEsParams, CmaEsStop};
+use crate::optim::constraints::{ConstraintParams, InitParams, Member};
+use crate::optim::driver::{self, Budget, GenerationRecord, StopReason};
+use crate::optim::restarts::{self, better, RestartOutcome, RestartParams};
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::stages::ids::{per_mass, per_mass_id};
-use crate::swimmer_problem::SwimmerObjective;
+use crate::swimmer_problem::{SwimmerObjective, SwimmerProblem};
 use polars::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha12Rng;
@@ -43,6 +49,59 @@ pub fn objective(name: &str) -> Option<SwimmerObjective> {
 
 /// The alternatives stage.
 pub struct Alternatives;
+
+/// One CMA-ES run as reported in the `runs` frame.
+#[derive(Clone)]
+struct RunRow {
+    kind: &'static str,
+    regime: &'static str,
+    lambda: usize,
+    sigma0: f64,
+    generations: usize,
+    evaluations: usize,
+    stop: StopReason,
+    best: Option<Member>,
+}
+
+/// What the runs of one objective found.
+struct ObjectiveResult {
+    polish: Option<RunRow>,
+    independent: RestartOutcome,
+}
+
+impl ObjectiveResult {
+    fn polish_best(&self) -> Option<&Member> {
+        self.polish.as_ref().and_then(|p| p.best.as_ref())
+    }
+    /// The better result of the polish and the independent runs, with where it began and the
+    /// stop reason of its run.
+    fn best(&self) -> Option<(&Member, &'static str, String)> {
+        let ind = self.independent.best_run.map(|i| &self.independent.runs[i]);
+        let ind = ind.and_then(|r| Some((r.best.as_ref()?, "random", format!("{:?}", r.stop))));
+        let pol = self
+            .polish
+            .as_ref()
+            .and_then(|r| Some((r.best.as_ref()?, "front", format!("{:?}", r.stop))));
+        match (pol, ind) {
+            (Some(p), Some(i)) => Some(if better(i.0, p.0) { i } else { p }),
+            (p, i) => p.or(i),
+        }
+    }
+    fn rows(&self) -> Vec<RunRow> {
+        let mut v: Vec<RunRow> = self.polish.iter().cloned().collect();
+        v.extend(self.independent.runs.iter().map(|r| RunRow {
+            kind: "independent",
+            regime: r.regime.name(),
+            lambda: r.lambda,
+            sigma0: r.sigma0,
+            generations: r.generations,
+            evaluations: r.evaluations,
+            stop: r.stop.clone(),
+            best: r.best.clone(),
+        }));
+        v
+    }
+}
 
 impl Stage<ResolvedConfig> for Alternatives {
     crate::stage_kind!("alternatives");
@@ -67,93 +126,349 @@ impl Stage<ResolvedConfig> for Alternatives {
             .next()
             .ok_or_else(|| fail("alternatives has no front input"))?
             .frame("front")?;
-        let runs_per_objective = s.restarts + 1;
-        let total = (s.generations * s.objectives.len() * runs_per_objective) as u64;
-        let mut frames: Vec<DataFrame> = Vec::new();
-        let (mut names, mut gens, mut evals, mut stops, mut starts) =
-            (vec![], vec![], vec![], vec![], vec![]);
-        let mut step = 0u64;
+        let mut progress = Progress {
+            done: 0,
+            total: (s.objectives.len() * (s.generations * lambda0(&s) + s.budget)) as u64,
+        };
+        let mut optima: Option<DataFrame> = None;
+        let mut runs: Option<DataFrame> = None;
+        let mut check_rows: Vec<CheckRow> = Vec::new();
         for name in &s.objectives {
             let obj = objective(name)
                 .ok_or_else(|| fail(format!("stages.alternatives.objectives: unknown `{name}`")))?;
             let problem = super::common::problem(ctx, m, obj)?;
-            let lambda0 = if s.population == 0 {
-                CmaEsParams::new(9).lambda
-            } else {
-                s.population
-            };
-            // Run 0 starts from Π(m)'s best member for the objective (does local search improve
-            // on the MO-CMA-ES result?); runs 1..=restarts from feasible random points with λ
-            // doubled each time (IPOP), so the check does not rest on Π alone.
-            let warm = best_front_member(front, name)?;
-            let mut best: Option<(Member, &'static str, String)> = None;
-            let (mut n_gen, mut n_eval) = (0u64, 0u64);
-            for run in 0..runs_per_objective {
-                let (label, x0, lambda, sigma0) = match (run, &warm) {
-                    (0, Some(x)) => ("front", Some(x.clone()), lambda0, s.warm_sigma0),
-                    (0, None) => continue,
-                    (r, _) => ("random", None, lambda0 << (r - 1), s.sigma0),
-                };
-                let mut p = CmaEsParams::with_lambda(9, lambda);
-                p.sigma0 = sigma0;
-                p.x0 = x0;
-                p.init.attempts_per_point = s.start_attempts;
-                let rng = ChaCha12Rng::from_seed(derived_seed(
-                    &format!("alternatives/{name}/{run}"),
-                    ctx.seed(),
-                    m.to_bits(),
-                ));
-                let mut es = CmaEs::new(&problem, p, rng).map_err(fail)?;
-                let mut reporter = GenerationReporter::new(ctx);
-                let base = step;
-                let mut observer =
-                    |r: &GenerationRecord| reporter.report(r, base + r.generation as u64, total);
-                let budget = Budget {
-                    max_evaluations: usize::MAX,
-                    max_generations: Some(s.generations),
-                };
-                let outcome =
-                    driver::run(&mut es, &problem, budget, &mut observer).map_err(fail)?;
-                if reporter.cancelled {
-                    return Err(StageError::Cancelled);
-                }
-                step += s.generations as u64;
-                n_gen += outcome.generations as u64;
-                n_eval += outcome.evaluations as u64;
-                if let Some(b) = es.best() {
-                    if best
-                        .as_ref()
-                        .is_none_or(|(a, ..)| b.fitness[0] < a.fitness[0])
-                    {
-                        best = Some((b.clone(), label, format!("{:?}", outcome.stop)));
-                    }
-                }
+            let result = optimise(ctx, &s, &problem, name, front, &mut progress)?;
+            let row = optimum_row(&problem, ctx.seed(), name, &result)?;
+            stack(&mut optima, row);
+            stack(&mut runs, runs_frame(&problem, name, &result.rows())?);
+            if matches!(name.as_str(), "U" | "COT") {
+                check_rows.push(check_row(&problem, name, front, &result)?);
             }
-            let (member, label, stop) =
-                best.ok_or_else(|| fail(format!("CMA-ES on {name}: no member evaluated")))?;
-            frames.push(population_frame(&problem, &[member], ctx.seed())?);
-            names.push(name.clone());
-            gens.push(n_gen);
-            evals.push(n_eval);
-            stops.push(stop);
-            starts.push(label.to_string());
         }
-        let mut optima = frames
-            .into_iter()
-            .reduce(|a, b| a.vstack(&b).expect("same schema"))
-            .ok_or_else(|| fail("stages.alternatives.objectives is empty"))?;
-        optima.with_column(Column::new("objective".into(), names.clone()))?;
-        optima.with_column(Column::new("generations".into(), gens))?;
-        optima.with_column(Column::new("evaluations".into(), evals))?;
-        optima.with_column(Column::new("stop".into(), stops))?;
-        optima.with_column(Column::new("start".into(), starts))?;
-        optima.rechunk_mut();
-
-        let comparison = compare(&optima, front)?;
+        let optima = optima.ok_or_else(|| fail("stages.alternatives.objectives is empty"))?;
+        let runs = runs.ok_or_else(|| fail("stages.alternatives.objectives is empty"))?;
         Ok(Outputs::default()
             .frame("optima", optima)
-            .frame("comparison", comparison))
+            .frame("check", check_frame(&check_rows)?)
+            .frame("runs", runs))
     }
+}
+
+/// Progress of the stage in evaluations (the polish counted at its full budget).
+struct Progress {
+    done: u64,
+    total: u64,
+}
+
+/// The constraint handling of every run: C19's, with the box penalty α = `box_penalty`.
+fn constraints(s: &AlternativesStage) -> ConstraintParams {
+    ConstraintParams {
+        alpha: s.box_penalty,
+        ..ConstraintParams::default()
+    }
+}
+
+fn lambda0(s: &AlternativesStage) -> usize {
+    if s.population == 0 {
+        CmaEsParams::new(9).lambda
+    } else {
+        s.population
+    }
+}
+
+fn stack(acc: &mut Option<DataFrame>, df: DataFrame) {
+    *acc = Some(match acc.take() {
+        None => df,
+        Some(a) => a.vstack(&df).expect("same schema"),
+    });
+}
+
+/// The polish and the independent runs of objective `name`.
+fn optimise(
+    ctx: &Ctx,
+    s: &AlternativesStage,
+    problem: &SwimmerProblem,
+    name: &str,
+    front: &DataFrame,
+    progress: &mut Progress,
+) -> Result<ObjectiveResult, StageError> {
+    let m = problem.mass;
+    let lambda = lambda0(s);
+    let polish = match best_front_member(front, name)? {
+        None => None,
+        Some(x0) => {
+            let mut p = CmaEsParams::with_lambda(9, lambda);
+            p.sigma0 = s.warm_sigma0;
+            p.x0 = Some(x0);
+            p.constraints = constraints(s);
+            let rng = ChaCha12Rng::from_seed(derived_seed(
+                &format!("alternatives/{name}/0"),
+                ctx.seed(),
+                m.to_bits(),
+            ));
+            let mut es = CmaEs::new(problem, p, rng).map_err(fail)?;
+            let mut reporter = GenerationReporter::new(ctx);
+            let (base, total) = (progress.done, progress.total);
+            let mut observer = |r: &GenerationRecord| {
+                reporter.report_in(r, base + r.evaluations as u64, total, "evaluation")
+            };
+            let budget = Budget {
+                max_evaluations: usize::MAX,
+                max_generations: Some(s.generations),
+            };
+            let outcome = driver::run(&mut es, problem, budget, &mut observer).map_err(fail)?;
+            if reporter.cancelled {
+                return Err(StageError::Cancelled);
+            }
+            progress.done += (s.generations * lambda) as u64;
+            Some(RunRow {
+                kind: "polish",
+                regime: "polish",
+                lambda,
+                sigma0: s.warm_sigma0,
+                generations: outcome.generations,
+                evaluations: outcome.evaluations,
+                stop: outcome.stop,
+                best: es.result().cloned(),
+            })
+        }
+    };
+    let params = RestartParams {
+        rule: match s.restart_rule {
+            RestartRule::Ipop => restarts::RestartRule::Ipop,
+            RestartRule::Bipop => restarts::RestartRule::Bipop,
+        },
+        lambda0: lambda,
+        sigma0: s.sigma0,
+        budget: s.budget,
+        max_restarts: s.restarts,
+        max_generations: s.generations,
+        stop: CmaEsStop::default(),
+        constraints: constraints(s),
+        init: InitParams {
+            attempts_per_point: s.start_attempts,
+            ..InitParams::default()
+        },
+    };
+    let mut rng_of = |r: usize| {
+        ChaCha12Rng::from_seed(derived_seed(
+            &format!("alternatives/{name}/independent/{r}"),
+            ctx.seed(),
+            m.to_bits(),
+        ))
+    };
+    let (mut reporter, mut current) = (GenerationReporter::new(ctx), 0usize);
+    let (mut base, mut last, total) = (progress.done, 0u64, progress.total);
+    let mut cancelled = false;
+    let mut observer = |r: usize, rec: &GenerationRecord| {
+        if r != current {
+            current = r;
+            reporter = GenerationReporter::new(ctx);
+            base += last;
+        }
+        last = rec.evaluations as u64;
+        let c = reporter.report_in(rec, base + last, total, "evaluation");
+        cancelled |= reporter.cancelled;
+        c
+    };
+    let independent = restarts::run(problem, &params, &mut rng_of, &mut observer).map_err(fail)?;
+    if cancelled {
+        return Err(StageError::Cancelled);
+    }
+    progress.done += s.budget as u64;
+    Ok(ObjectiveResult {
+        polish,
+        independent,
+    })
+}
+
+/// The `optima` row of objective `name`.
+fn optimum_row(
+    problem: &SwimmerProblem,
+    seed: u64,
+    name: &str,
+    r: &ObjectiveResult,
+) -> Result<DataFrame, StageError> {
+    let (member, start, stop) = r
+        .best()
+        .ok_or_else(|| fail(format!("CMA-ES on {name}: no member evaluated")))?;
+    let rows = r.rows();
+    let mut df = population_frame(problem, std::slice::from_ref(member), seed)?;
+    let gens: u64 = rows.iter().map(|r| r.generations as u64).sum();
+    let evals: u64 = rows.iter().map(|r| r.evaluations as u64).sum();
+    df.with_column(Column::new("objective".into(), vec![name.to_string()]))?;
+    df.with_column(Column::new("generations".into(), vec![gens]))?;
+    df.with_column(Column::new("evaluations".into(), vec![evals]))?;
+    df.with_column(Column::new("stop".into(), vec![stop]))?;
+    df.with_column(Column::new("start".into(), vec![start.to_string()]))?;
+    Ok(df)
+}
+
+/// The `runs` rows of objective `name`: `objective`, `kind` (`polish` or `independent`),
+/// `regime` (`polish`, `first`, `large` or `small`), `lambda`, `sigma0`, `generations`,
+/// `evaluations`, `stop`, `value` (the run's result in the quantity's C20 column: U [m/s], COT,
+/// C_P_M or C_P_T; NaN when unevaluable) and `feasible`.
+fn runs_frame(
+    problem: &SwimmerProblem,
+    name: &str,
+    rows: &[RunRow],
+) -> Result<DataFrame, StageError> {
+    let value = |r: &RunRow| -> f64 {
+        r.best.as_ref().map_or(f64::NAN, |b| {
+            problem
+                .outputs(&b.x)
+                .ok()
+                .and_then(|o| column_value(&o, name))
+                .unwrap_or(f64::NAN)
+        })
+    };
+    let n = rows.len();
+    FrameBuilder::new()
+        .str("objective", vec![name.to_string(); n])
+        .str("kind", rows.iter().map(|r| r.kind.to_string()).collect())
+        .str(
+            "regime",
+            rows.iter().map(|r| r.regime.to_string()).collect(),
+        )
+        .u64("lambda", rows.iter().map(|r| r.lambda as u64).collect())
+        .f64("sigma0", rows.iter().map(|r| r.sigma0).collect())
+        .u64(
+            "generations",
+            rows.iter().map(|r| r.generations as u64).collect(),
+        )
+        .u64(
+            "evaluations",
+            rows.iter().map(|r| r.evaluations as u64).collect(),
+        )
+        .str(
+            "stop",
+            rows.iter().map(|r| format!("{:?}", r.stop)).collect(),
+        )
+        .f64("value", rows.iter().map(value).collect())
+        .bool(
+            "feasible",
+            rows.iter()
+                .map(|r| r.best.as_ref().is_some_and(|b| b.evaluation.is_feasible()))
+                .collect(),
+        )
+        .build()
+}
+
+/// The C20 value of objective `name` (its column in the population table).
+fn column_value(o: &crate::model::Outputs, name: &str) -> Option<f64> {
+    let k = crate::model::OUTPUT_NAMES.iter().position(|&c| c == name)?;
+    Some(o.values()[k])
+}
+
+/// One row of `check`.
+struct CheckRow {
+    quantity: String,
+    pi: f64,
+    independent: f64,
+    polish: f64,
+    independent_evaluations: u64,
+    polish_evaluations: u64,
+    independent_feasible: bool,
+    polish_feasible: bool,
+}
+
+/// Π(m)'s end for `name` (`U`: largest U [m/s], `COT`: smallest COT) against the two kinds of
+/// run. A run's value is NaN when it found no feasible point (or, for the polish, when Π is
+/// empty), so that an infeasible value never counts as CMA-ES doing better.
+fn check_row(
+    problem: &SwimmerProblem,
+    name: &str,
+    front: &DataFrame,
+    r: &ObjectiveResult,
+) -> Result<CheckRow, StageError> {
+    let flag = if name == "U" { "u_opt" } else { "cot_opt" };
+    let at = bools(front, flag)?.iter().position(|&b| b);
+    let pi = at.map_or(f64::NAN, |k| {
+        f64s(front, name).map(|v| v[k]).unwrap_or(f64::NAN)
+    });
+    let value = |b: Option<&Member>| -> f64 {
+        b.filter(|b| b.evaluation.is_feasible())
+            .and_then(|b| problem.outputs(&b.x).ok())
+            .and_then(|o| column_value(&o, name))
+            .unwrap_or(f64::NAN)
+    };
+    let feasible = |b: Option<&Member>| b.is_some_and(|b| b.evaluation.is_feasible());
+    Ok(CheckRow {
+        quantity: name.to_string(),
+        pi,
+        independent: value(r.independent.best()),
+        polish: value(r.polish_best()),
+        independent_evaluations: r.independent.evaluations as u64,
+        polish_evaluations: r.polish.as_ref().map_or(0, |p| p.evaluations as u64),
+        independent_feasible: feasible(r.independent.best()),
+        polish_feasible: feasible(r.polish_best()),
+    })
+}
+
+/// Relative improvement of CMA-ES value `x` over Π's `pi` (positive = CMA-ES better):
+/// (x − pi)/pi for `U`, (pi − x)/pi for `COT`.
+pub fn gain(quantity: &str, x: f64, pi: f64) -> f64 {
+    if quantity == "U" {
+        (x - pi) / pi
+    } else {
+        (pi - x) / pi
+    }
+}
+
+/// The better of two CMA-ES values of `quantity` (larger U, smaller COT; NaN loses).
+fn better_value(quantity: &str, a: f64, b: f64) -> f64 {
+    match (a.is_nan(), b.is_nan()) {
+        (true, _) => b,
+        (_, true) => a,
+        _ if quantity == "U" => a.max(b),
+        _ => a.min(b),
+    }
+}
+
+/// The `check` frame (CONTEXT interface 1; docs/stages.md).
+fn check_frame(rows: &[CheckRow]) -> Result<DataFrame, StageError> {
+    let best: Vec<f64> = rows
+        .iter()
+        .map(|r| better_value(&r.quantity, r.independent, r.polish))
+        .collect();
+    let gains = |f: &dyn Fn(&CheckRow, usize) -> f64| -> Vec<f64> {
+        rows.iter().enumerate().map(|(i, r)| f(r, i)).collect()
+    };
+    FrameBuilder::new()
+        .str(
+            "quantity",
+            rows.iter().map(|r| r.quantity.clone()).collect(),
+        )
+        .f64("pi", rows.iter().map(|r| r.pi).collect())
+        .f64("independent", rows.iter().map(|r| r.independent).collect())
+        .f64("polish", rows.iter().map(|r| r.polish).collect())
+        .f64("best", best.clone())
+        .f64(
+            "gain_independent",
+            gains(&|r, _| gain(&r.quantity, r.independent, r.pi)),
+        )
+        .f64(
+            "gain_polish",
+            gains(&|r, _| gain(&r.quantity, r.polish, r.pi)),
+        )
+        .f64("gain_best", gains(&|r, i| gain(&r.quantity, best[i], r.pi)))
+        .u64(
+            "independent_evaluations",
+            rows.iter().map(|r| r.independent_evaluations).collect(),
+        )
+        .u64(
+            "polish_evaluations",
+            rows.iter().map(|r| r.polish_evaluations).collect(),
+        )
+        .bool(
+            "independent_feasible",
+            rows.iter().map(|r| r.independent_feasible).collect(),
+        )
+        .bool(
+            "polish_feasible",
+            rows.iter().map(|r| r.polish_feasible).collect(),
+        )
+        .build()
 }
 
 /// Optimiser coordinates `[log10 Re, ĥ_T/L, R0, R1, D/L, B/L, C0, C1, C2]` of the member of Π(m)
@@ -175,50 +490,6 @@ fn best_front_member(front: &DataFrame, name: &str) -> Result<Option<Vec<f64>>, 
         .map(|c| Ok(f64s(front, c)?[i]))
         .collect::<Result<Vec<f64>, StageError>>()
         .map(Some)
-}
-
-/// The CMA-ES extremes against Π's: rows `U` (CMA-ES `U` run vs Π's `u_opt`) and `COT`
-/// (`COT` run vs `cot_opt`), for the objectives that were run.
-pub fn compare(optima: &DataFrame, front: &DataFrame) -> Result<DataFrame, StageError> {
-    let objectives: Vec<String> = optima
-        .column("objective")?
-        .str()?
-        .iter()
-        .map(|s| s.unwrap_or("").to_string())
-        .collect();
-    let ou = f64s(optima, "U")?;
-    let oc = f64s(optima, "COT")?;
-    let ofeas = bools(optima, "feasible")?;
-    let fu = f64s(front, "U")?;
-    let fc = f64s(front, "COT")?;
-    let u_opt = bools(front, "u_opt")?.iter().position(|&b| b);
-    let cot_opt = bools(front, "cot_opt")?.iter().position(|&b| b);
-    let (mut q, mut cm, mut pi, mut rel, mut better, mut feas) =
-        (vec![], vec![], vec![], vec![], vec![], vec![]);
-    for (quantity, vals, front_vals, at, maximise) in [
-        ("U", &ou, &fu, u_opt, true),
-        ("COT", &oc, &fc, cot_opt, false),
-    ] {
-        let Some(i) = objectives.iter().position(|o| o == quantity) else {
-            continue;
-        };
-        let c = vals[i];
-        let f = at.map_or(f64::NAN, |k| front_vals[k]);
-        q.push(quantity.to_string());
-        cm.push(c);
-        pi.push(f);
-        rel.push((c - f) / f);
-        better.push(if maximise { c > f } else { c < f });
-        feas.push(ofeas[i]);
-    }
-    FrameBuilder::new()
-        .str("quantity", q)
-        .f64("cmaes", cm)
-        .f64("front", pi)
-        .f64("relative_difference", rel)
-        .bool("cmaes_better", better)
-        .bool("cmaes_feasible", feas)
-        .build()
 }
 
 #[cfg(test)]
@@ -248,5 +519,56 @@ mod tests {
             "a missing column is an error"
         );
         assert_eq!(best_front_member(&f.head(Some(0)), "U").unwrap(), None);
+    }
+
+    #[test]
+    fn gains_are_positive_when_cmaes_is_better() {
+        assert!((gain("U", 1.1, 1.0) - 0.1).abs() < 1e-15);
+        assert!((gain("COT", 0.9, 1.0) - 0.1).abs() < 1e-15);
+        assert!(gain("U", 0.9, 1.0) < 0.0 && gain("COT", 1.1, 1.0) < 0.0);
+        assert_eq!(better_value("U", 1.0, 2.0), 2.0);
+        assert_eq!(better_value("COT", 1.0, 2.0), 1.0);
+        assert_eq!(better_value("COT", f64::NAN, 2.0), 2.0);
+        assert!(better_value("U", f64::NAN, f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn the_check_frame_has_the_planned_columns() {
+        let rows = vec![CheckRow {
+            quantity: "U".into(),
+            pi: 1.0,
+            independent: 0.98,
+            polish: 1.01,
+            independent_evaluations: 40_000,
+            polish_evaluations: 5_001,
+            independent_feasible: true,
+            polish_feasible: true,
+        }];
+        let df = check_frame(&rows).unwrap();
+        let names: Vec<String> = df
+            .get_column_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "quantity",
+                "pi",
+                "independent",
+                "polish",
+                "best",
+                "gain_independent",
+                "gain_polish",
+                "gain_best",
+                "independent_evaluations",
+                "polish_evaluations",
+                "independent_feasible",
+                "polish_feasible"
+            ]
+        );
+        assert_eq!(f64s(&df, "best").unwrap(), vec![1.01]);
+        let g = f64s(&df, "gain_best").unwrap()[0];
+        assert!((g - 0.01).abs() < 1e-12);
     }
 }

@@ -209,19 +209,30 @@ impl<'a, 'c> GenerationReporter<'a, 'c> {
         }
     }
 
-    /// Report one generation record as progress `step` of `total`.
+    /// Report one generation record as progress `step` of `total` generations.
     pub(crate) fn report(
         &mut self,
         r: &crate::optim::driver::GenerationRecord,
         step: u64,
         total: u64,
     ) -> crate::optim::driver::Control {
+        self.report_in(r, step, total, "generation")
+    }
+
+    /// Report one generation record as progress `step` of `total`, counted in `unit`.
+    pub(crate) fn report_in(
+        &mut self,
+        r: &crate::optim::driver::GenerationRecord,
+        step: u64,
+        total: u64,
+        unit: &'static str,
+    ) -> crate::optim::driver::Control {
         if r.evaluations > self.counted {
             self.ctx
                 .add_evaluations((r.evaluations - self.counted) as u64);
             self.counted = r.evaluations;
         }
-        self.ctx.progress(step, total, "generation");
+        self.ctx.progress(step, total, unit);
         if self.ctx.is_cancelled() {
             self.cancelled = true;
             crate::optim::driver::Control::Stop

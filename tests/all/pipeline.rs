@@ -613,6 +613,26 @@ const MALFORMED: &[(&str, &str)] = &[
         "stages: {alternatives: {objectives: [C_P_X]}}\n",
         "stages.alternatives.objectives[0]",
     ),
+    (
+        "stages: {alternatives: {restart_rule: lpop}}\n",
+        "stages.alternatives.restart_rule",
+    ),
+    (
+        "stages: {alternatives: {budget: 0}}\n",
+        "stages.alternatives.budget",
+    ),
+    (
+        "stages: {alternatives: {restarts: 31}}\n",
+        "stages.alternatives.restarts",
+    ),
+    (
+        "stages: {alternatives: {population: 1}}\n",
+        "stages.alternatives.population",
+    ),
+    (
+        "stages: {alternatives: {box_penalty: 0.0}}\n",
+        "stages.alternatives.box_penalty",
+    ),
     ("figures: {width_px: 10}\n", "figures.width_px"),
     ("figures: {out_dir: /tmp/x}\n", "figures.out_dir"),
     (

@@ -359,19 +359,83 @@ fn the_test_profile_produces_the_documented_artefacts() {
         ]));
         assert_eq!(columns(&optima), oc);
         assert_eq!(optima.height(), 4, "C_P_M, C_P_T, U, COT");
-        let cmp = read_both(&alt.join("comparison.parquet"));
+        let check = read_both(&alt.join("check.parquet"));
         assert_eq!(
-            columns(&cmp),
+            columns(&check),
             strs(&[
                 "quantity",
-                "cmaes",
-                "front",
-                "relative_difference",
-                "cmaes_better",
-                "cmaes_feasible"
+                "pi",
+                "independent",
+                "polish",
+                "best",
+                "gain_independent",
+                "gain_polish",
+                "gain_best",
+                "independent_evaluations",
+                "polish_evaluations",
+                "independent_feasible",
+                "polish_feasible"
             ])
         );
-        assert_eq!(cmp.height(), 2);
+        assert_eq!(check.height(), 2, "U and COT");
+        let f = |c: &str| -> Vec<f64> {
+            check
+                .column(c)
+                .unwrap()
+                .f64()
+                .unwrap()
+                .into_no_null_iter()
+                .collect()
+        };
+        let u_opt = front.column("u_opt").unwrap().bool().unwrap();
+        let cot_opt = front.column("cot_opt").unwrap().bool().unwrap();
+        let at = |flag: &BooleanChunked, c: &str| {
+            let i = (0..front.height()).find(|&i| flag.get(i).unwrap()).unwrap();
+            front.column(c).unwrap().f64().unwrap().get(i).unwrap()
+        };
+        assert_eq!(f("pi"), vec![at(u_opt, "U"), at(cot_opt, "COT")]);
+        // The polish starts from Π's end and reports the best feasible point it saw, the start
+        // included: it can never be worse than Π.
+        for g in f("gain_polish") {
+            assert!(g >= 0.0, "the polish reported worse than its start: {g}");
+        }
+        let (ind, pol, best) = (f("independent"), f("polish"), f("best"));
+        assert!(best[0] >= pol[0] && (ind[0].is_nan() || best[0] >= ind[0]));
+        assert!(best[1] <= pol[1] && (ind[1].is_nan() || best[1] <= ind[1]));
+        let evals = check.column("polish_evaluations").unwrap().u64().unwrap();
+        assert!(evals.into_no_null_iter().all(|e| e > 0));
+        let runs = read_both(&alt.join("runs.parquet"));
+        assert_eq!(
+            columns(&runs),
+            strs(&[
+                "objective",
+                "kind",
+                "regime",
+                "lambda",
+                "sigma0",
+                "generations",
+                "evaluations",
+                "stop",
+                "value",
+                "feasible"
+            ])
+        );
+        // The `optima` evaluations are those of every run of the objective.
+        let run_evals: u64 = runs
+            .column("evaluations")
+            .unwrap()
+            .u64()
+            .unwrap()
+            .into_no_null_iter()
+            .sum();
+        let opt_evals: u64 = optima
+            .column("evaluations")
+            .unwrap()
+            .u64()
+            .unwrap()
+            .into_no_null_iter()
+            .sum();
+        assert_eq!(run_evals, opt_evals);
     }
     let a = &obj["allometry"];
     let optima = read_both(&a.join("optima.parquet"));

@@ -633,6 +633,26 @@ const MALFORMED: &[(&str, &str)] = &[
         "stages: {sensitivity: {generations: 2000000}}\n",
         "stages.sensitivity.generations",
     ),
+    (
+        "stages: {alternatives: {restart_rule: lpop}}\n",
+        "stages.alternatives.restart_rule",
+    ),
+    (
+        "stages: {alternatives: {budget: 0}}\n",
+        "stages.alternatives.budget",
+    ),
+    (
+        "stages: {alternatives: {restarts: 31}}\n",
+        "stages.alternatives.restarts",
+    ),
+    (
+        "stages: {alternatives: {population: 1}}\n",
+        "stages.alternatives.population",
+    ),
+    (
+        "stages: {alternatives: {box_penalty: 0.0}}\n",
+        "stages.alternatives.box_penalty",
+    ),
     ("figures: {width_px: 10}\n", "figures.width_px"),
     ("figures: {out_dir: /tmp/x}\n", "figures.out_dir"),
     (

@@ -378,6 +378,13 @@ const BY_TABLE: &[(&str, &str, &str, &str)] = &[
     ),
     ("claims", "rule", "", "the rule the verdict follows"),
     ("claims", "measured", "", "what the run measured, in words"),
+    (
+        "claims",
+        "cause",
+        "",
+        "why a partly or not reproduced claim differs: `model`, `convergence`, `range` or \
+         `unknown` (report.json's `why_differs`, with its evidence); empty for the others",
+    ),
     ("claims", "statement", "", "the paper's statement, quoted"),
     (
         "claims",

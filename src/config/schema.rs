@@ -678,6 +678,28 @@ impl Profile {
     }
 }
 
+/// The outline files shipped in `data/outlines/` (file stems), in a fixed order.
+///
+/// They are the values `stages.similarity.species` may name, so the list lives with the schema.
+pub const OUTLINES: [&str; 16] = [
+    "krm_atlantic_cod_39cm",
+    "krm_atlantic_mackerel_19.52cm",
+    "krm_atlantic_mackerel_26.94cm",
+    "krm_black_crappie_236",
+    "krm_bocaccio_56cm",
+    "krm_channel_catfish_1086",
+    "krm_largemouth_bass_620",
+    "krm_largemouth_bass_627",
+    "krm_pacific_sardine_21cm",
+    "krm_sandfish_175_male",
+    "krm_sandfish_200_female",
+    "krm_skipjack_tuna_41.18cm",
+    "krm_skipjack_tuna_46.54cm",
+    "krm_striped_bass_205",
+    "krm_striped_bass_628",
+    "right_whale_height_derived",
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -702,25 +724,3 @@ mod tests {
         assert_eq!(o.generations, Optimiser::default().generations);
     }
 }
-
-/// The outline files shipped in `data/outlines/` (file stems), in a fixed order.
-///
-/// They are the values `stages.similarity.species` may name, so the list lives with the schema.
-pub const OUTLINES: [&str; 16] = [
-    "krm_atlantic_cod_39cm",
-    "krm_atlantic_mackerel_19.52cm",
-    "krm_atlantic_mackerel_26.94cm",
-    "krm_black_crappie_236",
-    "krm_bocaccio_56cm",
-    "krm_channel_catfish_1086",
-    "krm_largemouth_bass_620",
-    "krm_largemouth_bass_627",
-    "krm_pacific_sardine_21cm",
-    "krm_sandfish_175_male",
-    "krm_sandfish_200_female",
-    "krm_skipjack_tuna_41.18cm",
-    "krm_skipjack_tuna_46.54cm",
-    "krm_striped_bass_205",
-    "krm_striped_bass_628",
-    "right_whale_height_derived",
-];

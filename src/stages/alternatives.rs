@@ -22,7 +22,7 @@
 //! `runs` (one row per CMA-ES run).
 
 use super::common::{bools, GenerationReporter};
-use super::common::{f64s, fail, population_frame, variable_columns, FrameBuilder};
+use super::common::{f64s, fail, front_input, population_frame, variable_columns, FrameBuilder};
 use crate::config::schema::{AlternativesStage, RestartRule};
 use crate::config::ResolvedConfig;
 use crate::optim::cmaes::{CmaEs, CmaEsParams, CmaEsStop};
@@ -30,7 +30,7 @@ use crate::optim::constraints::{ConstraintParams, InitParams, Member};
 use crate::optim::driver::{self, Budget, GenerationRecord, StopReason};
 use crate::optim::restarts::{self, better, RestartOutcome, RestartParams};
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::ids::{per_mass, per_mass_id};
+use crate::stages::ids::over_front;
 use crate::swimmer_problem::{SwimmerObjective, SwimmerProblem};
 use polars::prelude::*;
 use rand::SeedableRng;
@@ -108,24 +108,13 @@ impl Stage<ResolvedConfig> for Alternatives {
     fn instances(&self, cfg: &ResolvedConfig) -> Vec<InstanceSpec> {
         cfg.masses
             .iter()
-            .map(|&m| {
-                per_mass("alternatives", m)
-                    .param(cfg, "model")
-                    .param(cfg, "bounds")
-                    .param(cfg, "stages.alternatives")
-                    .input(per_mass_id("front", m))
-                    .seed(cfg.seeds[0])
-            })
+            .map(|&m| over_front("alternatives", m, cfg))
             .collect()
     }
     fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
         let m: f64 = ctx.param("m")?;
         let s: AlternativesStage = ctx.param("stages.alternatives")?;
-        let front = inputs
-            .of_kind("front")
-            .next()
-            .ok_or_else(|| fail("alternatives has no front input"))?
-            .frame("front")?;
+        let front = front_input(inputs, "alternatives")?;
         let mut progress = Progress {
             done: 0,
             total: (s.objectives.len() * (s.generations * lambda0(&s) + s.budget)) as u64,

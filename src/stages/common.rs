@@ -6,11 +6,21 @@ use crate::config::schema::{Bounds, CovarianceUpdate, Optimiser, ReferencePolicy
 use crate::model::{Model, ModelConstants, FLAG_NAMES, OUTPUT_NAMES, VARIABLE_NAMES};
 use crate::optim::constraints::Member;
 use crate::optim::mocmaes::{self, LogReference, MoCmaEsParams};
-use crate::pipeline::stage::{Ctx, StageError};
+use crate::pipeline::stage::{Ctx, Inputs, StageError};
 use crate::swimmer_problem::{SwimmerBounds, SwimmerObjective, SwimmerProblem};
 use polars::prelude::*;
 
 pub use crate::pipeline::frame::{bools, f64s, fail, strs, u64s, FrameBuilder};
+
+/// Π(m), the `front` frame of the instance's `front[m]` input (`who` names the stage in the
+/// error).
+pub fn front_input<'i>(inputs: &'i Inputs, who: &str) -> Result<&'i DataFrame, StageError> {
+    inputs
+        .of_kind("front")
+        .next()
+        .ok_or_else(|| fail(format!("{who} has no front input")))?
+        .frame("front")
+}
 
 /// The optimiser-coordinate name of variable 0 (the others are the model's own variables).
 pub const LOG10_RE: &str = "log10_Re";

@@ -1,7 +1,7 @@
 //! Instance ids of the study's per-mass and per-(mass, seed) stages: `kind[m=…]`,
 //! `sweep[m=…,seed=…]`, with masses written by [`mass_label`].
 
-use crate::config::mass_label;
+use crate::config::{mass_label, ResolvedConfig};
 use crate::pipeline::stage::InstanceSpec;
 
 /// `kind[m=…]` id.
@@ -34,4 +34,15 @@ pub fn per_mass_inputs(spec: InstanceSpec, kind: &str, masses: &[f64]) -> Instan
     masses
         .iter()
         .fold(spec, |s, &m| s.input(per_mass_id(kind, m)))
+}
+
+/// The spec of a per-mass cross-check `kind[m=…]` over Π(m): `front[m=…]` as its input, the
+/// model, the bounds and its own settings `stages.<kind>` as parameters, the first sweep seed.
+pub fn over_front(kind: &str, m: f64, cfg: &ResolvedConfig) -> InstanceSpec {
+    per_mass(kind, m)
+        .param(cfg, "model")
+        .param(cfg, "bounds")
+        .param(cfg, &format!("stages.{kind}"))
+        .input(per_mass_id("front", m))
+        .seed(cfg.seeds[0])
 }

@@ -18,7 +18,7 @@
 //! plus `margin` times their joint extent.
 
 use super::common::{
-    f64s, fail, generations_frame, log_reference, population_frame, FrameBuilder,
+    f64s, fail, front_input, generations_frame, log_reference, population_frame, FrameBuilder,
     GenerationReporter,
 };
 use super::front::{pareto_front, reference_point};
@@ -126,11 +126,7 @@ impl Stage<ResolvedConfig> for Nsga2Run {
         let front = nsga_front(&es.population())?;
         let equal = nsga_front(&snapshot.1)?;
 
-        let mo_front = inputs
-            .of_kind("front")
-            .next()
-            .ok_or_else(|| fail("nsga2 has no front input"))?
-            .frame("front")?;
+        let mo_front = front_input(inputs, "nsga2")?;
         let fronts = [mo_front, &equal, &front];
         let pts: Vec<Vec<[f64; 2]>> = fronts
             .iter()

@@ -17,7 +17,9 @@
 //! `variable_shift` (the largest |Δ| of an optimised variable from Π's optimum over its box
 //! width), `evaluations` (u64, summed over the runs).
 
-use super::common::{bools, f64s, fail, population_frame, variable_columns, GenerationReporter};
+use super::common::{
+    bools, f64s, fail, front_input, population_frame, variable_columns, GenerationReporter,
+};
 use crate::config::schema::SensitivityStage;
 use crate::config::ResolvedConfig;
 use crate::optim::cmaes::{CmaEs, CmaEsParams};
@@ -26,7 +28,7 @@ use crate::optim::driver::{self, Budget, GenerationRecord};
 use crate::optim::error::OptimError;
 use crate::optim::problem::{Evaluation, Problem};
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::ids::{per_mass, per_mass_id};
+use crate::stages::ids::over_front;
 use crate::swimmer_problem::SwimmerObjective;
 use polars::prelude::*;
 use rand::SeedableRng;
@@ -203,24 +205,13 @@ impl Stage<ResolvedConfig> for Sensitivity {
             .sensitivity
             .masses
             .iter()
-            .map(|&m| {
-                per_mass("sensitivity", m)
-                    .param(cfg, "model")
-                    .param(cfg, "bounds")
-                    .param(cfg, "stages.sensitivity")
-                    .input(per_mass_id("front", m))
-                    .seed(cfg.seeds[0])
-            })
+            .map(|&m| over_front("sensitivity", m, cfg))
             .collect()
     }
     fn run(&self, ctx: &Ctx, inputs: &Inputs) -> Result<Outputs, StageError> {
         let m: f64 = ctx.param("m")?;
         let s: SensitivityStage = ctx.param("stages.sensitivity")?;
-        let front = inputs
-            .of_kind("front")
-            .next()
-            .ok_or_else(|| fail("sensitivity has no front input"))?
-            .frame("front")?;
+        let front = front_input(inputs, "sensitivity")?;
         let names = variable_columns();
         let total =
             (s.subsets.len() * s.objectives.len() * (s.restarts + 1) * s.generations) as u64;

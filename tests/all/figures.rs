@@ -759,18 +759,7 @@ fn copy_dir(src: &Path, dst: &Path) {
 }
 
 fn swimopt(dir: &Path, args: &[&str]) {
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_swimopt"))
-        .current_dir(dir)
-        .args(args)
-        .env_remove("SWIMOPT_TEST_CODE_SALT")
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "swimopt {args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    crate::harness::ok_in(dir, args);
 }
 
 const FIGURES: [&str; 9] = [

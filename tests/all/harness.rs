@@ -25,6 +25,13 @@ pub fn swimopt_in(dir: &Path, args: &[&str]) -> Command {
     c
 }
 
+/// Run `swimopt args` in `dir` and assert exit status 0 (stderr shown otherwise).
+pub fn ok_in(dir: &Path, args: &[&str]) -> Output {
+    let o = swimopt_in(dir, args).output().unwrap();
+    expect_code(&o, args, 0);
+    o
+}
+
 /// Copy the repository's `data/outlines/` into `dir/data/outlines/`.
 pub fn copy_outlines(dir: &Path) {
     let src = repo_root().join("data/outlines");

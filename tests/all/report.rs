@@ -6,10 +6,9 @@
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::fs;
-use std::process::Command;
 use swimopt::figures::report::checks::{self, Study};
 
-use crate::harness::{copy_dir, repo_root, study_project, BIN};
+use crate::harness::{copy_dir, ok_in, repo_root, study_project};
 
 /// A temporary project: the repository's pipeline.yaml and a copy of its whole data/ (the
 /// report reads the measured periods and speeds besides the outlines).
@@ -29,17 +28,9 @@ fn claim_ids() -> Vec<&'static str> {
 #[test]
 fn the_report_lists_every_claim_with_a_computed_verdict() {
     let dir = project();
-    let o = Command::new(BIN)
-        .current_dir(dir.path())
-        .args(["run", "--profile", "test", "--only", "report", "-q"])
-        .env_remove("SWIMOPT_TEST_CODE_SALT")
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "swimopt run: {}",
-        String::from_utf8_lossy(&o.stderr)
+    ok_in(
+        dir.path(),
+        &["run", "--profile", "test", "--only", "report", "-q"],
     );
     let ids = claim_ids();
     assert_eq!(
@@ -140,13 +131,10 @@ fn the_report_lists_every_claim_with_a_computed_verdict() {
 
     // A second run is fresh and republishes nothing different.
     let before = fs::read(dir.path().join("figures/test/REPORT.md")).unwrap();
-    let o = Command::new(BIN)
-        .current_dir(dir.path())
-        .args(["run", "--profile", "test", "--only", "report", "-q"])
-        .env_remove("SWIMOPT_TEST_CODE_SALT")
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(0));
+    ok_in(
+        dir.path(),
+        &["run", "--profile", "test", "--only", "report", "-q"],
+    );
     assert_eq!(
         fs::read(dir.path().join("figures/test/REPORT.md")).unwrap(),
         before

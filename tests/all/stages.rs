@@ -9,27 +9,18 @@ use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use swimopt::config::schema::ReferencePoint;
 use swimopt::model::{FLAG_NAMES, OUTPUT_NAMES, VARIABLE_NAMES};
 use swimopt::stages::front::pareto_front;
 
-use crate::harness::{study_project as project, BIN};
+use crate::harness::{expect_code, study_project as project, swimopt_in};
 
 fn run(dir: &Path, args: &[&str], threads: &str) {
-    let o = Command::new(BIN)
-        .current_dir(dir)
-        .args(args)
+    let o = swimopt_in(dir, args)
         .env("RAYON_NUM_THREADS", threads)
-        .env_remove("SWIMOPT_TEST_CODE_SALT")
         .output()
         .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "swimopt {args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    expect_code(&o, args, 0);
 }
 
 /// Instance id → its object directory in the store.

@@ -48,17 +48,7 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-fn copy_dir(src: &Path, dst: &Path) {
-    fs::create_dir_all(dst).unwrap();
-    for e in fs::read_dir(src).unwrap().flatten() {
-        let to = dst.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &to);
-        } else {
-            fs::copy(e.path(), &to).unwrap();
-        }
-    }
-}
+use crate::harness::copy_dir;
 
 /// A project with the repository's pipeline.yaml and data/.
 fn project(name: &str) -> PathBuf {

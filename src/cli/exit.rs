@@ -122,9 +122,8 @@ mod tests {
         let usage: anyhow::Result<Outcome> =
             Err(anyhow::Error::new(Usage("--tolerance -1".into())).context("diff"));
         assert_eq!(code(&usage), USAGE);
-        let io: anyhow::Result<Outcome> = Err(std::io::Error::other("disk full"))
-            .context("writing the store")
-            .map_err(anyhow::Error::from);
+        let io: anyhow::Result<Outcome> =
+            Err(std::io::Error::other("disk full")).context("writing the store");
         assert_eq!(code(&io), FAILURE);
         let unknown = AuditError::UnknownRun {
             name: "x".into(),

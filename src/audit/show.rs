@@ -294,70 +294,20 @@ fn json_cell(v: &AnyValue) -> Value {
     }
 }
 
-/// Append one CSV record (RFC 4180: fields quoted where needed, CRLF-free `\n` terminator).
-fn csv_record(w: &mut csv_core::Writer, fields: &[String], out: &mut Vec<u8>) {
-    let mut buf = [0u8; 1024];
-    for (k, f) in fields.iter().enumerate() {
-        if k > 0 {
-            loop {
-                let (res, n) = w.delimiter(&mut buf);
-                out.extend_from_slice(&buf[..n]);
-                if res == csv_core::WriteResult::InputEmpty {
-                    break;
-                }
-            }
-        }
-        let mut input = f.as_bytes();
-        loop {
-            let (res, nin, nout) = w.field(input, &mut buf);
-            out.extend_from_slice(&buf[..nout]);
-            input = &input[nin..];
-            if res == csv_core::WriteResult::InputEmpty {
-                break;
-            }
-        }
-    }
-    loop {
-        let (res, n) = w.finish(&mut buf);
-        out.extend_from_slice(&buf[..n]);
-        if res == csv_core::WriteResult::InputEmpty {
-            break;
-        }
-    }
-    loop {
-        let (res, n) = w.terminator(&mut buf);
-        out.extend_from_slice(&buf[..n]);
-        if res == csv_core::WriteResult::InputEmpty {
-            break;
-        }
-    }
-}
-
-/// Write `df` as CSV with a header line.
+/// Write `df` as CSV with a header line (RFC 4180 quoting where needed, `\n` terminator).
 pub fn write_csv(df: &DataFrame, out: &mut impl Write) -> std::io::Result<()> {
-    let mut w = csv_core::WriterBuilder::new()
-        .terminator(csv_core::Terminator::Any(b'\n'))
-        .build();
-    let mut buf = Vec::new();
-    let names: Vec<String> = df
-        .get_column_names()
-        .iter()
-        .map(|n| n.to_string())
-        .collect();
-    csv_record(&mut w, &names, &mut buf);
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(out);
+    w.write_record(df.get_column_names().iter().map(|n| n.as_str()))?;
     let cols = df.columns();
     for i in 0..df.height() {
-        let row: Vec<String> = cols
-            .iter()
-            .map(|c| c.get(i).map(|v| csv_cell(&v)).unwrap_or_default())
-            .collect();
-        csv_record(&mut w, &row, &mut buf);
-        if buf.len() > 1 << 16 {
-            out.write_all(&buf)?;
-            buf.clear();
-        }
+        w.write_record(
+            cols.iter()
+                .map(|c| c.get(i).map(|v| csv_cell(&v)).unwrap_or_default()),
+        )?;
     }
-    out.write_all(&buf)
+    w.flush()
 }
 
 /// Write `df` as JSON records: an array of one object per row, keys in column order

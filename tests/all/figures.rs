@@ -132,9 +132,9 @@ fn s4_converges_exponentially_to_round_off() {
     assert!(d.maxima[1][at(60)] > 3.0 && d.maxima[4][at(60)] > d.maxima[3][at(60)]);
 }
 
-#[test]
-fn s9_series_follow_eq_s11() {
-    let organisms = [
+/// A U-optimal organism at Re 3e4 and a COT-optimal one at 2e6 (Fig. S9's overlay points).
+fn two_organisms() -> [OrganismPoint; 2] {
+    [
         OrganismPoint {
             optimum: Optimum::U,
             re: 3e4,
@@ -147,6 +147,15 @@ fn s9_series_follow_eq_s11() {
             c_f: 3.9e-3,
             c_d: 4.4e-3,
         },
+    ]
+}
+
+#[test]
+fn s9_series_follow_eq_s11() {
+    let [a, b] = two_organisms();
+    let organisms = [
+        a,
+        b,
         OrganismPoint {
             optimum: Optimum::U,
             re: 1e7,
@@ -236,20 +245,7 @@ fn model_figures_render_with_provenance_matching_the_sidecar() {
 
 #[test]
 fn s9_with_organisms_renders_in_memory_and_bad_provenance_writes_nothing() {
-    let organisms = [
-        OrganismPoint {
-            optimum: Optimum::U,
-            re: 3e4,
-            c_f: 7.7e-3,
-            c_d: 8.5e-3,
-        },
-        OrganismPoint {
-            optimum: Optimum::Cot,
-            re: 2e6,
-            c_f: 3.9e-3,
-            c_d: 4.4e-3,
-        },
-    ];
+    let organisms = two_organisms();
     let fig = FigS9::new(s9_data(&S9Params::default(), &organisms).unwrap());
     let stamp = ProvenanceStamp::from_value(&provenance()).unwrap();
     let png_bytes = render_png(&fig, &stamp).unwrap();

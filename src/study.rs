@@ -44,8 +44,8 @@ pub fn registry() -> Registry<ResolvedConfig> {
     r.register(FigureKind(figs9::FigS9Stage));
     r.register(FigureKind(figs_convergence::FigConvergenceStage));
     r.register(crate::figures::readme::FiguresReadme);
-    r.observe(crate::figures::sidecar::Sidecars);
-    r.observe(crate::figures::html::IndexHtml);
+    r.observe(crate::figures::sidecar::SIDECARS_OBSERVER);
+    r.observe(crate::figures::html::INDEX_HTML_OBSERVER);
     // The engine demonstration's stages (the test suite's toy pipelines).
     r.register(toy::ToySweep);
     r.register(toy::ToyMerge);

@@ -17,7 +17,6 @@ use crate::pipeline::record::RunRecord;
 use crate::pipeline::stage::Artefacts;
 use crate::pipeline::store::Store;
 use crate::stages::spread::{self, Spread};
-use polars::prelude::*;
 use std::collections::BTreeMap;
 
 /// Scope of the metrics that are not per mass.
@@ -50,19 +49,7 @@ impl Metric {
     }
 }
 
-use crate::pipeline::frame::try_f64s as col_f64;
-
-fn col_str(df: &DataFrame, name: &str) -> Option<Vec<String>> {
-    Some(
-        df.column(name)
-            .ok()?
-            .str()
-            .ok()?
-            .iter()
-            .map(|v| v.unwrap_or("").to_string())
-            .collect(),
-    )
-}
+use crate::pipeline::frame::{try_f64s as col_f64, try_strs as col_str};
 
 fn front_metrics(a: &Artefacts, out: &mut Vec<Metric>) {
     let Some(m) = a.spec.params.get("m").and_then(|v| v.as_f64()) else {

@@ -8,16 +8,9 @@ use serde::Serialize;
 use serde_json::Value;
 use std::path::Path;
 
-/// The stage kinds of the study when `pipeline:` is not given.
-pub const DEFAULT_PIPELINE: &[&str] = &[
-    "sweep",
-    "merge",
-    "front",
-    "alternatives",
-    "nsga2",
-    "sensitivity",
-    "allometry",
-    "similarity",
+/// The figure kinds of the study, in the order `figures/README.md` lists them; all but the last
+/// (the convergence study's, `figs_convergence`) are in [`default_pipeline`].
+pub const FIGURE_KINDS: [&str; 10] = [
     "fig2",
     "fig3",
     "fig4",
@@ -27,8 +20,30 @@ pub const DEFAULT_PIPELINE: &[&str] = &[
     "figs6",
     "figs8",
     "figs9",
-    "report",
+    "figs_convergence",
 ];
+
+/// The stage kinds of the study when `pipeline:` is not given: the computing stages, the
+/// paper's figures and the report.
+pub fn default_pipeline() -> Vec<String> {
+    let computing = [
+        "sweep",
+        "merge",
+        "front",
+        "alternatives",
+        "nsga2",
+        "sensitivity",
+        "allometry",
+        "similarity",
+    ];
+    let figures = &FIGURE_KINDS[..FIGURE_KINDS.len() - 1];
+    computing
+        .iter()
+        .chain(figures)
+        .chain(&["report"])
+        .map(|s| s.to_string())
+        .collect()
+}
 
 /// The seeds when `seeds:` is not given (the paper's 4 runs per mass).
 pub const DEFAULT_SEEDS: &[u64] = &[1, 2, 3, 4];
@@ -264,9 +279,7 @@ fn finish(raw: RawConfig, profile: Option<String>) -> ResolvedConfig {
     masses.sort_by(|a, b| a.total_cmp(b));
     ResolvedConfig {
         profile,
-        pipeline: raw
-            .pipeline
-            .unwrap_or_else(|| DEFAULT_PIPELINE.iter().map(|s| s.to_string()).collect()),
+        pipeline: raw.pipeline.unwrap_or_else(default_pipeline),
         model: raw.model,
         bounds: raw.bounds,
         masses,

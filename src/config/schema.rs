@@ -10,6 +10,17 @@ use crate::model::constants::{
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// The optimiser-coordinate name of variable 0 (the others are the model's own variables).
+pub const LOG10_RE: &str = "log10_Re";
+
+/// The variable columns of the population table, optimiser coordinates first (the names
+/// `stages.sensitivity.subsets` takes).
+pub fn variable_columns() -> Vec<&'static str> {
+    let mut v = vec![LOG10_RE];
+    v.extend(crate::model::swimmer::VARIABLE_NAMES.iter().skip(1));
+    v
+}
+
 /// Defines a config section struct (all fields defaulted, unknown keys denied), its override
 /// twin (all fields optional) and `apply`, which copies the override's set fields.
 macro_rules! section {

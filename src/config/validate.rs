@@ -125,17 +125,7 @@ fn known_outlines(path: &str, list: &[String], known: &[&str]) -> Result<(), Iss
 /// `stages.sensitivity`: its masses are the study's, every subset a non-empty list of distinct
 /// variable columns, the objectives `U` or `COT`.
 fn sensitivity_settings(s: &SensitivityStage, c: &ResolvedConfig) -> Result<(), Issue> {
-    const VARIABLES: [&str; 9] = [
-        "log10_Re",
-        "hT_over_L",
-        "R0",
-        "R1",
-        "D_over_L",
-        "B_over_L",
-        "C0",
-        "C1",
-        "C2",
-    ];
+    let variables = crate::config::schema::variable_columns();
     masses_in("stages.sensitivity.masses", &s.masses, c)?;
     if s.subsets.is_empty() {
         return Err(issue(
@@ -150,14 +140,14 @@ fn sensitivity_settings(s: &SensitivityStage, c: &ResolvedConfig) -> Result<(), 
             return Err(issue(&path, vars, "must list at least one variable"));
         }
         for (i, v) in vars.iter().enumerate() {
-            if !VARIABLES.contains(&v.as_str()) {
-                let hint = closest(v, VARIABLES.iter().copied())
+            if !variables.contains(&v.as_str()) {
+                let hint = closest(v, variables.iter().copied())
                     .map(|h| format!("; did you mean `{h}`?"))
                     .unwrap_or_default();
                 return Err(issue(
                     &format!("{path}[{i}]"),
                     v,
-                    format!("unknown variable (known: {}){hint}", VARIABLES.join(", ")),
+                    format!("unknown variable (known: {}){hint}", variables.join(", ")),
                 ));
             }
             if vars[..i].contains(v) {

@@ -14,7 +14,7 @@ use super::{Figure, FigureError};
 use crate::config::schema::{ReferencePoint, ReferencePolicy};
 use crate::config::{mass_label, ResolvedConfig};
 use crate::optim::pareto;
-use crate::pipeline::frame::{bools, f64s};
+use crate::pipeline::frame::{bools, f64s, u64s};
 use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, StageError};
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend};
@@ -228,11 +228,7 @@ impl Figure for FigS8 {
 
 fn samples_of(a: &Artefacts) -> Result<Vec<Sample>, StageError> {
     let df = a.frame("samples")?;
-    let g: Vec<u64> = df
-        .column("generation")?
-        .u64()?
-        .into_no_null_iter()
-        .collect();
+    let g = u64s(df, "generation")?;
     let (u, c, f) = (f64s(df, "U")?, f64s(df, "COT")?, bools(df, "feasible")?);
     Ok((0..g.len())
         .map(|i| Sample {
@@ -246,11 +242,7 @@ fn samples_of(a: &Artefacts) -> Result<Vec<Sample>, StageError> {
 
 fn norm_samples_of(a: &Artefacts, seed: u64) -> Result<Vec<NormSample>, StageError> {
     let df = a.frame("samples")?;
-    let g: Vec<u64> = df
-        .column("generation")?
-        .u64()?
-        .into_no_null_iter()
-        .collect();
+    let g = u64s(df, "generation")?;
     let (u, c, f) = (
         f64s(df, "U_norm")?,
         f64s(df, "COT_norm")?,

@@ -5,19 +5,7 @@ use super::stage::Caption;
 use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 
-/// The figure kinds, in the order the README lists them.
-pub const FIGURE_KINDS: [&str; 10] = [
-    "fig2",
-    "fig3",
-    "fig4",
-    "fig5",
-    "figs12",
-    "figs4",
-    "figs6",
-    "figs8",
-    "figs9",
-    "figs_convergence",
-];
+pub use crate::config::resolve::FIGURE_KINDS;
 
 /// The README text for `captions` (pure).
 pub fn readme(captions: &[Caption]) -> String {

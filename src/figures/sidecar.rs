@@ -11,28 +11,17 @@
 
 use crate::pipeline::code::CARGO_LOCK_SHA256;
 use crate::pipeline::record::RunRecord;
-use crate::pipeline::registry::RunObserver;
+use crate::pipeline::registry::AfterRun;
 use crate::pipeline::store::{write_atomic, Store};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The run observer that writes the sidecars ([`write_sidecars`]).
-pub struct Sidecars;
-
-impl RunObserver for Sidecars {
-    fn name(&self) -> &'static str {
-        "figure provenance sidecars"
-    }
-    fn after_run(
-        &self,
-        store: &Store,
-        record: &RunRecord,
-        project_root: &Path,
-    ) -> Result<(), String> {
-        write_sidecars(store, record, project_root).map(|_| ())
-    }
-}
+pub const SIDECARS_OBSERVER: AfterRun = AfterRun {
+    name: "figure provenance sidecars",
+    write: |store, record, root| write_sidecars(store, record, root).map(|_| ()),
+};
 
 /// Write the sidecar of every figure (an instance that published a `<name>.png` and a
 /// `<name>.svg` and has a `provenance` JSON artefact) of `record` that is in the store.

@@ -130,3 +130,13 @@ mod tests {
         assert!(f64s(&nulls, "x").unwrap()[1].is_nan());
     }
 }
+
+/// [`bools`], `None` when the column is missing or not Boolean (see [`try_f64s`]).
+pub fn try_bools(df: &DataFrame, col: &str) -> Option<Vec<bool>> {
+    bools(df, col).ok()
+}
+
+/// [`strs`], `None` when the column is missing or not a String column (see [`try_f64s`]).
+pub fn try_strs(df: &DataFrame, col: &str) -> Option<Vec<String>> {
+    strs(df, col).ok()
+}

@@ -25,6 +25,28 @@ pub trait RunObserver: Send + Sync {
     ) -> Result<(), String>;
 }
 
+/// A [`RunObserver`] that is a name and a function, which is what most observers are.
+pub struct AfterRun {
+    /// What it writes (for the warning).
+    pub name: &'static str,
+    /// The work, called like [`RunObserver::after_run`].
+    pub write: fn(&Store, &RunRecord, &Path) -> Result<(), String>,
+}
+
+impl RunObserver for AfterRun {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn after_run(
+        &self,
+        store: &Store,
+        record: &RunRecord,
+        project_root: &Path,
+    ) -> Result<(), String> {
+        (self.write)(store, record, project_root)
+    }
+}
+
 /// The stage kinds and run observers of a study over its config type `C`.
 pub struct Registry<C> {
     stages: Vec<Box<dyn Stage<C>>>,

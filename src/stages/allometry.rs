@@ -268,12 +268,8 @@ impl Analysis {
             .collect()
     }
 
-    /// `optimum`, `quantity`, `segment` (as `fits`), `exponent_min`, `exponent_max`,
-    /// `n_seeds` (u64): the spread of the exponent over the seeds.
-    pub fn seed_spread_frame(
-        &self,
-        spread: &[crate::stages::spread::Spread],
-    ) -> Result<DataFrame, StageError> {
+    /// A frame builder with the fits' key columns `optimum`, `quantity`, `segment`.
+    fn keys(&self) -> FrameBuilder {
         let f = &self.fits;
         FrameBuilder::new()
             .str("optimum", f.iter().map(|p| p.optimum.to_string()).collect())
@@ -282,6 +278,15 @@ impl Analysis {
                 f.iter().map(|p| p.quantity.to_string()).collect(),
             )
             .str("segment", f.iter().map(|p| p.segment.to_string()).collect())
+    }
+
+    /// `optimum`, `quantity`, `segment` (as `fits`), `exponent_min`, `exponent_max`,
+    /// `n_seeds` (u64): the spread of the exponent over the seeds.
+    pub fn seed_spread_frame(
+        &self,
+        spread: &[crate::stages::spread::Spread],
+    ) -> Result<DataFrame, StageError> {
+        self.keys()
             .f64("exponent_min", spread.iter().map(|s| s.min).collect())
             .f64("exponent_max", spread.iter().map(|s| s.max).collect())
             .u64("n_seeds", spread.iter().map(|s| s.n_seeds as u64).collect())
@@ -414,13 +419,7 @@ impl Analysis {
                 .map(|p| p.fit.line.as_ref().map_or(f64::NAN, g))
                 .collect()
         };
-        FrameBuilder::new()
-            .str("optimum", f.iter().map(|p| p.optimum.to_string()).collect())
-            .str(
-                "quantity",
-                f.iter().map(|p| p.quantity.to_string()).collect(),
-            )
-            .str("segment", f.iter().map(|p| p.segment.to_string()).collect())
+        self.keys()
             .u64(
                 "n",
                 f.iter()

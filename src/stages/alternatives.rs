@@ -522,7 +522,7 @@ mod tests {
     }
 
     #[test]
-    fn the_check_frame_has_the_planned_columns() {
+    fn the_check_frame_takes_the_better_end_and_its_gain() {
         let rows = vec![CheckRow {
             quantity: "U".into(),
             pi: 1.0,
@@ -533,29 +533,9 @@ mod tests {
             independent_feasible: true,
             polish_feasible: true,
         }];
+        // The columns (interface 1) are checked on a real run: tests/all/stages.rs.
         let df = check_frame(&rows).unwrap();
-        let names: Vec<String> = df
-            .get_column_names()
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        assert_eq!(
-            names,
-            [
-                "quantity",
-                "pi",
-                "independent",
-                "polish",
-                "best",
-                "gain_independent",
-                "gain_polish",
-                "gain_best",
-                "independent_evaluations",
-                "polish_evaluations",
-                "independent_feasible",
-                "polish_feasible"
-            ]
-        );
+        assert_eq!(df.width(), 12);
         assert_eq!(f64s(&df, "best").unwrap(), vec![1.01]);
         let g = f64s(&df, "gain_best").unwrap()[0];
         assert!((g - 0.01).abs() < 1e-12);

@@ -22,8 +22,7 @@ pub fn front_input<'i>(inputs: &'i Inputs, who: &str) -> Result<&'i DataFrame, S
         .frame("front")
 }
 
-/// The optimiser-coordinate name of variable 0 (the others are the model's own variables).
-pub const LOG10_RE: &str = "log10_Re";
+pub use crate::config::schema::{variable_columns, LOG10_RE};
 
 /// The config's box as the problem's bounds.
 pub fn swimmer_bounds(b: &Bounds) -> SwimmerBounds {
@@ -168,13 +167,6 @@ pub fn population_frame(
                 .collect(),
         );
     fb.build()
-}
-
-/// The variable columns of the population table, optimiser coordinates first.
-pub fn variable_columns() -> Vec<&'static str> {
-    let mut v = vec![LOG10_RE];
-    v.extend(VARIABLE_NAMES.iter().skip(1));
-    v
 }
 
 /// The optimiser's per-generation log as a frame (sweep and nsga2 artefact `generations`).

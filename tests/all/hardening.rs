@@ -370,17 +370,7 @@ fn verify_lists_every_missing_or_garbage_manifest_and_exits_1() {
     let p = Project::new(TOY);
     p.expect_both(&["run", "-q"], 0);
     let rec = p.last_record();
-    let fp_of = |id: &str| -> String {
-        rec["instances"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|e| e["id"] == id)
-            .unwrap()["fingerprint"]
-            .as_str()
-            .unwrap()
-            .to_string()
-    };
+    let fp_of = |id: &str| crate::harness::fingerprint_of(&rec, id);
     let objects = p.store().join("objects");
     let gone = fp_of("toy_sweep[m=0.1,seed=1]");
     let garbage = fp_of("toy_sweep[m=1,seed=2]");

@@ -85,6 +85,47 @@ pub fn expect_code(o: &Output, args: &[&str], code: i32) {
     );
 }
 
+/// The fingerprint of instance `id` in a run record (JSON).
+pub fn fingerprint_of(record: &serde_json::Value, id: &str) -> String {
+    record["instances"]
+        .as_array()
+        .expect("a run record's `instances`")
+        .iter()
+        .find(|e| e["id"] == id)
+        .unwrap_or_else(|| panic!("no instance {id} in the run record"))["fingerprint"]
+        .as_str()
+        .expect("a fingerprint")
+        .to_string()
+}
+
+/// Column `c` of a frame, of type u32 without nulls.
+pub fn u32s(df: &polars::prelude::DataFrame, c: &str) -> Vec<u32> {
+    df.column(c)
+        .unwrap_or_else(|e| panic!("column {c}: {e}"))
+        .u32()
+        .unwrap_or_else(|e| panic!("column {c}: {e}"))
+        .into_no_null_iter()
+        .collect()
+}
+
+/// The toy study (`src/stages/toy`): three masses, two seeds, the four toy stages.
+pub const TOY: &str = "\
+pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]
+masses: {list: [0.1, 1.0, 10.0]}
+seeds: [1, 2]
+toy: {rows: 50}
+";
+
+/// [`TOY`]'s sweep instances.
+pub const TOY_SWEEPS: [&str; 6] = [
+    "toy_sweep[m=0.1,seed=1]",
+    "toy_sweep[m=0.1,seed=2]",
+    "toy_sweep[m=1,seed=1]",
+    "toy_sweep[m=1,seed=2]",
+    "toy_sweep[m=10,seed=1]",
+    "toy_sweep[m=10,seed=2]",
+];
+
 /// A temporary project: a directory with a pipeline.yaml, run with the default store
 /// `.swimopt/` inside it.
 pub struct Project {

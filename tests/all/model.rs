@@ -90,21 +90,13 @@ fn recoil_moment_balance_and_energy_close_to_round_off() {
     let model = Model::paper();
     for (m, xi, o) in evaluable_swimmers(&model, 3, 300) {
         // M(L) = M'(L) = 0 hold iff the recoil satisfies the force and moment balance (2) (C10).
-        assert!(
-            o.moment_end_residual < 1e-10,
-            "M(L) {:e} for {m} {xi:?}",
-            o.moment_end_residual
-        );
-        assert!(
-            o.shear_end_residual < 1e-10,
-            "M'(L) {:e} for {m} {xi:?}",
-            o.shear_end_residual
-        );
-        assert!(
-            o.recoil_residual < 1e-10,
-            "recoil (2) {:e} for {m} {xi:?}",
-            o.recoil_residual
-        );
+        for (what, residual) in [
+            ("M(L)", o.moment_end_residual),
+            ("M'(L)", o.shear_end_residual),
+            ("recoil (2)", o.recoil_residual),
+        ] {
+            assert!(residual < 1e-10, "{what} {residual:e} for {m} {xi:?}");
+        }
         // mean ∫M ∂t h'' dx = P_hydro + P_visc.
         assert!(
             o.energy_balance_residual < 1e-10,

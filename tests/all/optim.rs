@@ -142,8 +142,14 @@ const TRUE_HV: [(TestFunction, f64); 5] = [
 fn print_optimal_mu_hypervolumes() {
     for (f, _) in OPT_HV10 {
         eprintln!(
-            "{f:?}: {:.9}",
+            "{f:?}: mu=10 optimal at (11,11) {:.9}",
             optimal_mu_hypervolume(f, 10, 11.0, 200_000, 40)
+        );
+    }
+    for (f, t) in TRUE_HV {
+        eprintln!(
+            "{f:?}: mu=100 optimal at (1.1,1.1) {:.6} (true front {t:.6})",
+            optimal_mu_hypervolume(f, 100, 1.1, 100_000, 1)
         );
     }
 }
@@ -324,11 +330,20 @@ fn mo_run(f: TestFunction, dim: usize, mu: usize, evals: usize, seed: u64) -> Ve
     let problem = TestProblem::new(f, Some(dim));
     let params = MoCmaEsParams::new(dim, mu);
     let mut opt = MoCmaEs::with_seed(&problem, params, seed).unwrap();
+    final_objectives(&mut opt, &problem, evals)
+}
+
+/// Run `opt` for `evals` evaluations; the objectives of its final front.
+fn final_objectives(
+    opt: &mut dyn driver::Optimiser,
+    problem: &dyn swimopt::optim::problem::Problem,
+    evals: usize,
+) -> Vec<Vec<f64>> {
     let budget = Budget {
         max_evaluations: evals,
         max_generations: None,
     };
-    driver::run(&mut opt, &problem, budget, &mut |_| Control::Continue).unwrap();
+    driver::run(opt, problem, budget, &mut |_| Control::Continue).unwrap();
     driver::final_front(&opt.population())
         .into_iter()
         .map(|m| m.evaluation.objectives)
@@ -525,15 +540,7 @@ fn nsga2_reaches_its_published_quality_on_zdt1() {
     let hv: Vec<f64> = (1..=5)
         .map(|s| {
             let mut opt = Nsga2::with_seed(&problem, Nsga2Params::new(100), s).unwrap();
-            let budget = Budget {
-                max_evaluations: 25_000,
-                max_generations: None,
-            };
-            driver::run(&mut opt, &problem, budget, &mut |_| Control::Continue).unwrap();
-            let front: Vec<Vec<f64>> = driver::final_front(&opt.population())
-                .into_iter()
-                .map(|m| m.evaluation.objectives)
-                .collect();
+            let front = final_objectives(&mut opt, &problem, 25_000);
             pareto::hypervolume_2d(&front, [1.1, 1.1])
         })
         .collect();
@@ -565,25 +572,16 @@ fn temp_path(name: &str) -> std::path::PathBuf {
 #[test]
 fn cli_writes_the_front_as_csv() {
     let out = temp_path("front.csv");
-    let o = swimopt(&[
-        "optimise",
-        "--problem",
-        "zdt1",
-        "--algorithm",
-        "mo-cma-es",
-        "--population",
-        "20",
-        "--evaluations",
-        "2000",
-        "--seed",
-        "1",
-        "--output",
-        out.to_str().unwrap(),
-        "--dim",
-        "5",
-        "--threads",
-        "2",
-    ]);
+    let zdt1 = |out: &std::path::Path, more: &str| {
+        let mut args: Vec<&str> =
+            "optimise --problem zdt1 --population 20 --evaluations 2000 --seed 1 --dim 5"
+                .split(' ')
+                .chain(more.split(' '))
+                .collect();
+        args.extend(["--output", out.to_str().unwrap()]);
+        swimopt(&args)
+    };
+    let o = zdt1(&out, "--algorithm mo-cma-es --threads 2");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();
@@ -595,23 +593,7 @@ fn cli_writes_the_front_as_csv() {
     assert!(rows.iter().all(|r| r.len() == 7));
     // Same seed, one thread: the same file.
     let out1 = temp_path("front1.csv");
-    let o = swimopt(&[
-        "optimise",
-        "--problem",
-        "zdt1",
-        "--population",
-        "20",
-        "--evaluations",
-        "2000",
-        "--seed",
-        "1",
-        "--output",
-        out1.to_str().unwrap(),
-        "--dim",
-        "5",
-        "--threads",
-        "1",
-    ]);
+    let o = zdt1(&out1, "--threads 1");
     assert!(o.status.success());
     assert_eq!(std::fs::read_to_string(&out1).unwrap(), text);
     for alg in [("nsga2", "zdt2"), ("cma-es", "sphere")] {
@@ -804,31 +786,12 @@ fn mocmaes_options_individual_success_and_deap_covariance_also_converge() {
         p.success = success;
         p.covariance = covariance;
         let mut mo = MoCmaEs::with_seed(&problem, p, 5).unwrap();
-        let budget = Budget {
-            max_evaluations: 10_010,
-            max_generations: None,
-        };
-        driver::run(&mut mo, &problem, budget, &mut |_| Control::Continue).unwrap();
-        let front: Vec<Vec<f64>> = driver::final_front(&mo.population())
-            .into_iter()
-            .map(|m| m.evaluation.objectives)
-            .collect();
+        let front = final_objectives(&mut mo, &problem, 10_010);
         let hv = pareto::hypervolume_2d(&front, [11.0, 11.0]);
         eprintln!("{success:?} {covariance:?}: gap {}", OPT_HV10[0].1 - hv);
         assert!(
             OPT_HV10[0].1 - hv < 0.05,
             "{success:?} {covariance:?}: {hv}"
-        );
-    }
-}
-
-#[test]
-#[ignore]
-fn print_optimal_100_point_hypervolumes() {
-    for (f, t) in TRUE_HV {
-        eprintln!(
-            "{f:?}: mu=100 optimal at (1.1,1.1) {:.6} (true front {t:.6})",
-            optimal_mu_hypervolume(f, 100, 1.1, 100_000, 1)
         );
     }
 }

@@ -11,12 +11,7 @@ use std::time::Duration;
 
 use crate::harness::{Project, BIN};
 
-const TOY: &str = "\
-pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]
-masses: {list: [0.1, 1.0, 10.0]}
-seeds: [1, 2]
-toy: {rows: 50}
-";
+use crate::harness::TOY;
 
 fn records(store: &Path) -> Vec<Value> {
     let mut names: Vec<PathBuf> = fs::read_dir(store.join("runs"))
@@ -54,18 +49,11 @@ fn set(ids: &[&str]) -> BTreeSet<String> {
     ids.iter().map(|s| s.to_string()).collect()
 }
 
-const SWEEPS: &[&str] = &[
-    "toy_sweep[m=0.1,seed=1]",
-    "toy_sweep[m=0.1,seed=2]",
-    "toy_sweep[m=1,seed=1]",
-    "toy_sweep[m=1,seed=2]",
-    "toy_sweep[m=10,seed=1]",
-    "toy_sweep[m=10,seed=2]",
-];
+use crate::harness::TOY_SWEEPS as SWEEPS;
 const MERGES: &[&str] = &["toy_merge[m=0.1]", "toy_merge[m=1]", "toy_merge[m=10]"];
 
 fn all_ids() -> BTreeSet<String> {
-    let mut s = set(SWEEPS);
+    let mut s = set(&SWEEPS);
     s.extend(set(MERGES));
     s.extend(set(&["toy_summary", "toy_fig"]));
     s
@@ -256,17 +244,7 @@ fn a_truncated_or_altered_artefact_is_detected_and_recomputed() {
     let p = Project::new(TOY);
     p.ok(&["run"]);
     let rec = last_record(&p.store());
-    let fp_of = |id: &str| -> String {
-        rec["instances"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|e| e["id"] == id)
-            .unwrap()["fingerprint"]
-            .as_str()
-            .unwrap()
-            .to_string()
-    };
+    let fp_of = |id: &str| crate::harness::fingerprint_of(&rec, id);
     let before = artefacts(&p.store());
     // Flip one byte of a sweep, truncate a merge.
     let sweep = p
@@ -397,7 +375,7 @@ fn a_panicking_stage_fails_its_instance_not_the_run() {
 fn only_runs_the_named_stage_and_its_upstream() {
     let p = Project::new(TOY);
     p.ok(&["run", "--only", "toy_merge"]);
-    let mut want = set(SWEEPS);
+    let mut want = set(&SWEEPS);
     want.extend(set(MERGES));
     assert_eq!(executed(&p.store()), want);
     p.ok(&["run", "--only", "toy_sweep[m=1,seed=2]"]);

@@ -14,21 +14,9 @@ use std::process::{Command, Output};
 
 use crate::harness::BIN;
 
-const TOY: &str = "\
-pipeline: [toy_sweep, toy_merge, toy_summary, toy_fig]
-masses: {list: [0.1, 1.0, 10.0]}
-seeds: [1, 2]
-toy: {rows: 50}
-";
+use crate::harness::TOY;
 
-const SWEEPS: [&str; 6] = [
-    "toy_sweep[m=0.1,seed=1]",
-    "toy_sweep[m=0.1,seed=2]",
-    "toy_sweep[m=1,seed=1]",
-    "toy_sweep[m=1,seed=2]",
-    "toy_sweep[m=10,seed=1]",
-    "toy_sweep[m=10,seed=2]",
-];
+use crate::harness::TOY_SWEEPS as SWEEPS;
 
 /// A temporary project with a fake Slurm on PATH.
 struct Cluster {

@@ -46,14 +46,7 @@ fn two_seeds_give_their_own_optima_and_the_spread_of_every_metric() {
     let s = seed_spread(&pop, 0.0, &r).unwrap();
     assert_eq!(s.seeds, vec![1, 2]);
     // seed_optima: one row per (seed, optimum), the population's columns plus `optimum`.
-    let ids: Vec<u32> = s
-        .optima
-        .column("id")
-        .unwrap()
-        .u32()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let ids = crate::harness::u32s(&s.optima, "id");
     let optimum: Vec<&str> = s
         .optima
         .column("optimum")

@@ -23,6 +23,15 @@ fn run(dir: &Path, args: &[&str], threads: &str) {
     expect_code(&o, args, 0);
 }
 
+/// `swimopt run --profile test --only <only> -q <extra>` with `threads` rayon threads.
+fn run_test_profile(dir: &Path, only: &[&str], extra: &[&str], threads: &str) {
+    let mut args = vec!["run", "--profile", "test", "--only"];
+    args.extend(only);
+    args.push("-q");
+    args.extend(extra);
+    run(dir, &args, threads);
+}
+
 /// Instance id → its object directory in the store.
 fn objects(dir: &Path) -> BTreeMap<String, PathBuf> {
     let mut out = BTreeMap::new();
@@ -231,20 +240,16 @@ fn strs(names: &[&str]) -> Vec<String> {
 #[test]
 fn the_test_profile_produces_the_documented_artefacts() {
     let p = project();
-    run(
+    run_test_profile(
         p.path(),
         &[
-            "run",
-            "--profile",
-            "test",
-            "--only",
             "allometry",
             "similarity",
             "alternatives",
             "nsga2",
             "sensitivity",
-            "-q",
         ],
+        &[],
         "2",
     );
     let obj = objects(p.path());
@@ -605,20 +610,7 @@ fn sweep_artefacts_are_bit_identical_with_one_or_two_jobs() {
     let mut bytes = Vec::new();
     for (jobs, threads) in [("1", "1"), ("2", "2")] {
         let p = project();
-        run(
-            p.path(),
-            &[
-                "run",
-                "--profile",
-                "test",
-                "--only",
-                "sweep",
-                "-q",
-                "--jobs",
-                jobs,
-            ],
-            threads,
-        );
+        run_test_profile(p.path(), &["sweep"], &["--jobs", jobs], threads);
         let mut files = BTreeMap::new();
         for (id, dir) in objects(p.path()) {
             for name in [
@@ -669,13 +661,7 @@ fn the_front_is_the_known_feasible_non_dominated_set() {
     ]);
     let r = ReferencePoint::default();
     let (front, summary) = pareto_front(&pop, 0.0, &r).unwrap();
-    let ids: Vec<u32> = front
-        .column("id")
-        .unwrap()
-        .u32()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let ids = crate::harness::u32s(&front, "id");
     assert_eq!(ids, vec![4, 0, 1, 3], "sorted by ascending U");
     let u_opt: Vec<bool> = front
         .column("u_opt")

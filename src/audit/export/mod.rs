@@ -78,40 +78,7 @@ fn other(e: impl std::fmt::Display) -> AuditError {
     AuditError::Other(e.to_string())
 }
 
-fn f64_col(df: &DataFrame, name: &str) -> Option<Vec<f64>> {
-    let c = df.column(name).ok()?.cast(&DataType::Float64).ok()?;
-    Some(
-        c.f64()
-            .ok()?
-            .iter()
-            .map(|v| v.unwrap_or(f64::NAN))
-            .collect(),
-    )
-}
-
-fn bool_col(df: &DataFrame, name: &str) -> Option<Vec<bool>> {
-    Some(
-        df.column(name)
-            .ok()?
-            .bool()
-            .ok()?
-            .iter()
-            .map(|v| v.unwrap_or(false))
-            .collect(),
-    )
-}
-
-fn str_col(df: &DataFrame, name: &str) -> Option<Vec<String>> {
-    Some(
-        df.column(name)
-            .ok()?
-            .str()
-            .ok()?
-            .iter()
-            .map(|v| v.unwrap_or("").to_string())
-            .collect(),
-    )
-}
+use crate::pipeline::frame::{try_bools as bool_col, try_f64s as f64_col, try_strs as str_col};
 
 /// `df` with the columns `first` (those it has) moved to the front, the rest in their order.
 fn reorder(df: &DataFrame, first: &[&str]) -> Result<DataFrame, AuditError> {

@@ -5,7 +5,7 @@ use super::{inline_svg, relative_href, HtmlError};
 use crate::figures::readme::FIGURE_KINDS;
 use crate::figures::stage::Caption;
 use crate::pipeline::record::{InstanceStatus, RecordEntry, RunRecord};
-use crate::pipeline::registry::RunObserver;
+use crate::pipeline::registry::AfterRun;
 use crate::pipeline::store::{write_atomic, Manifest, Store};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
@@ -267,23 +267,14 @@ pub fn index_data(
 
 /// The run observer that writes `index.html` beside the figures' README ([`write_index_html`]);
 /// registered after the sidecars, whose provenance it does not read but whose files it links.
-pub struct IndexHtml;
-
-impl RunObserver for IndexHtml {
-    fn name(&self) -> &'static str {
-        "figures index.html"
-    }
-    fn after_run(
-        &self,
-        store: &Store,
-        record: &RunRecord,
-        project_root: &Path,
-    ) -> Result<(), String> {
-        write_index_html(store, record, project_root)
+pub const INDEX_HTML_OBSERVER: AfterRun = AfterRun {
+    name: "figures index.html",
+    write: |store, record, root| {
+        write_index_html(store, record, root)
             .map(|_| ())
             .map_err(|e| e.to_string())
-    }
-}
+    },
+};
 
 /// Write `index.html` for `record` beside the figures' `README.md` (in the profile's
 /// `figures.out_dir` below `project_root`) when the run published one; returns its path

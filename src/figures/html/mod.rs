@@ -15,7 +15,7 @@ pub mod dag;
 pub mod extract;
 pub mod index;
 
-pub use extract::{write_index_html, IndexHtml};
+pub use extract::{write_index_html, INDEX_HTML_OBSERVER};
 
 use std::path::{Component, Path};
 

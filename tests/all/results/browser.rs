@@ -13,7 +13,7 @@ mod cdp {
     use std::os::fd::AsRawFd;
     use std::os::unix::process::CommandExt;
     use std::process::{Child, Command, Stdio};
-    use std::sync::mpsc::{channel, Receiver};
+    use std::sync::mpsc::{channel, Receiver, RecvTimeoutError};
     use std::time::{Duration, Instant};
 
     pub struct Browser {
@@ -148,10 +148,8 @@ mod cdp {
                 .map_err(|e| format!("{method}: writing to Chromium: {e}"))?;
             let t0 = Instant::now();
             loop {
-                let left = TIMEOUT.checked_sub(t0.elapsed()).unwrap_or_default();
                 let v = self
-                    .from
-                    .recv_timeout(left)
+                    .receive(t0)
                     .map_err(|e| format!("{method}: no reply from Chromium ({e})"))?;
                 if v.get("id").and_then(Value::as_u64) == Some(id) {
                     if let Some(err) = v.get("error") {
@@ -171,10 +169,8 @@ mod cdp {
             }
             let t0 = Instant::now();
             loop {
-                let left = TIMEOUT.checked_sub(t0.elapsed()).unwrap_or_default();
                 let v = self
-                    .from
-                    .recv_timeout(left)
+                    .receive(t0)
                     .unwrap_or_else(|e| panic!("waiting for {method}: {e}"));
                 let hit = is(&v);
                 self.events.push(v.clone());
@@ -182,6 +178,12 @@ mod cdp {
                     return v;
                 }
             }
+        }
+
+        /// The next message, waiting until [`TIMEOUT`] after `t0` at the most.
+        fn receive(&self, t0: Instant) -> Result<Value, RecvTimeoutError> {
+            let left = TIMEOUT.checked_sub(t0.elapsed()).unwrap_or_default();
+            self.from.recv_timeout(left)
         }
 
         /// Take what has arrived so far without waiting.

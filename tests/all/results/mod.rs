@@ -71,13 +71,7 @@ fn swimopt(dir: &Path, args: &[&str]) -> Output {
 /// Run and expect exit status `code`; stdout.
 fn expect(dir: &Path, args: &[&str], code: i32) -> String {
     let o = swimopt(dir, args);
-    assert_eq!(
-        o.status.code(),
-        Some(code),
-        "swimopt {args:?}:\nstdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    crate::harness::expect_code(&o, args, code);
     String::from_utf8(o.stdout).unwrap()
 }
 
@@ -109,7 +103,8 @@ fn stored_frame(dir: &Path, fp: &str, name: &str) -> DataFrame {
     read_parquet(&fs::read(p).unwrap()).unwrap()
 }
 
-fn f64s(df: &DataFrame, c: &str) -> Vec<f64> {
+/// Column `c` as f64, nulls as `None`.
+fn f64_options(df: &DataFrame, c: &str) -> Vec<Option<f64>> {
     df.column(c)
         .unwrap()
         .cast(&DataType::Float64)
@@ -117,6 +112,12 @@ fn f64s(df: &DataFrame, c: &str) -> Vec<f64> {
         .f64()
         .unwrap()
         .iter()
+        .collect()
+}
+
+fn f64s(df: &DataFrame, c: &str) -> Vec<f64> {
+    f64_options(df, c)
+        .into_iter()
         .map(|v| v.unwrap_or(f64::NAN))
         .collect()
 }

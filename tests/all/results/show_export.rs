@@ -287,6 +287,19 @@ fn seed_optima_frame(m: f64, rows: &[(u64, &str, f64, f64)]) -> DataFrame {
     .unwrap()
 }
 
+/// A `front[m]`'s artefacts: `front`, `seed_optima` from `rows` and the `summary`.
+fn with_seed_optima(
+    front: DataFrame,
+    m: f64,
+    rows: &[(u64, &str, f64, f64)],
+    summary: Value,
+) -> Outputs {
+    Outputs::default()
+        .frame("front", front)
+        .frame("seed_optima", seed_optima_frame(m, rows))
+        .json("summary", summary)
+}
+
 fn commit(store: &Store, m: f64, outputs: Outputs) -> RecordEntry {
     let spec = InstanceSpec::new("front", &[("m", swimopt::config::mass_label(m))]).value("m", m);
     let parts = FingerprintParts {
@@ -353,13 +366,7 @@ fn synthetic_run(store: &Store, entries: Vec<RecordEntry>) -> RunRecord {
 
 fn col_at(df: &DataFrame, c: &str, m: f64, opt: &str) -> Option<f64> {
     let i = (0..df.height()).find(|&i| f64s(df, "m")[i] == m && strs(df, "optimum")[i] == opt)?;
-    df.column(c)
-        .unwrap()
-        .cast(&DataType::Float64)
-        .unwrap()
-        .f64()
-        .unwrap()
-        .get(i)
+    f64_options(df, c)[i]
 }
 
 #[test]
@@ -375,50 +382,33 @@ fn export_carries_the_seed_spread_of_fronts_that_store_it() {
     let a = commit(
         &store,
         1.0,
-        Outputs::default()
-            .frame(
-                "front",
-                front_frame(1.0, &[0.5, 1.0], &[0.21, 0.4], &[0.3, 0.33]),
-            )
-            .frame(
-                "seed_optima",
-                seed_optima_frame(
-                    1.0,
-                    &[
-                        (1, "U", 1.0, 0.4),
-                        (1, "COT", 0.5, 0.21),
-                        (2, "U", 0.9, 0.38),
-                    ],
-                ),
-            )
-            .json(
-                "summary",
-                json!({"m": 1.0, "size": 2, "seed_spread": spread}),
-            ),
+        with_seed_optima(
+            front_frame(1.0, &[0.5, 1.0], &[0.21, 0.4], &[0.3, 0.33]),
+            1.0,
+            &[
+                (1, "U", 1.0, 0.4),
+                (1, "COT", 0.5, 0.21),
+                (2, "U", 0.9, 0.38),
+            ],
+            json!({"m": 1.0, "size": 2, "seed_spread": spread}),
+        ),
     );
     // m = 10: seed_optima only: the spread is computed from it.
     let b = commit(
         &store,
         10.0,
-        Outputs::default()
-            .frame(
-                "front",
-                front_frame(10.0, &[1.0, 2.0, 3.0], &[0.1, 0.2, 0.3], &[1.0, 1.1, 1.2]),
-            )
-            .frame(
-                "seed_optima",
-                seed_optima_frame(
-                    10.0,
-                    &[
-                        (1, "U", 3.0, 0.3),
-                        (2, "U", 2.5, 0.28),
-                        (3, "U", f64::NAN, 0.2),
-                        (1, "COT", 1.0, 0.1),
-                        (2, "COT", 1.1, 0.12),
-                    ],
-                ),
-            )
-            .json("summary", json!({"m": 10.0, "size": 3})),
+        with_seed_optima(
+            front_frame(10.0, &[1.0, 2.0, 3.0], &[0.1, 0.2, 0.3], &[1.0, 1.1, 1.2]),
+            10.0,
+            &[
+                (1, "U", 3.0, 0.3),
+                (2, "U", 2.5, 0.28),
+                (3, "U", f64::NAN, 0.2),
+                (1, "COT", 1.0, 0.1),
+                (2, "COT", 1.1, 0.12),
+            ],
+            json!({"m": 10.0, "size": 3}),
+        ),
     );
     // m = 100: neither.
     let c = commit(

@@ -364,15 +364,11 @@ pub fn nonconvex_front(s: &Study) -> Claim {
             .collect()
     };
     let (a, b) = (nonconvex(true), nonconvex(false));
-    let verdict = if s.rt_cot.is_none() || rows.is_empty() {
-        Verdict::NotTestable
-    } else if !a.is_empty() {
-        Verdict::Reproduced
-    } else if !b.is_empty() {
-        Verdict::Partly
-    } else {
-        Verdict::NotReproduced
-    };
+    let verdict = graded(
+        s.rt_cot.is_some() && !rows.is_empty(),
+        !a.is_empty(),
+        !b.is_empty(),
+    );
     let (_, deepest) = min_max(&rows.iter().filter(|r| r.2).map(|r| r.1).collect::<Vec<_>>());
     claim(
         spec,

@@ -25,9 +25,17 @@ pub fn share(k: usize, n: usize, full: f64, partly: f64) -> Verdict {
         return Verdict::NotTestable;
     }
     let f = k as f64 / n as f64;
-    if f >= full {
+    graded(true, f >= full, f >= partly)
+}
+
+/// The ladder every graded rule ends in: *not testable* unless `testable`, else *reproduced* if
+/// `reproduced`, *partly* if `partly`, else *not reproduced*.
+pub fn graded(testable: bool, reproduced: bool, partly: bool) -> Verdict {
+    if !testable {
+        Verdict::NotTestable
+    } else if reproduced {
         Verdict::Reproduced
-    } else if f >= partly {
+    } else if partly {
         Verdict::Partly
     } else {
         Verdict::NotReproduced
@@ -37,15 +45,7 @@ pub fn share(k: usize, n: usize, full: f64, partly: f64) -> Verdict {
 /// A graded number, smaller is better: *reproduced* at `x ≤ full`, *partly* at `x ≤ partly`,
 /// else *not reproduced*; *not testable* for a non-finite `x`.
 pub fn at_most(x: f64, full: f64, partly: f64) -> Verdict {
-    if !x.is_finite() {
-        Verdict::NotTestable
-    } else if x <= full {
-        Verdict::Reproduced
-    } else if x <= partly {
-        Verdict::Partly
-    } else {
-        Verdict::NotReproduced
-    }
+    graded(x.is_finite(), x <= full, x <= partly)
 }
 
 /// A graded number, larger is better (see [`at_most`]).

@@ -22,15 +22,11 @@ pub fn re_span(s: &Study) -> Claim {
     let (lo, hi) = min_max(&front_values(s, "Re", in_paper_range));
     let span = (hi / lo).log10();
     let (_, hi_all) = min_max(&all_front_values(s, "Re"));
-    let verdict = if !covers_paper_range(s) || !span.is_finite() {
-        Verdict::NotTestable
-    } else if (3.5..5.5).contains(&span) {
-        Verdict::Reproduced
-    } else if (3.0..6.5).contains(&span) {
-        Verdict::Partly
-    } else {
-        Verdict::NotReproduced
-    };
+    let verdict = graded(
+        covers_paper_range(s) && span.is_finite(),
+        (3.5..5.5).contains(&span),
+        (3.0..6.5).contains(&span),
+    );
     claim(
         spec,
         rule,
@@ -299,15 +295,11 @@ pub fn cot_underprediction(s: &Study) -> Claim {
     let below: Vec<bool> = centre.iter().map(|&v| v < 0.0).collect();
     let frac = below.iter().filter(|&&b| b).count() as f64 / below.len().max(1) as f64;
     let (r_cot, r_u) = (mean(&logs(&|x| x.2)), mean(&logs(&|x| x.1)));
-    let verdict = if centre.is_empty() {
-        Verdict::NotTestable
-    } else if (-2f64.log10()..0.0).contains(&r) && frac >= PARTLY_FRACTION {
-        Verdict::Reproduced
-    } else if r < 0.0 {
-        Verdict::Partly
-    } else {
-        Verdict::NotReproduced
-    };
+    let verdict = graded(
+        !centre.is_empty(),
+        (-2f64.log10()..0.0).contains(&r) && frac >= PARTLY_FRACTION,
+        r < 0.0,
+    );
     claim(
         spec,
         rule,
@@ -372,15 +364,11 @@ pub fn period_vs_measured(s: &Study) -> Claim {
     }
     let centre: Vec<f64> = rows.iter().map(|r| (r.4 * r.5).sqrt()).collect();
     let half = 10f64.powf(0.5);
-    let verdict = if rows.is_empty() {
-        Verdict::NotTestable
-    } else if centre.iter().all(|&r| (1.0..=half).contains(&r)) {
-        Verdict::Reproduced
-    } else if centre.iter().all(|&r| (1.0 / half..=half).contains(&r)) {
-        Verdict::Partly
-    } else {
-        Verdict::NotReproduced
-    };
+    let verdict = graded(
+        !rows.is_empty(),
+        centre.iter().all(|&r| (1.0..=half).contains(&r)),
+        centre.iter().all(|&r| (1.0 / half..=half).contains(&r)),
+    );
     let text: Vec<String> =
         rows.iter()
             .zip(&centre)

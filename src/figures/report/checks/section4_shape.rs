@@ -169,15 +169,7 @@ pub fn head_motion(s: &Study) -> Claim {
             .collect()
     };
     let (mu, mc) = (at(0), at(1));
-    let verdict = if rows.is_empty() {
-        Verdict::NotTestable
-    } else if !mu.is_empty() {
-        Verdict::Reproduced
-    } else if !mc.is_empty() {
-        Verdict::Partly
-    } else {
-        Verdict::NotReproduced
-    };
+    let verdict = graded(!rows.is_empty(), !mu.is_empty(), !mc.is_empty());
     let max_of = |k: usize, f: fn((f64, f64)) -> f64| {
         min_max(&rows.iter().map(|r| f(r.1[k])).collect::<Vec<_>>()).1
     };
@@ -360,15 +352,11 @@ pub fn lateral_dimensions(s: &Study) -> Claim {
     let d = reach(s, 4, "D_over_L");
     let b = reach(s, 5, "B_over_L");
     let inside = usize::from(d.0 > 0) + usize::from(b.0 > 0);
-    let verdict = if all_front_values(s, "D_over_L").is_empty() {
-        Verdict::NotTestable
-    } else if inside == 2 {
-        Verdict::Reproduced
-    } else if inside == 1 || d.1 + b.1 > 0 {
-        Verdict::Partly
-    } else {
-        Verdict::NotReproduced
-    };
+    let verdict = graded(
+        !all_front_values(s, "D_over_L").is_empty(),
+        inside == 2,
+        inside == 1 || d.1 + b.1 > 0,
+    );
     claim(
         spec,
         rule,

@@ -6,13 +6,14 @@
 //! R2 = 1 − R0 − R1 (MODEL.md C2, C3), from the organism's `hT_param_over_L`, `R0`, `R1`.
 
 use super::stage::FigureStage;
-use super::stage::{fig_err, figure_spec, front_tables, nice_linear, Caption, FrontTable};
+use super::stage::{
+    fig_err, mass_panels, nice_linear, per_mass_figure_spec, per_mass_fronts, Caption, FrontTable,
+};
 use super::style::{self, legend_strip, legend_strip_height, panel_grid, Axis, LineStyle, Panel};
 use super::{Figure, FigureError};
 use crate::config::{mass_label, ResolvedConfig};
 use crate::model::motion::{envelope, envelope_coefficients};
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
-use crate::stages::ids::per_mass_inputs;
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend};
 
@@ -139,13 +140,11 @@ impl FigureStage for Fig3Stage {
     type Drawing = Fig3;
     crate::stage_kind!("fig3");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
-        let mut s = figure_spec(cfg, "fig3");
-        s = per_mass_inputs(s, "front", &cfg.figures.fig3.masses);
-        s
+        per_mass_figure_spec(cfg, "fig3", &cfg.figures.fig3.masses)
     }
     fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(Fig3, Caption), StageError> {
-        let masses: Vec<f64> = ctx.param("figures.fig3.masses")?;
-        let fronts = front_tables(inputs.of_kind("front"), &["hT_param_over_L", "R0", "R1"])?;
+        let (masses, fronts) =
+            per_mass_fronts(ctx, inputs, "fig3", &["hT_param_over_L", "R0", "R1"])?;
         let fig = Fig3 {
             panels: fig3_data(&fronts, &masses).map_err(fig_err)?,
         };
@@ -158,11 +157,7 @@ impl FigureStage for Fig3Stage {
                  COT-optimal (blue) organism of Π(m) for m = {} kg (`figures.fig3.masses`).",
                 list.join(", ")
             ),
-            panels: masses
-                .iter()
-                .enumerate()
-                .map(|(i, &m)| format!("{} m = {} kg", style::tag(i), style::scientific(m)))
-                .collect(),
+            panels: mass_panels(&masses),
             differences: vec![
                 "r(x) is the parametrised envelope (S.2) before the boundary-condition \
                  correction and without recoil; the paper does not say which of these it draws."

@@ -9,13 +9,14 @@
 //! height and width, drawn symmetric about the body axis.
 
 use super::stage::FigureStage;
-use super::stage::{fig_err, figure_spec, front_tables, Caption, FrontTable};
+use super::stage::{
+    fig_err, mass_panels, per_mass_figure_spec, per_mass_fronts, Caption, FrontTable,
+};
 use super::style::{self, draw_rich, rich_width};
 use super::{Figure, FigureError};
 use crate::config::{mass_label, ResolvedConfig};
 use crate::model::shape::ShapeParams;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
-use crate::stages::ids::per_mass_inputs;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -360,14 +361,11 @@ impl FigureStage for Fig4Stage {
     type Drawing = Fig4;
     crate::stage_kind!("fig4");
     fn declare(&self, cfg: &ResolvedConfig) -> InstanceSpec {
-        let mut s = figure_spec(cfg, "fig4");
-        s = per_mass_inputs(s, "front", &cfg.figures.fig4.masses);
-        s
+        per_mass_figure_spec(cfg, "fig4", &cfg.figures.fig4.masses)
     }
     fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(Fig4, Caption), StageError> {
-        let masses: Vec<f64> = ctx.param("figures.fig4.masses")?;
         let k: usize = ctx.param("figures.fig4.shapes_per_mass")?;
-        let fronts = front_tables(inputs.of_kind("front"), &COLUMNS)?;
+        let (masses, fronts) = per_mass_fronts(ctx, inputs, "fig4", &COLUMNS)?;
         let fig = Fig4 {
             rows: fig4_data(&fronts, &masses, k).map_err(fig_err)?,
         };
@@ -384,11 +382,7 @@ impl FigureStage for Fig4Stage {
                  speed Ũ = U/(0.50 m^0.27); the speed U of each organism below it.",
                 list.join(", ")
             ),
-            panels: masses
-                .iter()
-                .enumerate()
-                .map(|(i, &m)| format!("{} m = {} kg", style::tag(i), style::scientific(m)))
-                .collect(),
+            panels: mass_panels(&masses),
             differences: vec![
                 "Colour is Ũ (one colour bar for all masses) rather than U, whose range spans \
                  decades across the masses."

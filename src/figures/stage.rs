@@ -177,6 +177,40 @@ impl FrontTable {
     }
 }
 
+/// The spec of a figure drawn from Π(m) at its own masses `figures.<kind>.masses`: [`figure_spec`]
+/// with `front[m]` of each as inputs.
+pub fn per_mass_figure_spec(cfg: &ResolvedConfig, kind: &str, masses: &[f64]) -> InstanceSpec {
+    crate::stages::ids::per_mass_inputs(figure_spec(cfg, kind), "front", masses)
+}
+
+/// The masses `figures.<kind>.masses` of a [`per_mass_figure_spec`] figure and its Π tables
+/// with `columns`, in mass order.
+pub fn per_mass_fronts(
+    ctx: &Ctx,
+    inputs: &Inputs,
+    kind: &str,
+    columns: &[&str],
+) -> Result<(Vec<f64>, Vec<FrontTable>), StageError> {
+    let masses: Vec<f64> = ctx.param(&format!("figures.{kind}.masses"))?;
+    let fronts = front_tables(inputs.of_kind("front"), columns)?;
+    Ok((masses, fronts))
+}
+
+/// The panel captions of a figure with one panel (or row) per mass: `(a) m = 10⁻² kg`, ….
+pub fn mass_panels(masses: &[f64]) -> Vec<String> {
+    masses
+        .iter()
+        .enumerate()
+        .map(|(i, &m)| {
+            format!(
+                "{} m = {} kg",
+                super::style::tag(i),
+                super::style::scientific(m)
+            )
+        })
+        .collect()
+}
+
 /// Read `columns` (and `U`, `COT`, `u_opt`, `cot_opt`) of a `front[m]` instance's `front`.
 pub fn front_table(a: &Artefacts, columns: &[&str]) -> Result<FrontTable, StageError> {
     let m: f64 = a

@@ -45,6 +45,15 @@ impl FrameBuilder {
         self.columns.push(Column::new(name.into(), v));
         self
     }
+    /// A column of one value per row of `rows`, `value(row)`.
+    pub fn column_of<R, T>(mut self, name: &str, rows: &[R], value: impl Fn(&R) -> T) -> Self
+    where
+        Series: NamedFrom<Vec<T>, [T]>,
+    {
+        let v: Vec<T> = rows.iter().map(value).collect();
+        self.columns.push(Column::new(name.into(), v));
+        self
+    }
     /// The frame.
     pub fn build(self) -> Result<DataFrame, StageError> {
         Ok(DataFrame::new_infer_height(self.columns)?)

@@ -272,12 +272,9 @@ impl Analysis {
     fn keys(&self) -> FrameBuilder {
         let f = &self.fits;
         FrameBuilder::new()
-            .str("optimum", f.iter().map(|p| p.optimum.to_string()).collect())
-            .str(
-                "quantity",
-                f.iter().map(|p| p.quantity.to_string()).collect(),
-            )
-            .str("segment", f.iter().map(|p| p.segment.to_string()).collect())
+            .column_of("optimum", &f, |p| p.optimum.to_string())
+            .column_of("quantity", &f, |p| p.quantity.to_string())
+            .column_of("segment", &f, |p| p.segment.to_string())
     }
 
     /// `optimum`, `quantity`, `segment` (as `fits`), `exponent_min`, `exponent_max`,
@@ -287,9 +284,9 @@ impl Analysis {
         spread: &[crate::stages::spread::Spread],
     ) -> Result<DataFrame, StageError> {
         self.keys()
-            .f64("exponent_min", spread.iter().map(|s| s.min).collect())
-            .f64("exponent_max", spread.iter().map(|s| s.max).collect())
-            .u64("n_seeds", spread.iter().map(|s| s.n_seeds as u64).collect())
+            .column_of("exponent_min", &spread, |s| s.min)
+            .column_of("exponent_max", &spread, |s| s.max)
+            .column_of("n_seeds", &spread, |s| s.n_seeds as u64)
             .build()
     }
 }
@@ -396,17 +393,11 @@ impl Analysis {
     pub fn transitions_frame(&self) -> Result<DataFrame, StageError> {
         let t = &self.transitions;
         FrameBuilder::new()
-            .str("optimum", t.iter().map(|x| x.0.to_string()).collect())
-            .bool("found", t.iter().map(|x| x.1.is_some()).collect())
-            .f64(
-                "m_lo",
-                t.iter().map(|x| x.1.map_or(f64::NAN, |r| r[0])).collect(),
-            )
-            .f64(
-                "m_hi",
-                t.iter().map(|x| x.1.map_or(f64::NAN, |r| r[1])).collect(),
-            )
-            .u64("n_masses", t.iter().map(|x| x.2 as u64).collect())
+            .column_of("optimum", &t, |x| x.0.to_string())
+            .column_of("found", &t, |x| x.1.is_some())
+            .column_of("m_lo", &t, |x| x.1.map_or(f64::NAN, |r| r[0]))
+            .column_of("m_hi", &t, |x| x.1.map_or(f64::NAN, |r| r[1]))
+            .column_of("n_masses", &t, |x| x.2 as u64)
             .build()
     }
 
@@ -420,14 +411,9 @@ impl Analysis {
                 .collect()
         };
         self.keys()
-            .u64(
-                "n",
-                f.iter()
-                    .map(|p| p.fit.line.as_ref().map_or(0, |l| l.n as u64))
-                    .collect(),
-            )
-            .f64("m_min", f.iter().map(|p| p.fit.m_min).collect())
-            .f64("m_max", f.iter().map(|p| p.fit.m_max).collect())
+            .column_of("n", &f, |p| p.fit.line.as_ref().map_or(0, |l| l.n as u64))
+            .column_of("m_min", &f, |p| p.fit.m_min)
+            .column_of("m_max", &f, |p| p.fit.m_max)
             .f64("exponent", get(&|l| l.slope))
             .f64("exponent_lo", get(&|l| l.slope - l.slope_half_width))
             .f64("exponent_hi", get(&|l| l.slope + l.slope_half_width))

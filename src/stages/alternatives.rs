@@ -314,32 +314,17 @@ fn runs_frame(
     let n = rows.len();
     FrameBuilder::new()
         .str("objective", vec![name.to_string(); n])
-        .str("kind", rows.iter().map(|r| r.kind.to_string()).collect())
-        .str(
-            "regime",
-            rows.iter().map(|r| r.regime.to_string()).collect(),
-        )
-        .u64("lambda", rows.iter().map(|r| r.lambda as u64).collect())
-        .f64("sigma0", rows.iter().map(|r| r.sigma0).collect())
-        .u64(
-            "generations",
-            rows.iter().map(|r| r.generations as u64).collect(),
-        )
-        .u64(
-            "evaluations",
-            rows.iter().map(|r| r.evaluations as u64).collect(),
-        )
-        .str(
-            "stop",
-            rows.iter().map(|r| format!("{:?}", r.stop)).collect(),
-        )
+        .column_of("kind", &rows, |r| r.kind.to_string())
+        .column_of("regime", &rows, |r| r.regime.to_string())
+        .column_of("lambda", &rows, |r| r.lambda as u64)
+        .column_of("sigma0", &rows, |r| r.sigma0)
+        .column_of("generations", &rows, |r| r.generations as u64)
+        .column_of("evaluations", &rows, |r| r.evaluations as u64)
+        .column_of("stop", &rows, |r| format!("{:?}", r.stop))
         .f64("value", rows.iter().map(value).collect())
-        .bool(
-            "feasible",
-            rows.iter()
-                .map(|r| r.best.as_ref().is_some_and(|b| b.evaluation.is_feasible()))
-                .collect(),
-        )
+        .column_of("feasible", &rows, |r| {
+            r.best.as_ref().is_some_and(|b| b.evaluation.is_feasible())
+        })
         .build()
 }
 
@@ -424,13 +409,10 @@ fn check_frame(rows: &[CheckRow]) -> Result<DataFrame, StageError> {
         rows.iter().enumerate().map(|(i, r)| f(r, i)).collect()
     };
     FrameBuilder::new()
-        .str(
-            "quantity",
-            rows.iter().map(|r| r.quantity.clone()).collect(),
-        )
-        .f64("pi", rows.iter().map(|r| r.pi).collect())
-        .f64("independent", rows.iter().map(|r| r.independent).collect())
-        .f64("polish", rows.iter().map(|r| r.polish).collect())
+        .column_of("quantity", &rows, |r| r.quantity.clone())
+        .column_of("pi", &rows, |r| r.pi)
+        .column_of("independent", &rows, |r| r.independent)
+        .column_of("polish", &rows, |r| r.polish)
         .f64("best", best.clone())
         .f64(
             "gain_independent",
@@ -441,22 +423,12 @@ fn check_frame(rows: &[CheckRow]) -> Result<DataFrame, StageError> {
             gains(&|r, _| gain(&r.quantity, r.polish, r.pi)),
         )
         .f64("gain_best", gains(&|r, i| gain(&r.quantity, best[i], r.pi)))
-        .u64(
-            "independent_evaluations",
-            rows.iter().map(|r| r.independent_evaluations).collect(),
-        )
-        .u64(
-            "polish_evaluations",
-            rows.iter().map(|r| r.polish_evaluations).collect(),
-        )
-        .bool(
-            "independent_feasible",
-            rows.iter().map(|r| r.independent_feasible).collect(),
-        )
-        .bool(
-            "polish_feasible",
-            rows.iter().map(|r| r.polish_feasible).collect(),
-        )
+        .column_of("independent_evaluations", &rows, |r| {
+            r.independent_evaluations
+        })
+        .column_of("polish_evaluations", &rows, |r| r.polish_evaluations)
+        .column_of("independent_feasible", &rows, |r| r.independent_feasible)
+        .column_of("polish_feasible", &rows, |r| r.polish_feasible)
         .build()
 }
 

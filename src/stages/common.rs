@@ -113,13 +113,7 @@ pub fn population_frame(
         .u32("index", (0..n as u32).collect())
         .f64(LOG10_RE, members.iter().map(|m| m.x[0]).collect());
     for (k, name) in VARIABLE_NAMES.iter().enumerate() {
-        fb = fb.f64(
-            name,
-            members
-                .iter()
-                .map(|m| SwimmerProblem::variables(&m.x)[k])
-                .collect(),
-        );
+        fb = fb.column_of(name, &members, |m| SwimmerProblem::variables(&m.x)[k]);
     }
     let values: Vec<Option<Vec<f64>>> = evals
         .iter()
@@ -129,13 +123,7 @@ pub fn population_frame(
         if is_variable_column(name) {
             continue;
         }
-        fb = fb.f64(
-            name,
-            values
-                .iter()
-                .map(|v| v.as_ref().map_or(f64::NAN, |v| v[k]))
-                .collect(),
-        );
+        fb = fb.column_of(name, &values, |v| v.as_ref().map_or(f64::NAN, |v| v[k]));
     }
     let flag = |f: fn(&crate::model::Outputs) -> u32| -> Vec<u32> {
         evals.iter().map(|e| e.as_ref().map_or(0, f)).collect()
@@ -158,14 +146,10 @@ pub fn population_frame(
                 .map(|e| e.as_ref().is_ok_and(|o| o.feasible && o.viol_max <= 0.0))
                 .collect(),
         )
-        .bool("ok", evals.iter().map(|e| e.is_ok()).collect())
-        .str(
-            "error",
-            evals
-                .iter()
-                .map(|e| e.as_ref().err().map_or(String::new(), |e| e.to_string()))
-                .collect(),
-        );
+        .column_of("ok", &evals, |e| e.is_ok())
+        .column_of("error", &evals, |e| {
+            e.as_ref().err().map_or(String::new(), |e| e.to_string())
+        });
     fb.build()
 }
 
@@ -174,22 +158,13 @@ pub(crate) fn generations_frame(
     log: &[crate::optim::driver::GenerationRecord],
 ) -> Result<polars::prelude::DataFrame, StageError> {
     FrameBuilder::new()
-        .u64(
-            "generation",
-            log.iter().map(|r| r.generation as u64).collect(),
-        )
-        .u64(
-            "evaluations",
-            log.iter().map(|r| r.evaluations as u64).collect(),
-        )
-        .f64("hypervolume", log.iter().map(|r| r.hypervolume).collect())
-        .u64(
-            "front_size",
-            log.iter().map(|r| r.front_size as u64).collect(),
-        )
-        .f64("mean_sigma", log.iter().map(|r| r.mean_sigma).collect())
-        .f64("min_sigma", log.iter().map(|r| r.min_sigma).collect())
-        .f64("max_sigma", log.iter().map(|r| r.max_sigma).collect())
+        .column_of("generation", &log, |r| r.generation as u64)
+        .column_of("evaluations", &log, |r| r.evaluations as u64)
+        .column_of("hypervolume", &log, |r| r.hypervolume)
+        .column_of("front_size", &log, |r| r.front_size as u64)
+        .column_of("mean_sigma", &log, |r| r.mean_sigma)
+        .column_of("min_sigma", &log, |r| r.min_sigma)
+        .column_of("max_sigma", &log, |r| r.max_sigma)
         .build()
 }
 

@@ -294,26 +294,17 @@ impl Stage<ResolvedConfig> for Convergence {
         let is =
             |x: &Point, [p, g, k]: [usize; 3]| (x.population, x.generations, x.seeds) == (p, g, k);
         let frame = FrameBuilder::new()
-            .f64("m", rows.iter().map(|x| x.m).collect())
-            .u64(
-                "population",
-                rows.iter().map(|x| x.population as u64).collect(),
-            )
-            .u64(
-                "generations",
-                rows.iter().map(|x| x.generations as u64).collect(),
-            )
-            .u64("seeds", rows.iter().map(|x| x.seeds as u64).collect())
-            .u64("evaluations", rows.iter().map(|x| x.evaluations).collect())
-            .f64("U_max", rows.iter().map(|x| x.u_max).collect())
-            .f64("COT_min", rows.iter().map(|x| x.cot_min).collect())
-            .f64("hypervolume", rows.iter().map(|x| x.hypervolume).collect())
-            .u64(
-                "front_size",
-                rows.iter().map(|x| x.front_size as u64).collect(),
-            )
-            .bool("paper", rows.iter().map(|x| is(x, paper)).collect())
-            .bool("largest", rows.iter().map(|x| is(x, largest)).collect())
+            .column_of("m", &rows, |x| x.m)
+            .column_of("population", &rows, |x| x.population as u64)
+            .column_of("generations", &rows, |x| x.generations as u64)
+            .column_of("seeds", &rows, |x| x.seeds as u64)
+            .column_of("evaluations", &rows, |x| x.evaluations)
+            .column_of("U_max", &rows, |x| x.u_max)
+            .column_of("COT_min", &rows, |x| x.cot_min)
+            .column_of("hypervolume", &rows, |x| x.hypervolume)
+            .column_of("front_size", &rows, |x| x.front_size as u64)
+            .column_of("paper", &rows, |x| is(x, paper))
+            .column_of("largest", &rows, |x| is(x, largest))
             .build()?;
         Ok(Outputs::default()
             .frame("settings", frame)

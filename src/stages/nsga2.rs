@@ -158,12 +158,12 @@ impl Stage<ResolvedConfig> for Nsga2Run {
                 "evaluations",
                 vec![mo_evaluations, snapshot.0, es.evaluations() as u64],
             )
-            .u64("front_size", pts.iter().map(|p| p.len() as u64).collect())
-            .f64("hypervolume", pts.iter().map(|p| hv(p)).collect())
+            .column_of("front_size", &pts, |p| p.len() as u64)
+            .column_of("hypervolume", &pts, |p| hv(p))
             .f64("reference_0", vec![r[0]; 3])
             .f64("reference_1", vec![r[1]; 3])
-            .f64("u_max", ends.iter().map(|e| e.0).collect())
-            .f64("cot_min", ends.iter().map(|e| e.1).collect())
+            .column_of("u_max", &ends, |e| e.0)
+            .column_of("cot_min", &ends, |e| e.1)
             .build()?;
         let generations = generations_frame(&log)?;
         Ok(Outputs::default()

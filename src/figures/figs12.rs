@@ -3,12 +3,10 @@
 //! series and the renderer are [`super::fig2`]'s).
 
 use super::fig2::{
-    all_seed_ranges, empirical_summary, load_empirical, mass_axis_data, transitions,
-    with_empirical_data, with_seed_spread, MassAxisFigure, MassAxisInputs, PanelSpec,
-    WHISKER_CAPTION,
+    mass_axis_figure, with_empirical_data, MassAxisFigure, PanelSpec, WHISKER_CAPTION,
 };
 use super::stage::FigureStage;
-use super::stage::{fig_err, figure_spec, front_tables, Caption};
+use super::stage::{figure_spec, Caption};
 use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
 use crate::stages::ids::per_mass_inputs;
@@ -53,29 +51,7 @@ impl FigureStage for FigS12 {
         s
     }
     fn draw(&self, ctx: &Ctx, inputs: &Inputs) -> Result<(MassAxisFigure, Caption), StageError> {
-        let m_range: [f64; 2] = ctx.param("figures.figs12.m_range")?;
-        let quantities: Vec<&str> = FIGS12_PANELS.iter().map(|p| p.quantity).collect();
-        let fronts = front_tables(inputs.of_kind("front"), &quantities)?;
-        let ranges = all_seed_ranges(inputs, &quantities)?;
-        let (rt_u, rt_cot) = transitions(inputs.get("allometry")?)?;
-        let (points, relations) = load_empirical(ctx)?;
-        let mut data = mass_axis_data(MassAxisInputs {
-            panels: &FIGS12_PANELS,
-            fronts: &fronts,
-            alternatives: &[],
-            rt_u,
-            rt_cot,
-            empirical: &points,
-            relations: &relations,
-            m_range,
-            re_cr: None,
-        })
-        .map_err(fig_err)?;
-        with_seed_spread(&mut data, &ranges);
-        let fig = MassAxisFigure {
-            name: "figs12".into(),
-            data,
-        };
+        let (fig, drawn) = mass_axis_figure(ctx, inputs, "figs12", &FIGS12_PANELS, None)?;
         let caption = Caption {
             name: "figs12".into(),
             title: "Fig. S12: further properties of the optimal organisms against mass".into(),
@@ -96,7 +72,7 @@ impl FigureStage for FigS12 {
             differences: vec![
                 format!(
                     "Empirical stars as in Fig. 2 (rows of data/ with a mass or a length): {}.",
-                    empirical_summary(&points, &quantities)
+                    drawn
                 ),
                 "No C_P^M/C_P^T lines here (the paper's Fig. S12 has none either).".into(),
             ],

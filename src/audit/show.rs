@@ -11,7 +11,7 @@ use super::runs::is_done;
 use super::AuditError;
 use crate::pipeline::record::RunRecord;
 use crate::pipeline::store::{read_parquet, ArtefactEntry, ArtefactFormat, Manifest, Store};
-use polars::prelude::*;
+use polars_core::prelude::*;
 use serde_json::Value;
 use std::io::Write;
 use std::path::PathBuf;

@@ -11,6 +11,7 @@ use swimopt::audit::runs::Runs;
 use swimopt::audit::verify::{self, RecomputeSetup};
 use swimopt::audit::AuditError;
 use swimopt::pipeline::code::CodeFingerprints;
+use swimopt::pipeline::record::RunRecord;
 use swimopt::pipeline::store::Store;
 
 /// The project root (the config file's directory; empty for the current directory, so that
@@ -25,6 +26,15 @@ pub(super) fn locate(g: &GlobalArgs) -> (PathBuf, Store) {
 pub(super) fn check_store(store: &Store) -> anyhow::Result<()> {
     swimopt::pipeline::ops::check_store_path(store.root())
         .map_err(|e| anyhow::Error::new(Usage(e.to_string())))
+}
+
+/// The store (checked) and its run named `run` (`latest`, `latest~N`, a run id or prefix, a git
+/// revision): what `show` and `export` start from.
+pub(super) fn open_run(g: &GlobalArgs, run: &str) -> anyhow::Result<(Store, RunRecord)> {
+    let (root, store) = locate(g);
+    check_store(&store)?;
+    let record = read_runs(&store).resolve(&store, run, &root)?.clone();
+    Ok((store, record))
 }
 
 pub(super) fn read_runs(store: &Store) -> Runs {

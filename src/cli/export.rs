@@ -2,7 +2,7 @@
 //! Frictionless `datapackage.json`, a README; `swimopt::audit::export`). Exit status (`exit`):
 //! 0 ok, 2 an unknown run, 1 a failure while reading or writing.
 
-use super::audit::{check_store, locate, read_runs};
+use super::audit::open_run;
 use super::exit::Outcome;
 use super::GlobalArgs;
 use clap::Args;
@@ -19,10 +19,8 @@ pub struct ExportArgs {
 }
 
 pub fn run(g: &GlobalArgs, a: ExportArgs) -> anyhow::Result<Outcome> {
-    let (root, store) = locate(g);
-    check_store(&store)?;
-    let runs = read_runs(&store);
-    let record = runs.resolve(&store, &a.run, &root)?;
+    let (store, record) = open_run(g, &a.run)?;
+    let record = &record;
     let s = swimopt::audit::export::export(&store, record, &a.dir)?;
     for why in &s.skipped {
         eprintln!("swimopt: note: not exported: {why}");

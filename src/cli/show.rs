@@ -2,7 +2,7 @@
 //! (`swimopt::audit::show`). Exit status (`exit`): 0 ok, 2 an unknown instance, run or artefact
 //! or a format the artefact cannot have, 1 a stored file that cannot be read or fails its hash.
 
-use super::audit::{check_store, locate, read_runs};
+use super::audit::open_run;
 use super::exit::{Outcome, Usage};
 use super::GlobalArgs;
 use clap::{Args, ValueEnum};
@@ -42,10 +42,8 @@ pub struct ShowArgs {
 }
 
 pub fn run(g: &GlobalArgs, a: ShowArgs) -> anyhow::Result<Outcome> {
-    let (root, store) = locate(g);
-    check_store(&store)?;
-    let runs = read_runs(&store);
-    let record = runs.resolve(&store, &a.run, &root)?;
+    let (store, record) = open_run(g, &a.run)?;
+    let record = &record;
     let located = show::locate(&store, record, &a.id)?;
     let out = std::io::stdout();
     let mut out = std::io::BufWriter::new(out.lock());

@@ -7,11 +7,12 @@
 
 use super::stage::FigureStage;
 use super::stage::{
-    fig_err, mass_panels, nice_linear, per_mass_figure_spec, per_mass_fronts, Caption, FrontTable,
+    fig_err, front_at, mass_panels, nice_linear, per_mass_figure_spec, per_mass_fronts, Caption,
+    FrontTable,
 };
 use super::style::{self, legend_strip, legend_strip_height, panel_grid, Axis, LineStyle, Panel};
 use super::{Figure, FigureError};
-use crate::config::{mass_label, ResolvedConfig};
+use crate::config::ResolvedConfig;
 use crate::model::motion::{envelope, envelope_coefficients};
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
 use plotters::coord::Shift;
@@ -52,12 +53,7 @@ pub fn fig3_data(fronts: &[FrontTable], masses: &[f64]) -> Result<Vec<EnvelopePa
     masses
         .iter()
         .map(|&m| {
-            let f = fronts
-                .iter()
-                .find(|f| mass_label(f.m) == mass_label(m))
-                .ok_or_else(|| {
-                    FigureError::InvalidInput(format!("Fig. 3: no front for m = {m}"))
-                })?;
+            let f = front_at(fronts, m, "Fig. 3")?;
             Ok(EnvelopePanel {
                 m,
                 u_opt: envelope_of(f, f.u_opt),

@@ -10,11 +10,11 @@
 
 use super::stage::FigureStage;
 use super::stage::{
-    fig_err, mass_panels, per_mass_figure_spec, per_mass_fronts, Caption, FrontTable,
+    fig_err, front_at, mass_panels, per_mass_figure_spec, per_mass_fronts, Caption, FrontTable,
 };
 use super::style::{self, draw_rich, rich_width};
 use super::{Figure, FigureError};
-use crate::config::{mass_label, ResolvedConfig};
+use crate::config::ResolvedConfig;
 use crate::model::shape::ShapeParams;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
 use plotters::coord::Shift;
@@ -113,12 +113,7 @@ pub fn fig4_data(
     masses
         .iter()
         .map(|&m| {
-            let f = fronts
-                .iter()
-                .find(|f| mass_label(f.m) == mass_label(m))
-                .ok_or_else(|| {
-                    FigureError::InvalidInput(format!("Fig. 4: no front for m = {m}"))
-                })?;
+            let f = front_at(fronts, m, "Fig. 4")?;
             Ok(ShapeRow {
                 m,
                 l_a: allometric_length(m),

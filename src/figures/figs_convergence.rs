@@ -16,7 +16,7 @@ use crate::pipeline::frame::{bools, f64s};
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, StageError};
 use plotters::coord::Shift;
 use plotters::prelude::{DrawingArea, DrawingBackend};
-use polars::prelude::DataFrame;
+use polars_core::prelude::DataFrame;
 
 /// One row of `convergence`'s `settings`.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -233,6 +233,19 @@ pub fn front_table(a: &Artefacts, columns: &[&str]) -> Result<FrontTable, StageE
     })
 }
 
+/// The Π table of mass `m` among `fronts` (masses compared as their labels); `figure` names the
+/// figure in the error.
+pub fn front_at<'f>(
+    fronts: &'f [FrontTable],
+    m: f64,
+    figure: &str,
+) -> Result<&'f FrontTable, FigureError> {
+    fronts
+        .iter()
+        .find(|f| crate::config::mass_label(f.m) == crate::config::mass_label(m))
+        .ok_or_else(|| FigureError::InvalidInput(format!("{figure}: no front for m = {m}")))
+}
+
 /// The `front[m]` inputs, in mass order.
 pub fn front_tables<'a>(
     inputs: impl Iterator<Item = &'a Artefacts>,

@@ -320,6 +320,19 @@ impl FeasibleInit {
         self.pending.iter().map(|p| p.1.clone()).collect()
     }
 
+    /// [`FeasibleInit::tell`], adding the batch to the optimiser's evaluation count `told` once it
+    /// is taken.
+    pub fn tell_counting(
+        &mut self,
+        evals: Vec<Evaluation>,
+        told: &mut usize,
+    ) -> Result<Option<Vec<Member>>, OptimError> {
+        let k = evals.len();
+        let done = self.tell(evals)?;
+        *told += k;
+        Ok(done)
+    }
+
     /// Takes the evaluations of the last batch. Returns the population once complete.
     pub fn tell(&mut self, evals: Vec<Evaluation>) -> Result<Option<Vec<Member>>, OptimError> {
         if evals.len() != self.pending.len() || self.pending.is_empty() {

@@ -458,9 +458,7 @@ impl Optimiser for MoCmaEs {
     fn tell(&mut self, evaluations: Vec<Evaluation>) -> Result<(), OptimError> {
         crate::optim::error::check_objectives(&evaluations, self.m)?;
         if let Phase::Init(init) = &mut self.phase {
-            let k = evaluations.len();
-            let done = init.tell(evaluations)?;
-            self.evaluations += k;
+            let done = init.tell_counting(evaluations, &mut self.evaluations)?;
             if let Some(members) = done {
                 self.start(members);
             }

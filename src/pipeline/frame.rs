@@ -2,7 +2,7 @@
 //! typed readers whose errors name the missing or mistyped column (as a [`StageError`]).
 
 use super::stage::StageError;
-use polars::prelude::*;
+use polars_core::prelude::*;
 
 /// A `StageError::Failed` from any displayable error.
 pub fn fail(e: impl std::fmt::Display) -> StageError {
@@ -113,6 +113,16 @@ pub fn try_f64s(df: &DataFrame, col: &str) -> Option<Vec<f64>> {
     )
 }
 
+/// [`bools`], `None` when the column is missing or not Boolean (see [`try_f64s`]).
+pub fn try_bools(df: &DataFrame, col: &str) -> Option<Vec<bool>> {
+    bools(df, col).ok()
+}
+
+/// [`strs`], `None` when the column is missing or not a String column (see [`try_f64s`]).
+pub fn try_strs(df: &DataFrame, col: &str) -> Option<Vec<String>> {
+    strs(df, col).ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -138,14 +148,4 @@ mod tests {
             DataFrame::new_infer_height(vec![Column::new("x".into(), [Some(1.0), None])]).unwrap();
         assert!(f64s(&nulls, "x").unwrap()[1].is_nan());
     }
-}
-
-/// [`bools`], `None` when the column is missing or not Boolean (see [`try_f64s`]).
-pub fn try_bools(df: &DataFrame, col: &str) -> Option<Vec<bool>> {
-    bools(df, col).ok()
-}
-
-/// [`strs`], `None` when the column is missing or not a String column (see [`try_f64s`]).
-pub fn try_strs(df: &DataFrame, col: &str) -> Option<Vec<String>> {
-    strs(df, col).ok()
 }

@@ -10,7 +10,7 @@
 //! files to publish outside the store (figures). Stages never touch the store or the clock.
 
 use super::study_config::StudyConfig;
-use polars::prelude::{DataFrame, PolarsError};
+use polars_core::prelude::{DataFrame, PolarsError};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;

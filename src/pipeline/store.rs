@@ -25,7 +25,10 @@ use super::fingerprint::{canonical_json, sha256_hex, FingerprintParts};
 use super::stage::{Artefacts, InstanceSpec, Outputs};
 use fs4::FileExt;
 use fs4::TryLockError;
-use polars::prelude::*;
+use polars_core::prelude::*;
+use polars_io::prelude::{
+    KeyValueMetadata, ParquetCompression, ParquetReader, ParquetWriter, SerReader,
+};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};

@@ -27,7 +27,7 @@ use crate::config::schema::AllometryStage;
 use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::stages::ids::per_mass_inputs;
-use polars::prelude::DataFrame;
+use polars_core::prelude::DataFrame;
 
 /// The quantities of Figs. 2 and S12 (C20 column names of the front): those reported for each
 /// optimum of `front[m]`.
@@ -203,7 +203,7 @@ impl SeedSeries {
             let Some(df) = df else { continue };
             let seeds: Vec<u64> = df
                 .column("seed")?
-                .cast(&polars::prelude::DataType::UInt64)?
+                .cast(&polars_core::prelude::DataType::UInt64)?
                 .u64()?
                 .into_no_null_iter()
                 .collect();
@@ -272,9 +272,9 @@ impl Analysis {
     fn keys(&self) -> FrameBuilder {
         let f = &self.fits;
         FrameBuilder::new()
-            .column_of("optimum", &f, |p| p.optimum.to_string())
-            .column_of("quantity", &f, |p| p.quantity.to_string())
-            .column_of("segment", &f, |p| p.segment.to_string())
+            .column_of("optimum", f, |p| p.optimum.to_string())
+            .column_of("quantity", f, |p| p.quantity.to_string())
+            .column_of("segment", f, |p| p.segment.to_string())
     }
 
     /// `optimum`, `quantity`, `segment` (as `fits`), `exponent_min`, `exponent_max`,
@@ -284,9 +284,9 @@ impl Analysis {
         spread: &[crate::stages::spread::Spread],
     ) -> Result<DataFrame, StageError> {
         self.keys()
-            .column_of("exponent_min", &spread, |s| s.min)
-            .column_of("exponent_max", &spread, |s| s.max)
-            .column_of("n_seeds", &spread, |s| s.n_seeds as u64)
+            .column_of("exponent_min", spread, |s| s.min)
+            .column_of("exponent_max", spread, |s| s.max)
+            .column_of("n_seeds", spread, |s| s.n_seeds as u64)
             .build()
     }
 }
@@ -393,11 +393,11 @@ impl Analysis {
     pub fn transitions_frame(&self) -> Result<DataFrame, StageError> {
         let t = &self.transitions;
         FrameBuilder::new()
-            .column_of("optimum", &t, |x| x.0.to_string())
-            .column_of("found", &t, |x| x.1.is_some())
-            .column_of("m_lo", &t, |x| x.1.map_or(f64::NAN, |r| r[0]))
-            .column_of("m_hi", &t, |x| x.1.map_or(f64::NAN, |r| r[1]))
-            .column_of("n_masses", &t, |x| x.2 as u64)
+            .column_of("optimum", t, |x| x.0.to_string())
+            .column_of("found", t, |x| x.1.is_some())
+            .column_of("m_lo", t, |x| x.1.map_or(f64::NAN, |r| r[0]))
+            .column_of("m_hi", t, |x| x.1.map_or(f64::NAN, |r| r[1]))
+            .column_of("n_masses", t, |x| x.2 as u64)
             .build()
     }
 
@@ -411,9 +411,9 @@ impl Analysis {
                 .collect()
         };
         self.keys()
-            .column_of("n", &f, |p| p.fit.line.as_ref().map_or(0, |l| l.n as u64))
-            .column_of("m_min", &f, |p| p.fit.m_min)
-            .column_of("m_max", &f, |p| p.fit.m_max)
+            .column_of("n", f, |p| p.fit.line.as_ref().map_or(0, |l| l.n as u64))
+            .column_of("m_min", f, |p| p.fit.m_min)
+            .column_of("m_max", f, |p| p.fit.m_max)
             .f64("exponent", get(&|l| l.slope))
             .f64("exponent_lo", get(&|l| l.slope - l.slope_half_width))
             .f64("exponent_hi", get(&|l| l.slope + l.slope_half_width))

@@ -32,7 +32,7 @@ use crate::optim::restarts::{self, better, RestartOutcome, RestartParams};
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::stages::ids::over_front;
 use crate::swimmer_problem::{SwimmerObjective, SwimmerProblem};
-use polars::prelude::*;
+use polars_core::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha12Rng;
 
@@ -314,15 +314,15 @@ fn runs_frame(
     let n = rows.len();
     FrameBuilder::new()
         .str("objective", vec![name.to_string(); n])
-        .column_of("kind", &rows, |r| r.kind.to_string())
-        .column_of("regime", &rows, |r| r.regime.to_string())
-        .column_of("lambda", &rows, |r| r.lambda as u64)
-        .column_of("sigma0", &rows, |r| r.sigma0)
-        .column_of("generations", &rows, |r| r.generations as u64)
-        .column_of("evaluations", &rows, |r| r.evaluations as u64)
-        .column_of("stop", &rows, |r| format!("{:?}", r.stop))
+        .column_of("kind", rows, |r| r.kind.to_string())
+        .column_of("regime", rows, |r| r.regime.to_string())
+        .column_of("lambda", rows, |r| r.lambda as u64)
+        .column_of("sigma0", rows, |r| r.sigma0)
+        .column_of("generations", rows, |r| r.generations as u64)
+        .column_of("evaluations", rows, |r| r.evaluations as u64)
+        .column_of("stop", rows, |r| format!("{:?}", r.stop))
         .f64("value", rows.iter().map(value).collect())
-        .column_of("feasible", &rows, |r| {
+        .column_of("feasible", rows, |r| {
             r.best.as_ref().is_some_and(|b| b.evaluation.is_feasible())
         })
         .build()
@@ -409,10 +409,10 @@ fn check_frame(rows: &[CheckRow]) -> Result<DataFrame, StageError> {
         rows.iter().enumerate().map(|(i, r)| f(r, i)).collect()
     };
     FrameBuilder::new()
-        .column_of("quantity", &rows, |r| r.quantity.clone())
-        .column_of("pi", &rows, |r| r.pi)
-        .column_of("independent", &rows, |r| r.independent)
-        .column_of("polish", &rows, |r| r.polish)
+        .column_of("quantity", rows, |r| r.quantity.clone())
+        .column_of("pi", rows, |r| r.pi)
+        .column_of("independent", rows, |r| r.independent)
+        .column_of("polish", rows, |r| r.polish)
         .f64("best", best.clone())
         .f64(
             "gain_independent",
@@ -423,12 +423,12 @@ fn check_frame(rows: &[CheckRow]) -> Result<DataFrame, StageError> {
             gains(&|r, _| gain(&r.quantity, r.polish, r.pi)),
         )
         .f64("gain_best", gains(&|r, i| gain(&r.quantity, best[i], r.pi)))
-        .column_of("independent_evaluations", &rows, |r| {
+        .column_of("independent_evaluations", rows, |r| {
             r.independent_evaluations
         })
-        .column_of("polish_evaluations", &rows, |r| r.polish_evaluations)
-        .column_of("independent_feasible", &rows, |r| r.independent_feasible)
-        .column_of("polish_feasible", &rows, |r| r.polish_feasible)
+        .column_of("polish_evaluations", rows, |r| r.polish_evaluations)
+        .column_of("independent_feasible", rows, |r| r.independent_feasible)
+        .column_of("polish_feasible", rows, |r| r.polish_feasible)
         .build()
 }
 

@@ -8,7 +8,7 @@ use crate::optim::constraints::Member;
 use crate::optim::mocmaes::{self, LogReference, MoCmaEsParams};
 use crate::pipeline::stage::{Ctx, Inputs, StageError};
 use crate::swimmer_problem::{SwimmerBounds, SwimmerObjective, SwimmerProblem};
-use polars::prelude::*;
+use polars_core::prelude::*;
 
 pub use crate::pipeline::frame::{bools, f64s, fail, strs, u64s, FrameBuilder};
 
@@ -113,7 +113,7 @@ pub fn population_frame(
         .u32("index", (0..n as u32).collect())
         .f64(LOG10_RE, members.iter().map(|m| m.x[0]).collect());
     for (k, name) in VARIABLE_NAMES.iter().enumerate() {
-        fb = fb.column_of(name, &members, |m| SwimmerProblem::variables(&m.x)[k]);
+        fb = fb.column_of(name, members, |m| SwimmerProblem::variables(&m.x)[k]);
     }
     let values: Vec<Option<Vec<f64>>> = evals
         .iter()
@@ -156,15 +156,15 @@ pub fn population_frame(
 /// The optimiser's per-generation log as a frame (sweep and nsga2 artefact `generations`).
 pub(crate) fn generations_frame(
     log: &[crate::optim::driver::GenerationRecord],
-) -> Result<polars::prelude::DataFrame, StageError> {
+) -> Result<polars_core::prelude::DataFrame, StageError> {
     FrameBuilder::new()
-        .column_of("generation", &log, |r| r.generation as u64)
-        .column_of("evaluations", &log, |r| r.evaluations as u64)
-        .column_of("hypervolume", &log, |r| r.hypervolume)
-        .column_of("front_size", &log, |r| r.front_size as u64)
-        .column_of("mean_sigma", &log, |r| r.mean_sigma)
-        .column_of("min_sigma", &log, |r| r.min_sigma)
-        .column_of("max_sigma", &log, |r| r.max_sigma)
+        .column_of("generation", log, |r| r.generation as u64)
+        .column_of("evaluations", log, |r| r.evaluations as u64)
+        .column_of("hypervolume", log, |r| r.hypervolume)
+        .column_of("front_size", log, |r| r.front_size as u64)
+        .column_of("mean_sigma", log, |r| r.mean_sigma)
+        .column_of("min_sigma", log, |r| r.min_sigma)
+        .column_of("max_sigma", log, |r| r.max_sigma)
         .build()
 }
 

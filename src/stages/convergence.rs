@@ -24,7 +24,7 @@ use super::merge::merge_frames;
 use crate::config::schema::{ConvergenceStage, Optimiser, ReferencePoint, SweepStage};
 use crate::config::{mass_label, ResolvedConfig};
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use polars::prelude::DataFrame;
+use polars_core::prelude::DataFrame;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 

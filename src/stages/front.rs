@@ -18,7 +18,7 @@ use crate::config::ResolvedConfig;
 use crate::optim::pareto;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::stages::ids::{per_mass, per_mass_id};
-use polars::prelude::*;
+use polars_core::prelude::*;
 use serde_json::json;
 
 /// The front stage.

@@ -7,7 +7,7 @@ use super::common::{f64s, fail, variable_columns};
 use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::stages::ids::{per_mass, sweep_id};
-use polars::prelude::*;
+use polars_core::prelude::*;
 use std::collections::HashSet;
 
 /// The merge stage.

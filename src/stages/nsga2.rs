@@ -30,7 +30,7 @@ use crate::optim::pareto;
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::stages::ids::{per_mass, per_mass_id, sweep_id};
 use crate::swimmer_problem::SwimmerObjective;
-use polars::prelude::DataFrame;
+use polars_core::prelude::DataFrame;
 use rand::SeedableRng;
 use rand_chacha::ChaCha12Rng;
 

@@ -30,7 +30,7 @@ use crate::optim::problem::{Evaluation, Problem};
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::stages::ids::over_front;
 use crate::swimmer_problem::SwimmerObjective;
-use polars::prelude::*;
+use polars_core::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha12Rng;
 

@@ -21,7 +21,7 @@ use crate::config::ResolvedConfig;
 use crate::model::shape::ShapeParams;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::stages::ids::{mass_param, per_mass_inputs};
-use polars::prelude::DataFrame;
+use polars_core::prelude::DataFrame;
 
 /// Half-width of a specimen's mass range, in decades.
 pub const MASS_RANGE_DECADES: f64 = 0.5;
@@ -219,7 +219,7 @@ fn front_heights<'a>(inputs: &'a Inputs, x: &[f64]) -> Result<Vec<FrontHeights<'
             .collect();
         let seeds: Vec<u64> = match df.column("seed") {
             Ok(c) => c
-                .cast(&polars::prelude::DataType::UInt64)?
+                .cast(&polars_core::prelude::DataType::UInt64)?
                 .u64()?
                 .into_no_null_iter()
                 .collect(),

@@ -19,7 +19,7 @@ use super::common::fail;
 use super::front::pareto_front;
 use crate::config::schema::ReferencePoint;
 use crate::pipeline::stage::StageError;
-use polars::prelude::*;
+use polars_core::prelude::*;
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 

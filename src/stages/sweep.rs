@@ -19,7 +19,7 @@ use crate::optim::driver::{self, Budget, GenerationRecord, Optimiser as _};
 use crate::optim::mocmaes::MoCmaEs;
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
 use crate::swimmer_problem::SwimmerObjective;
-use polars::prelude::Column;
+use polars_core::prelude::Column;
 use rand::SeedableRng;
 use rand_chacha::ChaCha12Rng;
 

@@ -99,7 +99,7 @@ pub fn fingerprint_of(record: &serde_json::Value, id: &str) -> String {
 }
 
 /// Column `c` of a frame, of type u32 without nulls.
-pub fn u32s(df: &polars::prelude::DataFrame, c: &str) -> Vec<u32> {
+pub fn u32s(df: &polars_core::prelude::DataFrame, c: &str) -> Vec<u32> {
     df.column(c)
         .unwrap_or_else(|e| panic!("column {c}: {e}"))
         .u32()

@@ -2,7 +2,8 @@
 //! `summary.seed_spread`), the noise-aware `swimopt diff`, the convergence study and the figures
 //! that show them. Hand-made populations for the rules, and the built binary on small configs.
 
-use polars::prelude::*;
+use polars_core::prelude::*;
+use polars_io::prelude::{ParquetReader, SerReader};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fs;

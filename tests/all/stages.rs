@@ -4,7 +4,8 @@
 //! below (Thrift compact protocol, written from the Parquet format specification), which must
 //! agree on the column names and the row count.
 
-use polars::prelude::*;
+use polars_core::prelude::*;
+use polars_io::prelude::{ParquetReader, SerReader};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fs;
@@ -253,187 +254,213 @@ fn the_test_profile_produces_the_documented_artefacts() {
         "2",
     );
     let obj = objects(p.path());
-    let pop_cols = population_columns();
     for m in ["0.01", "1"] {
-        let sweep = &obj[&format!("sweep[m={m},seed=1]")];
-        let pop = read_both(&sweep.join("population.parquet"));
-        assert_eq!(columns(&pop), pop_cols);
-        assert_eq!(pop.height(), 8);
-        let gens = read_both(&sweep.join("generations.parquet"));
-        assert_eq!(
-            columns(&gens),
-            strs(&[
-                "generation",
-                "evaluations",
-                "hypervolume",
-                "front_size",
-                "mean_sigma",
-                "min_sigma",
-                "max_sigma",
-                "u_max",
-                "cot_min"
-            ])
-        );
-        assert_eq!(gens.height(), 5, "generations 0..=4");
-        // The last logged generation is the final population: its u_max and cot_min are the
-        // largest U and smallest COT of the population's feasible members.
-        let last = |c: &str| gens.column(c).unwrap().f64().unwrap().get(4).unwrap();
-        let feasible = pop.column("feasible").unwrap().bool().unwrap();
-        let col = |c: &str| pop.column(c).unwrap().f64().unwrap().clone();
-        let (u, cot) = (col("U"), col("COT"));
-        let (mut u_max, mut cot_min) = (f64::NEG_INFINITY, f64::INFINITY);
-        for i in 0..pop.height() {
-            if feasible.get(i).unwrap() {
-                u_max = u_max.max(u.get(i).unwrap());
-                cot_min = cot_min.min(cot.get(i).unwrap());
-            }
-        }
-        assert!(
-            u_max.is_finite(),
-            "the test profile's population has a feasible member"
-        );
-        assert!(
-            (last("u_max") - u_max).abs() <= 1e-12 * u_max,
-            "{} {u_max}",
-            last("u_max")
-        );
-        assert!((last("cot_min") - cot_min).abs() <= 1e-12 * cot_min);
-        let samples = read_both(&sweep.join("samples.parquet"));
-        assert_eq!(
-            columns(&samples),
-            strs(&[
-                "generation",
-                "index",
-                "U",
-                "COT",
-                "U_norm",
-                "COT_norm",
-                "feasible"
-            ])
-        );
-        assert_eq!(samples.height(), 2 * 8, "generations 1 and 4");
+        check_sweep(&obj, m);
+        let front = check_merge_and_front(&obj, m);
+        check_alternatives(&obj, m, &front);
+    }
+    check_allometry(&obj);
+    check_nsga2(&obj);
+    check_sensitivity(&obj);
+    check_similarity(&obj);
+}
 
-        let merged = read_both(&obj[&format!("merge[m={m}]")].join("population.parquet"));
-        assert_eq!(columns(&merged), pop_cols);
+type Objects = BTreeMap<String, PathBuf>;
 
-        let dir = &obj[&format!("front[m={m}]")];
-        let front = read_both(&dir.join("front.parquet"));
-        let mut fc = pop_cols.clone();
-        fc.push("u_opt".into());
-        fc.push("cot_opt".into());
-        assert_eq!(columns(&front), fc);
-        assert!(front.height() >= 1);
-        for c in ["u_opt", "cot_opt"] {
-            let n = front.column(c).unwrap().bool().unwrap().sum().unwrap();
-            assert_eq!(n, 1, "{c}");
-        }
-        let viol = front.column("viol_max").unwrap().f64().unwrap();
-        assert!(viol.into_no_null_iter().all(|v| v <= 0.0));
-        let summary: Value =
-            serde_json::from_str(&fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-        for k in [
+/// `sweep[m,seed=1]`: population, generations (whose last record is the final population's
+/// ends) and samples.
+fn check_sweep(obj: &Objects, m: &str) {
+    let pop_cols = population_columns();
+    let sweep = &obj[&format!("sweep[m={m},seed=1]")];
+    let pop = read_both(&sweep.join("population.parquet"));
+    assert_eq!(columns(&pop), pop_cols);
+    assert_eq!(pop.height(), 8);
+    let gens = read_both(&sweep.join("generations.parquet"));
+    assert_eq!(
+        columns(&gens),
+        strs(&[
+            "generation",
+            "evaluations",
             "hypervolume",
-            "reference",
-            "size",
-            "n_feasible",
-            "u_opt",
-            "cot_opt",
-            "m",
-        ] {
-            assert!(summary.get(k).is_some(), "summary lacks {k}");
+            "front_size",
+            "mean_sigma",
+            "min_sigma",
+            "max_sigma",
+            "u_max",
+            "cot_min"
+        ])
+    );
+    assert_eq!(gens.height(), 5, "generations 0..=4");
+    // The last logged generation is the final population: its u_max and cot_min are the
+    // largest U and smallest COT of the population's feasible members.
+    let last = |c: &str| gens.column(c).unwrap().f64().unwrap().get(4).unwrap();
+    let feasible = pop.column("feasible").unwrap().bool().unwrap();
+    let col = |c: &str| pop.column(c).unwrap().f64().unwrap().clone();
+    let (u, cot) = (col("U"), col("COT"));
+    let (mut u_max, mut cot_min) = (f64::NEG_INFINITY, f64::INFINITY);
+    for i in 0..pop.height() {
+        if feasible.get(i).unwrap() {
+            u_max = u_max.max(u.get(i).unwrap());
+            cot_min = cot_min.min(cot.get(i).unwrap());
         }
-        assert_eq!(summary["size"].as_u64().unwrap(), front.height() as u64);
+    }
+    assert!(
+        u_max.is_finite(),
+        "the test profile's population has a feasible member"
+    );
+    assert!(
+        (last("u_max") - u_max).abs() <= 1e-12 * u_max,
+        "{} {u_max}",
+        last("u_max")
+    );
+    assert!((last("cot_min") - cot_min).abs() <= 1e-12 * cot_min);
+    let samples = read_both(&sweep.join("samples.parquet"));
+    assert_eq!(
+        columns(&samples),
+        strs(&[
+            "generation",
+            "index",
+            "U",
+            "COT",
+            "U_norm",
+            "COT_norm",
+            "feasible"
+        ])
+    );
+    assert_eq!(samples.height(), 2 * 8, "generations 1 and 4");
+}
 
-        let alt = &obj[&format!("alternatives[m={m}]")];
-        let optima = read_both(&alt.join("optima.parquet"));
-        let mut oc = pop_cols.clone();
-        oc.extend(strs(&[
+/// `merge[m]` and `front[m]`; returns Π(m).
+fn check_merge_and_front(obj: &Objects, m: &str) -> DataFrame {
+    let pop_cols = population_columns();
+    let merged = read_both(&obj[&format!("merge[m={m}]")].join("population.parquet"));
+    assert_eq!(columns(&merged), pop_cols);
+
+    let dir = &obj[&format!("front[m={m}]")];
+    let front = read_both(&dir.join("front.parquet"));
+    let mut fc = pop_cols.clone();
+    fc.push("u_opt".into());
+    fc.push("cot_opt".into());
+    assert_eq!(columns(&front), fc);
+    assert!(front.height() >= 1);
+    for c in ["u_opt", "cot_opt"] {
+        let n = front.column(c).unwrap().bool().unwrap().sum().unwrap();
+        assert_eq!(n, 1, "{c}");
+    }
+    let viol = front.column("viol_max").unwrap().f64().unwrap();
+    assert!(viol.into_no_null_iter().all(|v| v <= 0.0));
+    let summary: Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "hypervolume",
+        "reference",
+        "size",
+        "n_feasible",
+        "u_opt",
+        "cot_opt",
+        "m",
+    ] {
+        assert!(summary.get(k).is_some(), "summary lacks {k}");
+    }
+    assert_eq!(summary["size"].as_u64().unwrap(), front.height() as u64);
+    front
+}
+
+/// `alternatives[m]`: optima, the check against Π(m) (interface 1) and the runs.
+fn check_alternatives(obj: &Objects, m: &str, front: &DataFrame) {
+    let pop_cols = population_columns();
+    let alt = &obj[&format!("alternatives[m={m}]")];
+    let optima = read_both(&alt.join("optima.parquet"));
+    let mut oc = pop_cols.clone();
+    oc.extend(strs(&[
+        "objective",
+        "generations",
+        "evaluations",
+        "stop",
+        "start",
+    ]));
+    assert_eq!(columns(&optima), oc);
+    assert_eq!(optima.height(), 4, "C_P_M, C_P_T, U, COT");
+    let check = read_both(&alt.join("check.parquet"));
+    assert_eq!(
+        columns(&check),
+        strs(&[
+            "quantity",
+            "pi",
+            "independent",
+            "polish",
+            "best",
+            "gain_independent",
+            "gain_polish",
+            "gain_best",
+            "independent_evaluations",
+            "polish_evaluations",
+            "independent_feasible",
+            "polish_feasible"
+        ])
+    );
+    assert_eq!(check.height(), 2, "U and COT");
+    let f = |c: &str| -> Vec<f64> {
+        check
+            .column(c)
+            .unwrap()
+            .f64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect()
+    };
+    let u_opt = front.column("u_opt").unwrap().bool().unwrap();
+    let cot_opt = front.column("cot_opt").unwrap().bool().unwrap();
+    let at = |flag: &BooleanChunked, c: &str| {
+        let i = (0..front.height()).find(|&i| flag.get(i).unwrap()).unwrap();
+        front.column(c).unwrap().f64().unwrap().get(i).unwrap()
+    };
+    assert_eq!(f("pi"), vec![at(u_opt, "U"), at(cot_opt, "COT")]);
+    // The polish starts from Π's end and reports the best feasible point it saw, the start
+    // included: it can never be worse than Π.
+    for g in f("gain_polish") {
+        assert!(g >= 0.0, "the polish reported worse than its start: {g}");
+    }
+    let (ind, pol, best) = (f("independent"), f("polish"), f("best"));
+    assert!(best[0] >= pol[0] && (ind[0].is_nan() || best[0] >= ind[0]));
+    assert!(best[1] <= pol[1] && (ind[1].is_nan() || best[1] <= ind[1]));
+    let evals = check.column("polish_evaluations").unwrap().u64().unwrap();
+    assert!(evals.into_no_null_iter().all(|e| e > 0));
+    let runs = read_both(&alt.join("runs.parquet"));
+    assert_eq!(
+        columns(&runs),
+        strs(&[
             "objective",
+            "kind",
+            "regime",
+            "lambda",
+            "sigma0",
             "generations",
             "evaluations",
             "stop",
-            "start",
-        ]));
-        assert_eq!(columns(&optima), oc);
-        assert_eq!(optima.height(), 4, "C_P_M, C_P_T, U, COT");
-        let check = read_both(&alt.join("check.parquet"));
-        assert_eq!(
-            columns(&check),
-            strs(&[
-                "quantity",
-                "pi",
-                "independent",
-                "polish",
-                "best",
-                "gain_independent",
-                "gain_polish",
-                "gain_best",
-                "independent_evaluations",
-                "polish_evaluations",
-                "independent_feasible",
-                "polish_feasible"
-            ])
-        );
-        assert_eq!(check.height(), 2, "U and COT");
-        let f = |c: &str| -> Vec<f64> {
-            check
-                .column(c)
-                .unwrap()
-                .f64()
-                .unwrap()
-                .into_no_null_iter()
-                .collect()
-        };
-        let u_opt = front.column("u_opt").unwrap().bool().unwrap();
-        let cot_opt = front.column("cot_opt").unwrap().bool().unwrap();
-        let at = |flag: &BooleanChunked, c: &str| {
-            let i = (0..front.height()).find(|&i| flag.get(i).unwrap()).unwrap();
-            front.column(c).unwrap().f64().unwrap().get(i).unwrap()
-        };
-        assert_eq!(f("pi"), vec![at(u_opt, "U"), at(cot_opt, "COT")]);
-        // The polish starts from Π's end and reports the best feasible point it saw, the start
-        // included: it can never be worse than Π.
-        for g in f("gain_polish") {
-            assert!(g >= 0.0, "the polish reported worse than its start: {g}");
-        }
-        let (ind, pol, best) = (f("independent"), f("polish"), f("best"));
-        assert!(best[0] >= pol[0] && (ind[0].is_nan() || best[0] >= ind[0]));
-        assert!(best[1] <= pol[1] && (ind[1].is_nan() || best[1] <= ind[1]));
-        let evals = check.column("polish_evaluations").unwrap().u64().unwrap();
-        assert!(evals.into_no_null_iter().all(|e| e > 0));
-        let runs = read_both(&alt.join("runs.parquet"));
-        assert_eq!(
-            columns(&runs),
-            strs(&[
-                "objective",
-                "kind",
-                "regime",
-                "lambda",
-                "sigma0",
-                "generations",
-                "evaluations",
-                "stop",
-                "value",
-                "feasible"
-            ])
-        );
-        // The `optima` evaluations are those of every run of the objective.
-        let run_evals: u64 = runs
-            .column("evaluations")
-            .unwrap()
-            .u64()
-            .unwrap()
-            .into_no_null_iter()
-            .sum();
-        let opt_evals: u64 = optima
-            .column("evaluations")
-            .unwrap()
-            .u64()
-            .unwrap()
-            .into_no_null_iter()
-            .sum();
-        assert_eq!(run_evals, opt_evals);
-    }
+            "value",
+            "feasible"
+        ])
+    );
+    // The `optima` evaluations are those of every run of the objective.
+    let run_evals: u64 = runs
+        .column("evaluations")
+        .unwrap()
+        .u64()
+        .unwrap()
+        .into_no_null_iter()
+        .sum();
+    let opt_evals: u64 = optima
+        .column("evaluations")
+        .unwrap()
+        .u64()
+        .unwrap()
+        .into_no_null_iter()
+        .sum();
+    assert_eq!(run_evals, opt_evals);
+}
+
+fn check_allometry(obj: &Objects) {
     let a = &obj["allometry"];
     let optima = read_both(&a.join("optima.parquet"));
     assert_eq!(
@@ -482,6 +509,9 @@ fn the_test_profile_produces_the_documented_artefacts() {
             "mean_log10_ratio"
         ])
     );
+}
+
+fn check_nsga2(obj: &Objects) {
     let n2 = &obj["nsga2[m=1]"];
     let nf = read_both(&n2.join("front.parquet"));
     let mut fc = population_columns();
@@ -523,6 +553,9 @@ fn the_test_profile_produces_the_documented_artefacts() {
         evals[1] <= evals[0] && evals[1] <= evals[2],
         "the snapshot within MO-CMA-ES's evaluations and before the end: {evals:?}"
     );
+}
+
+fn check_sensitivity(obj: &Objects) {
     let sens = read_both(&obj["sensitivity[m=1]"].join("runs.parquet"));
     let mut sc = population_columns();
     sc.extend(strs(&[
@@ -537,6 +570,9 @@ fn the_test_profile_produces_the_documented_artefacts() {
     ]));
     assert_eq!(columns(&sens), sc);
     assert_eq!(sens.height(), 6, "3 subsets × 2 objectives");
+}
+
+fn check_similarity(obj: &Objects) {
     let sim = obj
         .get("similarity")
         .unwrap_or_else(|| panic!("no similarity in {:?}", obj.keys()));

@@ -33,7 +33,7 @@ use crate::pipeline::record::RunRecord;
 use crate::pipeline::stage::Artefacts;
 use crate::pipeline::store::{parquet_bytes, Store};
 use fields::field_doc;
-use polars::prelude::*;
+use polars_core::prelude::*;
 use serde_json::{json, Map, Value};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};

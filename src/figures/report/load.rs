@@ -14,7 +14,7 @@ use crate::pipeline::frame::try_f64s;
 use crate::pipeline::stage::{Artefacts, Inputs, StageError};
 use crate::stages::common::{bools, fail, strs, swimmer_bounds, LOG10_RE};
 use crate::stages::ids::mass_param;
-use polars::prelude::DataFrame;
+use polars_core::prelude::DataFrame;
 use std::collections::BTreeMap;
 
 /// What the report reads besides its inputs: the run's settings and the data files.

@@ -4,7 +4,7 @@
 use super::checks::{sig, Claim, Opt, Study, Verdict};
 use crate::pipeline::stage::StageError;
 use crate::stages::common::FrameBuilder;
-use polars::prelude::DataFrame;
+use polars_core::prelude::DataFrame;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 

@@ -3,7 +3,7 @@
 use crate::config::ResolvedConfig;
 use crate::pipeline::frame::f64s;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use polars::prelude::*;
+use polars_core::prelude::*;
 use serde_json::json;
 
 /// `toy_fig`: a tiny SVG "figure" of the summary, published to `<figures.out_dir>/toy_fig.svg`

@@ -11,7 +11,7 @@ use crate::config::{mass_label, ResolvedConfig};
 use crate::model::ModelConstants;
 use crate::pipeline::frame::{f64s, fail};
 use crate::pipeline::stage::{derived_seed, Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use polars::prelude::*;
+use polars_core::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Duration;

@@ -7,7 +7,7 @@
 //! The study runs once per test process under the `test` profile in a temporary project (its
 //! figures go to that project's `figures/`, never the repository's).
 
-use polars::prelude::*;
+use polars_core::prelude::*;
 use serde_json::{json, Value};
 use std::cell::RefCell;
 use std::collections::{BTreeMap, BTreeSet};

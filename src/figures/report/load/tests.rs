@@ -5,7 +5,7 @@ use super::load_check;
 use crate::figures::report::checks::{MassData, Organism, Study};
 use crate::figures::report::render::cmaes_check;
 use crate::stages::common::FrameBuilder;
-use polars::prelude::DataFrame;
+use polars_core::prelude::DataFrame;
 use std::collections::BTreeMap;
 
 /// A check frame with the columns of interface 1; rows in the order COT, U (the reader must

@@ -27,7 +27,7 @@ test-browser:
 bench:
 	$(CARGO) bench --locked
 
-## Regenerate every figure of the paper (the `paper` profile: the whole study, about 14 min on
+## Regenerate every figure of the paper (the `paper` profile: the whole study, about 13 min on
 ## 2 cores) into figures/, with figures/README.md and a provenance sidecar per figure.
 figures:
 	$(CARGO) run --release --locked -- run --profile paper

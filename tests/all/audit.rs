@@ -110,12 +110,7 @@ fn verify_names_a_flipped_byte_and_an_edited_figure() {
     // Flip one byte of a sweep's population.
     let v: Value =
         serde_json::from_str(&p.expect(&["provenance", "toy_fig", "--json"], 0)).unwrap();
-    let sweep = v["lineage"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|n| n["id"] == "toy_sweep[m=1,seed=2]")
-        .unwrap();
+    let sweep = crate::harness::entry(&v["lineage"], "toy_sweep[m=1,seed=2]");
     let file = p
         .store()
         .join("objects")

@@ -85,14 +85,32 @@ pub fn expect_code(o: &Output, args: &[&str], code: i32) {
     );
 }
 
-/// The fingerprint of instance `id` in a run record (JSON).
-pub fn fingerprint_of(record: &serde_json::Value, id: &str) -> String {
-    record["instances"]
+/// The entry with `"id": id` of a JSON array of objects (a run record's `instances`, a
+/// provenance `lineage`).
+pub fn entry<'v>(entries: &'v serde_json::Value, id: &str) -> &'v serde_json::Value {
+    entries
         .as_array()
-        .expect("a run record's `instances`")
+        .expect("an array of entries")
         .iter()
         .find(|e| e["id"] == id)
-        .unwrap_or_else(|| panic!("no instance {id} in the run record"))["fingerprint"]
+        .unwrap_or_else(|| panic!("no entry {id}"))
+}
+
+/// The run record files of the store at `store`, oldest first.
+pub fn record_paths(store: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = fs::read_dir(store.join("runs"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// The fingerprint of instance `id` in a run record (JSON).
+pub fn fingerprint_of(record: &serde_json::Value, id: &str) -> String {
+    entry(&record["instances"], id)["fingerprint"]
         .as_str()
         .expect("a fingerprint")
         .to_string()
@@ -201,14 +219,7 @@ impl Project {
 
     /// The run records of the store, oldest first.
     pub fn records(&self) -> Vec<PathBuf> {
-        let mut v: Vec<PathBuf> = fs::read_dir(self.store().join("runs"))
-            .unwrap()
-            .flatten()
-            .map(|e| e.path())
-            .filter(|p| p.extension().is_some_and(|e| e == "json"))
-            .collect();
-        v.sort();
-        v
+        record_paths(&self.store())
     }
 
     /// The newest run record.

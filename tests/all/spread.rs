@@ -205,13 +205,7 @@ impl Project {
 
     fn expect(&self, args: &[&str], code: i32) -> String {
         let o = self.run(args);
-        assert_eq!(
-            o.status.code(),
-            Some(code),
-            "swimopt {args:?}:\n{}\n{}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        );
+        crate::harness::expect_code(&o, args, code);
         String::from_utf8(o.stdout).unwrap()
     }
 

@@ -17,14 +17,7 @@ use crate::harness::{Project, BIN};
 use crate::harness::TOY;
 
 fn records(store: &Path) -> Vec<Value> {
-    let mut names: Vec<PathBuf> = fs::read_dir(store.join("runs"))
-        .unwrap()
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .collect();
-    names.sort();
-    names
+    crate::harness::record_paths(store)
         .iter()
         .map(|p| serde_json::from_str(&fs::read_to_string(p).unwrap()).unwrap())
         .collect()
@@ -175,12 +168,7 @@ fn a_code_change_in_the_figure_module_reruns_only_the_figure() {
     assert_eq!(o.status.code(), Some(0));
     assert_eq!(executed(&p.store()), set(&["toy_fig"]));
     let rec = last_record(&p.store());
-    let fig = rec["instances"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|e| e["id"] == "toy_fig")
-        .unwrap();
+    let fig = crate::harness::entry(&rec["instances"], "toy_fig");
     assert_eq!(fig["reasons"][0]["reason"], "code");
     assert_eq!(fig["reasons"][0]["module"], "stages::toy::fig");
     // A module in every toy stage's closure reruns them all.
@@ -400,15 +388,7 @@ fn run_instance_computes_one_instance_whose_inputs_are_stored() {
     assert!(st.contains("fresh    toy_sweep[m=1,seed=1]"), "{st}");
     p.ok(&["run", "--only", "toy_sweep"]);
     let rec = last_record(&p.store());
-    let fp = rec["instances"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|e| e["id"] == "toy_sweep[m=1,seed=2]")
-        .unwrap()["fingerprint"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let fp = crate::harness::fingerprint_of(&rec, "toy_sweep[m=1,seed=2]");
     p.ok(&["run-instance", &fp[..16]]);
     assert_eq!(
         with_status(&last_record(&p.store()), "fresh"),

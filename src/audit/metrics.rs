@@ -52,7 +52,7 @@ impl Metric {
 use crate::pipeline::frame::{try_f64s as col_f64, try_strs as col_str};
 
 fn front_metrics(a: &Artefacts, out: &mut Vec<Metric>) {
-    let Some(m) = a.spec.params.get("m").and_then(|v| v.as_f64()) else {
+    let Some(m) = crate::stages::ids::mass_param(&a.spec) else {
         return;
     };
     let scope = format!("m={}", crate::config::mass_label(m));

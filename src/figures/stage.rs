@@ -213,12 +213,7 @@ pub fn mass_panels(masses: &[f64]) -> Vec<String> {
 
 /// Read `columns` (and `U`, `COT`, `u_opt`, `cot_opt`) of a `front[m]` instance's `front`.
 pub fn front_table(a: &Artefacts, columns: &[&str]) -> Result<FrontTable, StageError> {
-    let m: f64 = a
-        .spec
-        .params
-        .get("m")
-        .and_then(Value::as_f64)
-        .ok_or_else(|| StageError::Failed(format!("{}: no parameter `m`", a.spec.id)))?;
+    let m = crate::stages::ids::input_mass(a)?;
     let df = a.frame("front")?;
     let mut cols = BTreeMap::new();
     for &c in columns.iter().chain(&["U", "COT"]) {

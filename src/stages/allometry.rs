@@ -21,12 +21,12 @@
 //!   fit's interval and the mean log10 ratio of the optimal organisms to the law over the
 //!   segment's masses.
 
-use super::common::{bools, f64s, fail, FrameBuilder};
+use super::common::{bools, f64s, FrameBuilder};
 use super::stats::{fit_line, LineFit};
 use crate::config::schema::AllometryStage;
 use crate::config::ResolvedConfig;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::ids::per_mass_inputs;
+use crate::stages::ids::{input_mass, per_mass_inputs};
 use polars_core::prelude::DataFrame;
 
 /// The quantities of Figs. 2 and S12 (C20 column names of the front): those reported for each
@@ -65,12 +65,7 @@ impl Stage<ResolvedConfig> for Allometry {
         let settings: AllometryStage = ctx.param("stages.allometry")?;
         let mut fronts: Vec<(f64, &DataFrame)> = Vec::new();
         for a in inputs.of_kind("front") {
-            let m = a
-                .spec
-                .params
-                .get("m")
-                .and_then(|v| v.as_f64())
-                .ok_or_else(|| fail(format!("{} has no mass parameter", a.spec.id)))?;
+            let m = input_mass(a)?;
             fronts.push((m, a.frame("front")?));
         }
         fronts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -78,8 +73,7 @@ impl Stage<ResolvedConfig> for Allometry {
         let analysis = table.analyse(&settings);
         let mut seed_optima: Vec<(f64, Option<&DataFrame>)> = Vec::new();
         for a in inputs.of_kind("front") {
-            let m = a.spec.params.get("m").and_then(|v| v.as_f64());
-            seed_optima.push((m.unwrap_or(f64::NAN), a.frames.get("seed_optima")));
+            seed_optima.push((input_mass(a)?, a.frames.get("seed_optima")));
         }
         seed_optima.sort_by(|a, b| a.0.total_cmp(&b.0));
         let per_seed = SeedSeries::from_seed_optima(&seed_optima)?;

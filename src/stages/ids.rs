@@ -2,7 +2,7 @@
 //! `sweep[m=…,seed=…]`, with masses written by [`mass_label`].
 
 use crate::config::{mass_label, ResolvedConfig};
-use crate::pipeline::stage::InstanceSpec;
+use crate::pipeline::stage::{Artefacts, InstanceSpec, StageError};
 
 /// `kind[m=…]` id.
 pub fn per_mass_id(kind: &str, m: f64) -> String {
@@ -27,6 +27,13 @@ pub fn per_mass(kind: &str, m: f64) -> InstanceSpec {
 /// The body mass \[kg\] an instance declared as its parameter `m`, if any.
 pub fn mass_param(spec: &InstanceSpec) -> Option<f64> {
     spec.params.get("m").and_then(serde_json::Value::as_f64)
+}
+
+/// The mass m \[kg\] of a per-mass instance's artefacts; an error naming the instance if it has
+/// none.
+pub fn input_mass(a: &Artefacts) -> Result<f64, StageError> {
+    mass_param(&a.spec)
+        .ok_or_else(|| StageError::Failed(format!("{}: no parameter `m`", a.spec.id)))
 }
 
 /// `spec` with the `kind[m=…]` instance of every mass of `masses` as an input.

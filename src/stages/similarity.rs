@@ -20,7 +20,7 @@ use crate::config::schema::SimilarityStage;
 use crate::config::ResolvedConfig;
 use crate::model::shape::ShapeParams;
 use crate::pipeline::stage::{Ctx, Inputs, InstanceSpec, Outputs, Stage, StageError};
-use crate::stages::ids::{mass_param, per_mass_inputs};
+use crate::stages::ids::{input_mass, per_mass_inputs};
 use polars_core::prelude::DataFrame;
 
 /// Half-width of a specimen's mass range, in decades.
@@ -200,8 +200,7 @@ type FrontHeights<'a> = (f64, &'a DataFrame, Vec<Vec<f64>>, Vec<u64>);
 fn front_heights<'a>(inputs: &'a Inputs, x: &[f64]) -> Result<Vec<FrontHeights<'a>>, StageError> {
     let mut fronts: Vec<FrontHeights> = Vec::new();
     for a in inputs.of_kind("front") {
-        let m = mass_param(&a.spec)
-            .ok_or_else(|| fail(format!("{} has no mass parameter", a.spec.id)))?;
+        let m = input_mass(a)?;
         let df = a.frame("front")?;
         let cols: Vec<Vec<f64>> = ["D_over_L", "B_over_L", "C0", "C1", "C2"]
             .iter()

@@ -167,11 +167,7 @@ fn load_kind(store: &Store, record: &RunRecord, kind: &str) -> Result<Vec<Artefa
 }
 
 fn mass(a: &Artefacts) -> f64 {
-    a.spec
-        .params
-        .get("m")
-        .and_then(Value::as_f64)
-        .unwrap_or(f64::NAN)
+    crate::stages::ids::mass_param(&a.spec).unwrap_or(f64::NAN)
 }
 
 fn sources<'a>(of: impl IntoIterator<Item = &'a Artefacts>) -> BTreeMap<String, String> {

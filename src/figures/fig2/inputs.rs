@@ -11,14 +11,8 @@ use crate::figures::empirical::{self, EmpiricalPoint, Relations};
 use crate::figures::stage::{fig_err, front_tables, strs};
 use crate::pipeline::frame::f64s;
 use crate::pipeline::stage::{Artefacts, Ctx, Inputs, InstanceSpec, StageError};
-use crate::stages::ids::mass_param;
+use crate::stages::ids::input_mass;
 use std::collections::BTreeMap;
-
-/// The mass `m` \[kg\] an input instance declared.
-fn mass_of(a: &Artefacts) -> Result<f64, StageError> {
-    mass_param(&a.spec)
-        .ok_or_else(|| StageError::Failed(format!("{}: no parameter `m`", a.spec.id)))
-}
 
 /// The mass-axis figure `name` of a stage's inputs, over the mass range `figures.<name>.m_range`:
 /// the `front[m]` tables and seed ranges of the panels' quantities, the `alternatives[m]`
@@ -68,7 +62,7 @@ pub fn seed_ranges(a: &Artefacts, quantities: &[&str]) -> Result<Option<SeedRang
     let Some(df) = a.frames.get("seed_optima") else {
         return Ok(None);
     };
-    let m = mass_of(a)?;
+    let m = input_mass(a)?;
     let optimum = strs(df, "optimum")?;
     let mut r = SeedRanges {
         m,
@@ -95,7 +89,7 @@ pub fn alternative_optima(
     a: &Artefacts,
     quantities: &[&str],
 ) -> Result<AlternativeOptima, StageError> {
-    let m = mass_of(a)?;
+    let m = input_mass(a)?;
     let df = a.frame("optima")?;
     let objectives = strs(df, "objective")?;
     let mut optima: BTreeMap<String, BTreeMap<String, f64>> = BTreeMap::new();

@@ -238,7 +238,7 @@ pub fn index_data(
         let m = store.read_manifest(fp)?;
         run.evaluations_total += m.build.evaluations;
         run.compute_wall_s += m.build.wall_s;
-        if let Some(x) = m.spec.params.get("m").and_then(Value::as_f64) {
+        if let Some(x) = crate::stages::ids::mass_param(&m.spec) {
             if !masses.iter().any(|y| y.to_bits() == x.to_bits()) {
                 masses.push(x);
             }

@@ -13,7 +13,7 @@ use crate::model::{muscle, Model, ModelConstants, VARIABLE_NAMES};
 use crate::pipeline::frame::try_f64s;
 use crate::pipeline::stage::{Artefacts, Inputs, StageError};
 use crate::stages::common::{bools, fail, strs, swimmer_bounds, LOG10_RE};
-use crate::stages::ids::mass_param;
+use crate::stages::ids::input_mass;
 use polars_core::prelude::DataFrame;
 use std::collections::BTreeMap;
 
@@ -27,10 +27,6 @@ pub struct Env<'a> {
     pub data: Vec<(&'a str, &'a [u8])>,
     /// Sample points of the outlines (and of S).
     pub samples: usize,
-}
-
-fn mass_of(a: &Artefacts) -> Result<f64, StageError> {
-    mass_param(&a.spec).ok_or_else(|| fail(format!("{} has no mass parameter", a.spec.id)))
 }
 
 /// A float column that must exist.
@@ -218,10 +214,10 @@ fn lateral_motion(masses: &mut [MassData], constants: &ModelConstants) -> Result
 pub fn load(inputs: &Inputs, env: &Env) -> Result<Study, StageError> {
     let mut per_mass: BTreeMap<u64, MassData> = BTreeMap::new();
     for a in inputs.of_kind("front") {
-        load_front(a, slot(&mut per_mass, mass_of(a)?))?;
+        load_front(a, slot(&mut per_mass, input_mass(a)?))?;
     }
     for a in inputs.of_kind("alternatives") {
-        let d = slot(&mut per_mass, mass_of(a)?);
+        let d = slot(&mut per_mass, input_mass(a)?);
         let df = a.frame("optima")?;
         d.alternatives = strs(df, "objective")?
             .into_iter()
@@ -230,7 +226,9 @@ pub fn load(inputs: &Inputs, env: &Env) -> Result<Study, StageError> {
         d.check = a.frames.get("check").map(load_check).transpose()?;
     }
     for a in inputs.of_kind("sweep") {
-        slot(&mut per_mass, mass_of(a)?).sweeps.push(sweep_run(a)?);
+        slot(&mut per_mass, input_mass(a)?)
+            .sweeps
+            .push(sweep_run(a)?);
     }
     let mut masses: Vec<MassData> = per_mass.into_values().collect();
     masses.sort_by(|a, b| a.m.total_cmp(&b.m));
@@ -395,7 +393,7 @@ fn load_nsga2(a: &Artefacts) -> Result<Option<Nsga2Comparison>, StageError> {
             .unwrap_or(0)
     };
     Ok(Some(Nsga2Comparison {
-        m: mass_of(a)?,
+        m: input_mass(a)?,
         mocmaes_evaluations: ev[i],
         mocmaes_hypervolume: hv[i],
         nsga2_evaluations: ev[j],
@@ -411,7 +409,7 @@ fn load_nsga2(a: &Artefacts) -> Result<Option<Nsga2Comparison>, StageError> {
 
 /// The sensitivity runs of one mass.
 fn load_sensitivity(a: &Artefacts, study: &mut Study) -> Result<(), StageError> {
-    let m = mass_of(a)?;
+    let m = input_mass(a)?;
     let df = a.frame("runs")?;
     let (subset, vars, obj) = (
         strs(df, "subset")?,

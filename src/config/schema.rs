@@ -217,16 +217,8 @@ section! {
     }
 }
 
-/// How the independent CMA-ES runs of `stages.alternatives` restart (`optim::restarts`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RestartRule {
-    /// λ doubled at every restart (Auger & Hansen 2005).
-    Ipop,
-    /// Large (λ doubling) and small (random smaller λ and σ0) regimes alternated by the
-    /// evaluations each has spent (Hansen 2009).
-    Bipop,
-}
+/// How the independent CMA-ES runs of `stages.alternatives` restart: `ipop` or `bipop`.
+pub use crate::optim::restarts::RestartRule;
 
 section! {
     /// `stages.alternatives:` single-objective CMA-ES runs per mass: per objective, a polish from

@@ -27,12 +27,14 @@ use super::driver::{self, Budget, Control, GenerationRecord, StopReason};
 use super::error::OptimError;
 use super::problem::Problem;
 
-/// The restart rule.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The restart rule (`ipop` or `bipop` in `pipeline.yaml`'s `stages.alternatives.restart_rule`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum RestartRule {
-    /// λ doubled at every restart.
+    /// λ doubled at every restart (Auger & Hansen 2005).
     Ipop,
-    /// Alternating large (doubling λ) and small (random smaller λ and σ) regimes.
+    /// Large (λ doubling) and small (random smaller λ and σ0) regimes alternated by the
+    /// evaluations each has spent (Hansen 2009).
     Bipop,
 }
 

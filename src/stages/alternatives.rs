@@ -23,7 +23,7 @@
 
 use super::common::{bools, GenerationReporter};
 use super::common::{f64s, fail, front_input, population_frame, variable_columns, FrameBuilder};
-use crate::config::schema::{AlternativesStage, RestartRule};
+use crate::config::schema::AlternativesStage;
 use crate::config::ResolvedConfig;
 use crate::optim::cmaes::{CmaEs, CmaEsParams, CmaEsStop};
 use crate::optim::constraints::{ConstraintParams, InitParams, Member};
@@ -223,10 +223,7 @@ fn optimise(
         }
     };
     let params = RestartParams {
-        rule: match s.restart_rule {
-            RestartRule::Ipop => restarts::RestartRule::Ipop,
-            RestartRule::Bipop => restarts::RestartRule::Bipop,
-        },
+        rule: s.restart_rule,
         lambda0: lambda,
         sigma0: s.sigma0,
         budget: s.budget,

@@ -135,17 +135,12 @@ fn load_front(a: &Artefacts, d: &mut MassData) -> Result<(), StageError> {
         .and_then(|s| s.get("seed_spread"))
         .and_then(|s| s.as_object())
     {
+        // An entry without `n_seeds` is left out: like one with fewer than two seeds, it
+        // gives no spread.
         for (k, v) in sp {
-            let num = |f: &str| v.get(f).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
-            let n = v.get("n_seeds").and_then(|x| x.as_u64()).unwrap_or(0) as usize;
-            d.seed_spread.insert(
-                k.clone(),
-                Spread {
-                    min: num("min"),
-                    max: num("max"),
-                    n_seeds: n,
-                },
-            );
+            if let Some(s) = Spread::from_json(v) {
+                d.seed_spread.insert(k.clone(), s);
+            }
         }
     }
     Ok(())

@@ -99,12 +99,7 @@ pub struct CmaesCheck {
 }
 
 /// The spread of one per-mass metric over the seeds' own fronts (interface 2).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Spread {
-    pub min: f64,
-    pub max: f64,
-    pub n_seeds: usize,
-}
+pub use crate::stages::spread::Spread;
 
 /// Everything about one mass.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -148,21 +143,16 @@ impl MassData {
     /// The spread of quantity `q` of optimum `o` over the seeds: from the seeds' own optima when
     /// the run stored them, else from `seed_spread`; `None` with fewer than two seeds.
     pub fn spread(&self, o: Opt, q: &str) -> Option<Spread> {
-        let v: Vec<f64> = self
-            .seed_optima
-            .iter()
-            .filter(|(_, oo, _)| *oo == o)
-            .map(|(_, _, x)| x.get(q))
-            .filter(|v| v.is_finite())
-            .collect();
-        let s = if v.is_empty() {
+        let own = Spread::of(
+            self.seed_optima
+                .iter()
+                .filter(|(_, oo, _)| *oo == o)
+                .map(|(_, _, x)| x.get(q)),
+        );
+        let s = if own.n_seeds == 0 {
             *self.seed_spread.get(&format!("{} {q}", o.label()))?
         } else {
-            Spread {
-                min: v.iter().copied().fold(f64::INFINITY, f64::min),
-                max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                n_seeds: v.len(),
-            }
+            own
         };
         (s.n_seeds >= 2 && s.min.is_finite() && s.max.is_finite()).then_some(s)
     }
